@@ -1,0 +1,26 @@
+# Layer 6: the pif command, a thin main over a command library that tests call in-process.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  OUTPUT_VARIABLE PIF_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT PIF_GIT_HASH)
+  set(PIF_GIT_HASH "unknown")
+endif()
+
+pif_add_library(pif_commands
+  SRCS
+    run_pif.cc
+    commands.cc
+    cmd_run.cc
+    cmd_version.cc
+    pipeline.cc
+  DEPS pif_core pif_io pif_synth pif_calibration pif_tracker pif_capture
+    CLI11::CLI11 nlohmann_json::nlohmann_json Ceres::ceres ${OpenCV_LIBS} OpenEXR::OpenEXR zstd::libzstd_shared)
+target_compile_definitions(pif_commands PRIVATE
+  PIF_VERSION="${PROJECT_VERSION}" PIF_GIT_HASH="${PIF_GIT_HASH}")
+if(LIBCAMERA_FOUND)
+  target_compile_definitions(pif_commands PRIVATE PIF_LIBCAMERA_VERSION="${LIBCAMERA_VERSION}")
+endif()
+
+add_executable(pif main.cc)
+target_link_libraries(pif PRIVATE pif_commands)
+# The CLI lives at build/pif, whatever the generator.
+set_target_properties(pif PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,39 @@
+// `pif run`: the main job. Runs the full capture pipeline on the built-in synthetic scene, stage by
+// stage; a stage whose issue has not landed yet is listed as such, and no figure is printed for it.
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <ostream>
+
+#include "apps/command.h"
+#include "apps/pipeline.h"
+
+namespace pif {
+namespace {
+
+class RunCommand : public Command {
+ public:
+  void AddOptions(CLI::App* app) override {
+    app->add_option("--out", options_.out_dir, "session folder for every stage's output")
+        ->capture_default_str();
+    app->add_option("--frames", options_.frames, "frames of the synthetic capture")
+        ->capture_default_str();
+    app->add_option("--seed", options_.seed, "seed of the synthetic capture")
+        ->capture_default_str();
+    app->add_flag("--json", options_.json, "print the stage report as JSON");
+  }
+
+  Status Run(CommandContext& ctx) override {
+    std::string why;
+    if (!options_.Check(&why)) return Status::InvalidInput(why);
+    return RunPipeline(options_, ctx);
+  }
+
+ private:
+  PipelineOptions options_;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> MakeRunCommand() { return std::make_unique<RunCommand>(); }
+
+}  // namespace pif

@@ -1,0 +1,19 @@
+// The one table of pif subcommands. A new command: write apps/cmd_<name>.cc with a Make...Command()
+// factory, declare it here and add a row.
+#include "apps/command.h"
+
+namespace pif {
+
+std::unique_ptr<Command> MakeRunCommand();
+std::unique_ptr<Command> MakeVersionCommand();
+
+const std::vector<CommandInfo>& CommandTable() {
+  static const std::vector<CommandInfo> table = {
+      {"run", "the main job: the full capture pipeline on the built-in synthetic scene",
+       MakeRunCommand},
+      {"version", "version, git hash and dependency versions", MakeVersionCommand},
+  };
+  return table;
+}
+
+}  // namespace pif

@@ -1,0 +1,95 @@
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
+#include <sstream>
+
+#include "apps/command.h"
+
+namespace pif {
+namespace {
+
+// Prints a CLI11 parse error as one line and returns its exit code (0 for --help).
+int ReportParseError(const CLI::ParseError& e, const CLI::App& app, std::ostream& out,
+                     std::ostream& err) {
+  if (e.get_exit_code() == 0) {  // --help, --help-all, --version
+    std::ostringstream help;
+    app.exit(e, help, help);
+    out << help.str();
+    return 0;
+  }
+  err << "pif: error: " << e.what() << " (see 'pif --help')\n";
+  return 2;
+}
+
+}  // namespace
+
+int RunPif(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  CLI::App app{"pif: image-based relighting capture with handheld light tracking", "pif"};
+  app.require_subcommand(1, 1);
+  bool quiet = false;
+  app.add_flag("-q,--quiet", quiet, "no progress lines");
+  app.footer("Run 'pif <command> --help' for a command's options.\n");
+
+  const auto& table = CommandTable();
+  std::vector<std::unique_ptr<Command>> commands;
+  std::vector<CLI::App*> subs;
+  for (const CommandInfo& info : table) {
+    commands.push_back(info.make());
+    CLI::App* sub = app.add_subcommand(info.name, info.summary);
+    sub->fallthrough();
+    commands.back()->AddOptions(sub);
+    subs.push_back(sub);
+  }
+
+  // A first word that is not an option must name a command.
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    bool known = false;
+    for (const CommandInfo& info : table) known = known || info.name == word;
+    if (!known) {
+      err << "pif: error: unknown command '" << word << "' (see 'pif --help' for the list)\n";
+      return 2;
+    }
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // Show the subcommand's own help when it was the one asked.
+    for (CLI::App* sub : subs) {
+      if (sub->parsed() && e.get_exit_code() == 0) return ReportParseError(e, *sub, out, err);
+    }
+    return ReportParseError(e, app, out, err);
+  }
+
+  CommandContext ctx{out, err, quiet};
+  for (size_t i = 0; i < subs.size(); ++i) {
+    if (!subs[i]->parsed()) continue;
+    try {
+      const Status status = commands[i]->Run(ctx);
+      if (!status.ok()) err << "pif " << table[i].name << ": error: " << status.message() << "\n";
+      return status.exit_code();
+    } catch (const StatusError& e) {
+      err << "pif " << table[i].name << ": error: " << e.status().message() << "\n";
+      return e.status().exit_code();
+    } catch (const std::bad_alloc&) {
+      err << "pif " << table[i].name << ": error: out of memory (try a smaller input)\n";
+      return 1;
+    } catch (const std::exception& e) {
+      err << "pif " << table[i].name << ": internal error: " << e.what()
+          << " (please report this with the command line)\n";
+      return 1;
+    }
+  }
+  err << "pif: error: no command given (see 'pif --help')\n";
+  return 2;
+}
+
+int RunPif(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  std::vector<const char*> argv;
+  argv.reserve(args.size());
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  return RunPif(static_cast<int>(argv.size()), argv.data(), out, err);
+}
+
+}  // namespace pif

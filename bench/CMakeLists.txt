@@ -1,0 +1,1 @@
+# Benchmarks (Google Benchmark); each issue adds its own.

@@ -1,0 +1,13 @@
+# libFuzzer targets for every file reader (PIF_FUZZ=ON with clang). Each target is fuzz_<name>, its
+# seed corpus lives in fuzz/corpus/<name>, and crashes it found stay as regression tests in tests/.
+add_custom_target(fuzz_all)
+
+# pif_add_fuzzer(NAME SRCS a.cc DEPS lib)
+function(pif_add_fuzzer name)
+  cmake_parse_arguments(ARG "" "" "SRCS;DEPS" ${ARGN})
+  add_executable(fuzz_${name} ${ARG_SRCS})
+  target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_${name} PRIVATE ${ARG_DEPS})
+  add_dependencies(fuzz_all fuzz_${name})
+endfunction()

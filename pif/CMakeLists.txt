@@ -1,0 +1,8 @@
+# Layer 1: the pif core. Eigen only: no OpenCV, Ceres, OpenEXR, camera or file-format code here.
+pif_add_library(pif_core
+  SRCS
+    image.cc
+    util/progress.cc
+    util/random.cc
+    util/status.cc
+  DEPS Eigen3::Eigen)

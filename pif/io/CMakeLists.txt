@@ -1,0 +1,5 @@
+# Layer 2: file formats and the file boundary (the .pif container, EXR, .lp, JSON).
+pif_add_library(pif_io
+  SRCS
+    atomic_file.cc
+  DEPS pif_core nlohmann_json::nlohmann_json)

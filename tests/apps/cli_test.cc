@@ -1,0 +1,81 @@
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "apps/command.h"
+
+namespace pif {
+namespace {
+
+struct Result {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+Result RunCli(std::vector<std::string> args) {
+  args.insert(args.begin(), "pif");
+  std::ostringstream out, err;
+  const int code = RunPif(args, out, err);
+  return {code, out.str(), err.str()};
+}
+
+// Counts lines; every error must be exactly one line.
+int Lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+TEST(Cli, HelpListsEveryCommand) {
+  const Result r = RunCli({"--help"});
+  EXPECT_EQ(r.code, 0);
+  for (const CommandInfo& info : CommandTable()) {
+    EXPECT_NE(r.out.find(info.name), std::string::npos) << info.name;
+  }
+}
+
+TEST(Cli, CommandHelpShowsItsOptions) {
+  const Result r = RunCli({"run", "--help"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("--frames"), std::string::npos) << r.out;
+}
+
+TEST(Cli, NoCommandIsUsageError) {
+  const Result r = RunCli({});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+}
+
+TEST(Cli, UnknownCommandIsUsageError) {
+  const Result r = RunCli({"frobnicate"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("frobnicate"), std::string::npos) << r.err;
+}
+
+TEST(Cli, UnknownOptionIsUsageError) {
+  const Result r = RunCli({"version", "--no-such-option"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+}
+
+TEST(Cli, OptionsCheckNamesTheViolatedRule) {
+  const Result r = RunCli({"run", "--frames", "0"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("--frames must be"), std::string::npos) << r.err;
+}
+
+TEST(Cli, VersionJsonHasHashAndDependencies) {
+  const Result r = RunCli({"version", "--json"});
+  EXPECT_EQ(r.code, 0);
+  for (const char* key : {"\"git_hash\"", "\"opencv\"", "\"ceres\"", "\"openexr\"", "\"eigen\""}) {
+    EXPECT_NE(r.out.find(key), std::string::npos) << key;
+  }
+}
+
+TEST(Cli, RunSaysWhichStagesExist) {
+  const Result r = RunCli({"run", "--json"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("\"stages\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pif
