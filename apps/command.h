@@ -43,6 +43,9 @@ struct CommandInfo {
 // The table of all subcommands, in the order `pif --help` lists them.
 const std::vector<CommandInfo>& CommandTable();
 
+// The subjects of `pif bench`, e.g. "relight", "codec".
+const std::vector<CommandInfo>& BenchTable();
+
 // Parses argv and runs one subcommand. Exit codes: 0 success, 1 runtime failure, 2 bad usage or
 // bad input. Errors are printed as one line on `err`.
 int RunPif(int argc, const char* const* argv, std::ostream& out, std::ostream& err);

@@ -55,11 +55,15 @@ int RunPif(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // Show the subcommand's own help when it was the one asked.
-    for (CLI::App* sub : subs) {
-      if (sub->parsed() && e.get_exit_code() == 0) return ReportParseError(e, *sub, out, err);
+    // Show the help of the deepest subcommand given (pif bench relight --help).
+    const CLI::App* deepest = &app;
+    for (bool found = true; found;) {
+      found = false;
+      for (const CLI::App* sub : deepest->get_subcommands()) {
+        if (sub->parsed()) deepest = sub, found = true;
+      }
     }
-    return ReportParseError(e, app, out, err);
+    return ReportParseError(e, *deepest, out, err);
   }
 
   CommandContext ctx{out, err, quiet};

@@ -1,4 +1,7 @@
 # Tests mirror the modules; CTest names are module/test_name.Case, so `ctest -R pif/` runs one module.
-pif_add_test(pif util SRCS pif/util_test.cc DEPS pif_core)
-pif_add_test(pif/io atomic_file SRCS pif/io/atomic_file_test.cc DEPS pif_io)
-pif_add_test(apps cli SRCS apps/cli_test.cc DEPS pif_commands)
+# Each module's tests are declared in tests/<module>/CMakeLists.txt.
+foreach(module pif pif/io synth calibration tracker capture apps)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

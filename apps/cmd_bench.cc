@@ -1,0 +1,45 @@
+// `pif bench <subject>`: measured figures (speed against error) printed as text or --json. Each
+// subject is a Command in BenchTable(); a new one is a row there.
+#include <CLI/CLI.hpp>
+
+#include "apps/command.h"
+
+namespace pif {
+
+const std::vector<CommandInfo>& BenchTable() {
+  static const std::vector<CommandInfo> table = {};
+  return table;
+}
+
+namespace {
+
+class BenchCommand : public Command {
+ public:
+  void AddOptions(CLI::App* app) override {
+    app->require_subcommand(1, 1);
+    for (const CommandInfo& info : BenchTable()) {
+      subjects_.push_back(info.make());
+      CLI::App* sub = app->add_subcommand(info.name, info.summary);
+      sub->fallthrough();
+      subjects_.back()->AddOptions(sub);
+      subs_.push_back(sub);
+    }
+  }
+
+  Status Run(CommandContext& ctx) override {
+    for (size_t i = 0; i < subs_.size(); ++i) {
+      if (subs_[i]->parsed()) return subjects_[i]->Run(ctx);
+    }
+    return Status::InvalidInput("name a benchmark subject (see 'pif bench --help')");
+  }
+
+ private:
+  std::vector<std::unique_ptr<Command>> subjects_;
+  std::vector<CLI::App*> subs_;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> MakeBenchCommand() { return std::make_unique<BenchCommand>(); }
+
+}  // namespace pif

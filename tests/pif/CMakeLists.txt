@@ -1,0 +1,1 @@
+pif_add_test(pif util SRCS util_test.cc DEPS pif_core)

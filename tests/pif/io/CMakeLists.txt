@@ -1,0 +1,1 @@
+pif_add_test(pif/io atomic_file SRCS atomic_file_test.cc DEPS pif_io)
