@@ -2,6 +2,7 @@
 pif_add_library(pif_core
   SRCS
     image.cc
+    sh.cc
     util/progress.cc
     util/random.cc
     util/status.cc

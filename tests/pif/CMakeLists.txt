@@ -1,1 +1,2 @@
 pif_add_test(pif util SRCS util_test.cc DEPS pif_core)
+pif_add_test(pif sh SRCS sh_test.cc DEPS pif_core)
