@@ -3,6 +3,7 @@ pif_add_library(pif_core
   SRCS
     image.cc
     sh.cc
+    sph_grid.cc
     util/progress.cc
     util/random.cc
     util/status.cc

@@ -1,2 +1,3 @@
 pif_add_test(pif util SRCS util_test.cc DEPS pif_core)
 pif_add_test(pif sh SRCS sh_test.cc DEPS pif_core)
+pif_add_test(pif sph_grid SRCS sph_grid_test.cc DEPS pif_core)
