@@ -4,6 +4,7 @@ pif_add_library(pif_core
     image.cc
     sh.cc
     sph_grid.cc
+    sh_fit.cc
     util/progress.cc
     util/random.cc
     util/status.cc

@@ -47,12 +47,18 @@ constexpr int ShIndex(int l, int m) { return l * l + l + m; }
 // Number of SH coefficients of bands 0..lmax.
 constexpr int ShCount(int lmax) { return (lmax + 1) * (lmax + 1); }
 
+// Basis of stored coefficients: the paper's SH, or the SH orthonormalised on the upper hemisphere
+// z >= 0 of the light frame (Gram–Schmidt in ShIndex order; same span, bounded coefficients for
+// table-top data; see ShFromBasis in pif/sh.h).
+enum class ShBasisKind { kSh = 0, kHemisphereSh = 1 };
+
 // SH coefficient maps of a dataset: for each colour channel c and coefficient k, one map; plane
 // index c * ShCount(lmax) + k. Coefficients are in the unit of the fitted radiance.
 struct ShMaps {
-  int lmax = 0;        // highest band
-  int channels = 0;    // colour channels (1 grey, 3 RGB)
-  PlanarImage coeffs;  // channels * ShCount(lmax) planes
+  int lmax = 0;                          // highest band
+  int channels = 0;                      // colour channels (1 grey, 3 RGB)
+  ShBasisKind basis = ShBasisKind::kSh;  // basis the coefficients are expressed in
+  PlanarImage coeffs;                    // channels * ShCount(lmax) planes
 
   // Allocates zeroed maps; throws std::invalid_argument for a negative size or lmax.
   ShMaps(int width, int height, int channels_in, int lmax_in);

@@ -6,6 +6,10 @@
 #include <stdexcept>
 #include <string>
 
+#include <Eigen/QR>
+
+#include "pif/sph_grid.h"
+
 namespace pif {
 namespace {
 
@@ -219,6 +223,42 @@ int ShBand(int k) {
   while (l * l > k) --l;
   while ((l + 1) * (l + 1) <= k) ++l;
   return l;
+}
+
+Eigen::MatrixXd ShFromBasis(ShBasisKind basis, int lmax) {
+  CheckLmax(lmax);
+  const int k = ShCount(lmax);
+  if (basis == ShBasisKind::kSh) return Eigen::MatrixXd::Identity(k, k);
+  // Exact hemisphere quadrature: products of bands <= lmax are polynomials of degree <= 2 lmax in
+  // z (Gauss–Legendre on [0, 1], lmax + 1 nodes) and trigonometric of degree <= 2 lmax in φ.
+  std::vector<double> z, wz;
+  GaussLegendreNodes(lmax + 1, 0.0, 1.0, &z, &wz);
+  const int n_phi = 2 * lmax + 2;
+  std::vector<Eigen::Vector3d> dirs;
+  std::vector<double> sqrt_w;
+  for (size_t i = 0; i < z.size(); ++i) {
+    const double s = std::sqrt(std::max(0.0, 1.0 - z[i] * z[i]));
+    for (int j = 0; j < n_phi; ++j) {
+      const double phi = 2.0 * kPi * j / n_phi;
+      dirs.emplace_back(s * std::cos(phi), s * std::sin(phi), z[i]);
+      sqrt_w.push_back(std::sqrt(wz[i] * 2.0 * kPi / n_phi));
+    }
+  }
+  const Eigen::Map<const Eigen::VectorXd> sw(sqrt_w.data(), sqrt_w.size());
+  const Eigen::MatrixXd a = sw.asDiagonal() * ShBasisMatrix(lmax, dirs);
+  Eigen::MatrixXd r = Eigen::HouseholderQR<Eigen::MatrixXd>(a).matrixQR().topRows(k);
+  r = r.triangularView<Eigen::Upper>();
+  for (int i = 0; i < k; ++i) {
+    if (r(i, i) < 0.0) r.row(i) *= -1.0;
+  }
+  return r.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(k, k));
+}
+
+Eigen::VectorXd LightVectorInBasis(ShBasisKind basis, int lmax, const Eigen::VectorXd& y_sh) {
+  if (y_sh.size() != ShCount(lmax))
+    throw std::invalid_argument("LightVectorInBasis: vector size does not match lmax");
+  if (basis == ShBasisKind::kSh) return y_sh;
+  return ShFromBasis(basis, lmax).transpose() * y_sh;
 }
 
 Eigen::Vector3d ShDirection(double theta, double phi) {

@@ -45,4 +45,12 @@ int ShBand(int k);
 // Unit direction of spherical angles (θ from +z, φ from +x) in the light frame.
 Eigen::Vector3d ShDirection(double theta, double phi);
 
+// Matrix T (ShCount(lmax) square, upper triangular) with c_sh = T u for coefficients u in `basis`
+// (identity for kSh). For kHemisphereSh, B = Y T is orthonormal on the upper hemisphere: T = R^-1
+// from the QR factor R (positive diagonal) of the SH basis under exact hemisphere quadrature.
+Eigen::MatrixXd ShFromBasis(ShBasisKind basis, int lmax);
+
+// Light vector in `basis`: y_u = T^T y_sh, so that Σ u_k y_u,k = Σ c_k y_sh,k.
+Eigen::VectorXd LightVectorInBasis(ShBasisKind basis, int lmax, const Eigen::VectorXd& y_sh);
+
 }  // namespace pif
