@@ -5,6 +5,7 @@ pif_add_library(pif_core
     sh.cc
     sph_grid.cc
     sh_fit.cc
+    relight.cc
     util/progress.cc
     util/random.cc
     util/status.cc
