@@ -9,6 +9,7 @@ pif_add_library(pif_commands
   SRCS
     run_pif.cc
     commands.cc
+    bench_relight.cc
     cmd_bench.cc
     cmd_run.cc
     cmd_version.cc

@@ -6,8 +6,13 @@
 
 namespace pif {
 
+std::unique_ptr<Command> MakeBenchRelightCommand();
+
 const std::vector<CommandInfo>& BenchTable() {
-  static const std::vector<CommandInfo> table = {};
+  static const std::vector<CommandInfo> table = {
+      {"relight", "directional relighting vs the memory-streaming limit; SH fit throughput",
+       MakeBenchRelightCommand},
+  };
   return table;
 }
 

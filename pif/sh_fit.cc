@@ -238,31 +238,37 @@ bool ShFitter::KeepSample(double v) const {
   return std::isfinite(v) && v < options_.saturation_level && v > options_.black_level;
 }
 
-Eigen::MatrixXd ShFitter::MaskedSolveMatrix(const std::vector<bool>& keep, bool* deficient) const {
+Eigen::MatrixXd ShFitter::MaskedSolve(const std::vector<bool>& keep, const Eigen::MatrixXd& f,
+                                      bool* deficient) const {
   const int n = light_count(), k = coeff_count();
-  if (static_cast<int>(keep.size()) != n)
-    throw std::invalid_argument("MaskedSolveMatrix: one keep flag per light expected");
+  if (static_cast<int>(keep.size()) != n || f.rows() != n)
+    throw std::invalid_argument("MaskedSolve: one keep flag and one sample row per light expected");
   std::vector<int> rows;
   for (int i = 0; i < n; ++i)
     if (keep[i]) rows.push_back(i);
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(k, n);
   if (deficient) *deficient = rows.empty();
-  if (rows.empty()) return out;
+  if (rows.empty()) return Eigen::MatrixXd::Zero(k, f.cols());
   const int m = static_cast<int>(rows.size());
   Eigen::MatrixXd a(m + k, k);
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m + k, m);
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m + k, f.cols());
   for (int r = 0; r < m; ++r) {
     a.row(r) = design_.row(rows[r]);
-    rhs(r, r) = std::sqrt(weights_[rows[r]]);
+    rhs.row(r) = std::sqrt(weights_[rows[r]]) * f.row(rows[r]);
   }
   a.bottomRows(k) = penalty_;
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
   cod.setThreshold(options_.rank_tolerance);
   cod.compute(a);
   if (deficient) *deficient = cod.rank() < k;
-  const Eigen::MatrixXd sk = cod.solve(rhs);
-  for (int r = 0; r < m; ++r) out.col(rows[r]) = sk.col(r);
-  return out;
+  return cod.solve(rhs);
+}
+
+Eigen::MatrixXd ShFitter::MaskedSolveMatrix(const std::vector<bool>& keep, bool* deficient) const {
+  const int n = light_count();
+  Eigen::MatrixXd id = Eigen::MatrixXd::Identity(n, n);
+  for (int i = 0; i < static_cast<int>(keep.size()) && i < n; ++i)
+    if (!keep[i]) id(i, i) = 0.0;
+  return MaskedSolve(keep, id, deficient);
 }
 
 PixelFitInfo ShFitter::FitPixel(const Eigen::MatrixXd& samples, Eigen::MatrixXd* coeffs) const {
@@ -280,14 +286,21 @@ PixelFitInfo ShFitter::FitPixel(const Eigen::MatrixXd& samples, Eigen::MatrixXd*
     *coeffs = solve_ * samples;
     return info;
   }
-  const Eigen::MatrixXd sk = MaskedSolveMatrix(keep, &info.deficient);
-  *coeffs = Eigen::MatrixXd::Zero(coeff_count(), samples.cols());
+  // Masked rows may hold NaN/Inf: zero them so they cannot leak through the zero weights.
+  Eigen::MatrixXd f = samples;
   for (int i = 0; i < light_count(); ++i)
-    if (keep[i]) *coeffs += sk.col(i) * samples.row(i);
+    if (!keep[i]) f.row(i).setZero();
+  *coeffs = MaskedSolve(keep, f, &info.deficient);
   return info;
 }
 
 namespace {
+
+// A cached solve matrix for one mask pattern.
+struct MaskedSolver {
+  Eigen::MatrixXd s;       // coeffs x lights, zero columns for masked lights
+  bool deficient = false;  // kept samples were rank deficient
+};
 
 // Statistics of one worker.
 struct FitCounts {
@@ -296,8 +309,7 @@ struct FitCounts {
 
 // Fits rows [y0, y1) of the image set into maps.
 void FitRows(const ShFitter& fitter, const std::vector<const PlanarImage*>& images, int y0, int y1,
-             ShMaps* maps, FitCounts* counts,
-             std::unordered_map<uint64_t, Eigen::MatrixXd>* cache) {
+             ShMaps* maps, FitCounts* counts, std::unordered_map<uint64_t, MaskedSolver>* cache) {
   const int n = fitter.light_count(), k = fitter.coeff_count();
   const int w = images[0]->width(), ch = images[0]->planes();
   using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -336,23 +348,34 @@ void FitRows(const ShFitter& fitter, const std::vector<const PlanarImage*>& imag
         ++counts->empty;
         continue;
       }
-      bool deficient = false;
-      Eigen::MatrixXd local;
-      const Eigen::MatrixXd* sk = nullptr;
-      auto it = n <= 64 ? cache->find(key) : cache->end();
-      if (it != cache->end()) {
-        sk = &it->second;
-      } else {
-        local = fitter.MaskedSolveMatrix(keep, &deficient);
-        if (n <= 64 && cache->size() < kMaskCacheSize && !deficient)
-          sk = &cache->emplace(key, std::move(local)).first->second;
-        else
-          sk = &local;
+      if (n > 64) {  // no mask cache: solve this pixel alone
+        Eigen::MatrixXd fp = Eigen::MatrixXd::Zero(n, ch);
+        for (int i = 0; i < n; ++i)
+          if (keep[i])
+            for (int c = 0; c < ch; ++c) fp(i, c) = f(i, c * w + x);
+        bool deficient = false;
+        const Eigen::MatrixXd up = fitter.MaskedSolve(keep, fp, &deficient);
+        counts->deficient += deficient ? 1 : 0;
+        for (int c = 0; c < ch; ++c) u.col(c * w + x) = up.col(c);
+        continue;
       }
-      counts->deficient += deficient ? 1 : 0;
+      // Shared masks (e.g. one saturated light over a highlight) reuse a cached solve matrix.
+      const MaskedSolver* solver = nullptr;
+      MaskedSolver local;
+      auto it = cache->find(key);
+      if (it != cache->end()) {
+        solver = &it->second;
+      } else {
+        local.s = fitter.MaskedSolveMatrix(keep, &local.deficient);
+        if (cache->size() < kMaskCacheSize)
+          solver = &cache->emplace(key, std::move(local)).first->second;
+        else
+          solver = &local;
+      }
+      counts->deficient += solver->deficient ? 1 : 0;
       for (int i = 0; i < n; ++i)
         if (keep[i])
-          for (int c = 0; c < ch; ++c) u.col(c * w + x) += sk->col(i) * f(i, c * w + x);
+          for (int c = 0; c < ch; ++c) u.col(c * w + x) += solver->s.col(i) * f(i, c * w + x);
     }
     for (int c = 0; c < ch; ++c)
       for (int kk = 0; kk < k; ++kk) {
@@ -400,7 +423,7 @@ ShMaps FitShMaps(const std::vector<Eigen::Vector3d>& light_dirs,
   std::vector<std::exception_ptr> errors(threads);
   auto work = [&](int t) {
     try {
-      std::unordered_map<uint64_t, Eigen::MatrixXd> cache;
+      std::unordered_map<uint64_t, MaskedSolver> cache;
       for (int y0; (y0 = next_row.fetch_add(kRowsPerTask)) < h;)
         FitRows(fitter, images, y0, std::min(h, y0 + kRowsPerTask), &maps, &counts[t], &cache);
     } catch (...) {

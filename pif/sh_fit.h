@@ -111,6 +111,12 @@ class ShFitter {
   // Throws std::logic_error if !usable(), std::invalid_argument on a size mismatch.
   PixelFitInfo FitPixel(const Eigen::MatrixXd& samples, Eigen::MatrixXd* coeffs) const;
 
+  // Solves the system of the kept samples for right-hand sides f (lights x C; masked rows are
+  // ignored but must be finite): coefficients (coeffs x C). *deficient is set if the kept samples
+  // are rank deficient (minimum-norm solution).
+  Eigen::MatrixXd MaskedSolve(const std::vector<bool>& keep, const Eigen::MatrixXd& f,
+                              bool* deficient) const;
+
   // Solve matrix for the kept samples only (keep has one entry per light); *deficient is set if
   // they are rank deficient (minimum-norm rows).
   Eigen::MatrixXd MaskedSolveMatrix(const std::vector<bool>& keep, bool* deficient) const;
