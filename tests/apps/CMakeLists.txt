@@ -1,1 +1,2 @@
 pif_add_test(apps cli SRCS cli_test.cc DEPS pif_commands)
+pif_add_test(apps bench_relight SRCS bench_relight_test.cc DEPS pif_commands)
