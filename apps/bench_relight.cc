@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <nlohmann/json.hpp>
 #include <ostream>
 
@@ -55,6 +56,13 @@ double Ms(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
 }
 
+// CPU time of the calling thread, ms (immune to preemption on a shared machine).
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -71,26 +79,43 @@ std::vector<DirectionalLight> BenchLights(int n, Rng& rng) {
 
 // Median relight and stream times (ms) on `threads` threads, interleaved so both see the same
 // cache state.
-void TimeRelight(const std::vector<ShMaps>& maps, const Eigen::MatrixXf& y, int threads,
-                 int repeats, double* relight_ms, double* stream_ms, double* checksum) {
+// Median and minimum of relight and stream times.
+struct RelightTimes {
+  double relight_ms = 0, stream_ms = 0, relight_min_ms = 0, stream_min_ms = 0;
+  double relight_cpu_ms = 0, stream_cpu_ms = 0;  // median CPU time of the calling thread
+};
+
+RelightTimes TimeRelight(const std::vector<ShMaps>& maps, const Eigen::MatrixXf& y, int threads,
+                         int repeats, double* checksum) {
   RelightOptions o;
   o.threads = threads;
   PlanarImage out;
   Relight(maps[0], y, o, &out);  // warm up and allocate
-  std::vector<double> tr, ts;
+  std::vector<double> tr, ts, cr, cs;
   for (int r = 0; r < repeats; ++r) {
     const ShMaps& m = maps[r % maps.size()];
+    const double c0 = ThreadCpuMs();
     auto t0 = std::chrono::steady_clock::now();
     Relight(m, y, o, &out);
     auto t1 = std::chrono::steady_clock::now();
+    const double c1 = ThreadCpuMs();
     *checksum += StreamMaps(maps[(r + 1) % maps.size()], threads);
     auto t2 = std::chrono::steady_clock::now();
+    const double c2 = ThreadCpuMs();
     tr.push_back(Ms(t1 - t0));
     ts.push_back(Ms(t2 - t1));
+    cr.push_back(c1 - c0);
+    cs.push_back(c2 - c1);
     *checksum += out.data()[r % out.data().size()];
   }
-  *relight_ms = Median(tr);
-  *stream_ms = Median(ts);
+  RelightTimes t;
+  t.relight_ms = Median(tr);
+  t.stream_ms = Median(ts);
+  t.relight_min_ms = *std::min_element(tr.begin(), tr.end());
+  t.stream_min_ms = *std::min_element(ts.begin(), ts.end());
+  t.relight_cpu_ms = Median(cr);
+  t.stream_cpu_ms = Median(cs);
+  return t;
 }
 
 // Max |fast - reference| over the first rows of the maps.
@@ -160,9 +185,10 @@ class BenchRelightCommand : public Command {
     auto f0 = std::chrono::steady_clock::now();
     const Eigen::MatrixXf y = FoldLights(lights, o.lmax, 3, ShBasisKind::kSh);
     const double fold_us = 1e3 * Ms(std::chrono::steady_clock::now() - f0);
-    double r1, s1, rn, sn, checksum = 0.0;
-    TimeRelight(maps, y, 1, o.repeats, &r1, &s1, &checksum);
-    TimeRelight(maps, y, o.threads, o.repeats, &rn, &sn, &checksum);
+    double checksum = 0.0;
+    const RelightTimes one = TimeRelight(maps, y, 1, o.repeats, &checksum);
+    const RelightTimes many = TimeRelight(maps, y, o.threads, o.repeats, &checksum);
+    const double r1 = one.relight_ms, s1 = one.stream_ms, rn = many.relight_ms, sn = many.stream_ms;
     const double bytes = static_cast<double>(maps[0].coeffs.data().size()) * sizeof(float);
 
     nlohmann::ordered_json j;
@@ -178,11 +204,17 @@ class BenchRelightCommand : public Command {
     j["stream_ms"] = s1;
     j["relight_over_stream"] = r1 / s1;
     j["relight_gb_per_s"] = bytes / (r1 * 1e6);
+    j["relight_min_ms"] = one.relight_min_ms;
+    j["stream_min_ms"] = one.stream_min_ms;
+    j["relight_cpu_ms"] = one.relight_cpu_ms;
+    j["stream_cpu_ms"] = one.stream_cpu_ms;
+    j["relight_over_stream_cpu"] = one.relight_cpu_ms / one.stream_cpu_ms;
     j["threads"] = o.threads;
     j["relight_ms_threads"] = rn;
     j["stream_ms_threads"] = sn;
     j["relight_scaling"] = r1 / rn;
     j["stream_scaling"] = s1 / sn;
+    j["relight_scaling_min"] = one.relight_min_ms / many.relight_min_ms;
     j["relight_max_abs_err"] = RelightError(maps[0], lights);
     if (o.fit_width > 0 && o.fit_height > 0) AddFit(&j, rng);
     j["checksum"] = checksum;

@@ -30,7 +30,7 @@ void ParallelRanges(size_t n, int threads, const Body& body) {
 // acc[0..n) = Σ_k y[k] planes[k][0..n): four planes per pass, so each accumulator load/store
 // serves four streams.
 void DotPlanes(const float* const* planes, const float* y, int k, size_t offset, int n,
-               float* acc) {
+               float* __restrict acc) {
   int kk = 0;
   {
     const float* p0 = planes[0] + offset;
@@ -39,8 +39,10 @@ void DotPlanes(const float* const* planes, const float* y, int k, size_t offset,
     kk = 1;
   }
   for (; kk + 4 <= k; kk += 4) {
-    const float *p0 = planes[kk] + offset, *p1 = planes[kk + 1] + offset,
-                *p2 = planes[kk + 2] + offset, *p3 = planes[kk + 3] + offset;
+    const float* __restrict p0 = planes[kk] + offset;
+    const float* __restrict p1 = planes[kk + 1] + offset;
+    const float* __restrict p2 = planes[kk + 2] + offset;
+    const float* __restrict p3 = planes[kk + 3] + offset;
     const float y0 = y[kk], y1 = y[kk + 1], y2 = y[kk + 2], y3 = y[kk + 3];
     for (int i = 0; i < n; ++i) acc[i] += y0 * p0[i] + y1 * p1[i] + y2 * p2[i] + y3 * p3[i];
   }
