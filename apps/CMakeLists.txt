@@ -10,6 +10,7 @@ pif_add_library(pif_commands
     run_pif.cc
     commands.cc
     cmd_bench.cc
+    cmd_render.cc
     cmd_run.cc
     cmd_version.cc
     pipeline.cc

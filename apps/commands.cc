@@ -5,6 +5,7 @@
 namespace pif {
 
 std::unique_ptr<Command> MakeBenchCommand();
+std::unique_ptr<Command> MakeRenderCommand();
 std::unique_ptr<Command> MakeRunCommand();
 std::unique_ptr<Command> MakeVersionCommand();
 
@@ -12,6 +13,8 @@ const std::vector<CommandInfo>& CommandTable() {
   static const std::vector<CommandInfo> table = {
       {"run", "the main job: the full capture pipeline on the built-in synthetic scene",
        MakeRunCommand},
+      {"render", "render a synthetic tabletop capture with ground truth (frames, truth.json)",
+       MakeRenderCommand},
       {"bench", "measured speed and error figures (--json for scripts)", MakeBenchCommand},
       {"version", "version, git hash and dependency versions", MakeVersionCommand},
   };

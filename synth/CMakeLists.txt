@@ -1,2 +1,14 @@
 # The synthetic camera: a ray-traced tabletop rig with known ground truth (issue "The synthetic camera").
-pif_add_library(pif_synth DEPS pif_core pif_io)
+pif_add_library(pif_synth
+  SRCS
+    camera_model.cc
+    geometry.cc
+    light_path.cc
+    renderer.cc
+    scene.cc
+    scene_json.cc
+    output.cc
+    sensor.cc
+    synthetic_source.cc
+    truth.cc
+  DEPS pif_core pif_io nlohmann_json::nlohmann_json ${OpenCV_LIBS} OpenEXR::OpenEXR Threads::Threads)

@@ -1,0 +1,174 @@
+#include "synth/output.h"
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStdIO.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "pif/io/atomic_file.h"
+#include "pif/util/progress.h"
+#include "synth/scene_json.h"
+
+namespace pif {
+
+Status EncodeFramePng(const Frame& frame, std::string* bytes) {
+  if (frame.channels != 1 && frame.channels != 3)
+    return Status::InvalidInput("a PNG frame needs 1 or 3 channels");
+  const int shift = 16 - frame.bit_depth;
+  cv::Mat mat(frame.height, frame.width, frame.channels == 3 ? CV_16UC3 : CV_16UC1);
+  for (int y = 0; y < frame.height; ++y) {
+    uint16_t* row = mat.ptr<uint16_t>(y);
+    for (int x = 0; x < frame.width; ++x) {
+      for (int c = 0; c < frame.channels; ++c) {
+        const int out_c = frame.channels == 3 ? 2 - c : 0;  // OpenCV stores BGR
+        row[x * frame.channels + out_c] = static_cast<uint16_t>(frame.at(x, y, c) << shift);
+      }
+    }
+  }
+  std::vector<uchar> buffer;
+  if (!cv::imencode(".png", mat, buffer, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+    return Status::Internal("PNG encoding failed");
+  bytes->assign(buffer.begin(), buffer.end());
+  return Status::Ok();
+}
+
+Status DecodeFramePng(const std::string& bytes, int bit_depth, Frame* frame) {
+  const std::vector<uchar> buffer(bytes.begin(), bytes.end());
+  const cv::Mat mat = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+  if (mat.empty() || mat.depth() != CV_16U || (mat.channels() != 1 && mat.channels() != 3))
+    return Status::InvalidInput("not a 16-bit grey or colour PNG");
+  frame->width = mat.cols;
+  frame->height = mat.rows;
+  frame->channels = mat.channels();
+  frame->bit_depth = bit_depth;
+  frame->pixels.assign(frame->plane_size() * frame->channels, 0);
+  const int shift = 16 - bit_depth;
+  for (int y = 0; y < mat.rows; ++y) {
+    const uint16_t* row = mat.ptr<uint16_t>(y);
+    for (int x = 0; x < mat.cols; ++x) {
+      for (int c = 0; c < frame->channels; ++c) {
+        const int in_c = frame->channels == 3 ? 2 - c : 0;
+        frame->pixels[c * frame->plane_size() + static_cast<size_t>(y) * mat.cols + x] =
+            static_cast<uint16_t>(row[x * frame->channels + in_c] >> shift);
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+Status EncodeExr(const PlanarImage& image, const std::vector<std::string>& channels,
+                 std::string* bytes) {
+  if (static_cast<int>(channels.size()) != image.planes())
+    return Status::InvalidInput("EXR channel names must match the image planes");
+  try {
+    Imf::Header header(image.width(), image.height());
+    header.compression() = Imf::ZIP_COMPRESSION;
+    Imf::FrameBuffer fb;
+    for (int p = 0; p < image.planes(); ++p) {
+      header.channels().insert(channels[p], Imf::Channel(Imf::FLOAT));
+      fb.insert(channels[p], Imf::Slice(Imf::FLOAT, (char*)image.plane(p), sizeof(float),
+                                        sizeof(float) * image.width()));
+    }
+    Imf::StdOSStream stream;
+    {
+      Imf::OutputFile file(stream, header);
+      file.setFrameBuffer(fb);
+      file.writePixels(image.height());
+    }
+    *bytes = stream.str();
+  } catch (const std::exception& e) {
+    return Status::Internal(std::string("EXR encoding failed: ") + e.what());
+  }
+  return Status::Ok();
+}
+
+Status EncodeFrameExr(const Frame& frame, std::string* bytes) {
+  PlanarImage image(frame.width, frame.height, frame.channels);
+  for (size_t i = 0; i < frame.pixels.size(); ++i) image.data()[i] = frame.pixels[i];
+  return EncodeExr(
+      image,
+      frame.channels == 3 ? std::vector<std::string>{"R", "G", "B"} : std::vector<std::string>{"Y"},
+      bytes);
+}
+
+bool CaptureWriteOptions::Check(std::string* why) const {
+  if (out_dir.empty()) {
+    *why = "--out must name a folder";
+    return false;
+  }
+  if (format != "png" && format != "exr") {
+    *why = "--format must be png or exr";
+    return false;
+  }
+  if (threads < 0) {
+    *why = "--threads must be >= 0";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+std::string FrameName(int i, const std::string& ext) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "frame_%04d.%s", i, ext.c_str());
+  return name;
+}
+
+Status WriteMaps(const Renderer& renderer, const std::string& dir) {
+  std::string bytes;
+  Status st = EncodeExr(renderer.depth(), {"Z"}, &bytes);
+  if (st.ok()) st = WriteFileAtomically(dir + "/depth.exr", bytes);
+  if (st.ok()) st = EncodeExr(renderer.normals(), {"X", "Y", "Z"}, &bytes);
+  if (st.ok()) st = WriteFileAtomically(dir + "/normals.exr", bytes);
+  return st;
+}
+
+}  // namespace
+
+Status WriteCapture(const SyntheticCapture& capture, const CaptureWriteOptions& options) {
+  std::string why;
+  if (!options.Check(&why)) return Status::InvalidInput(why);
+  std::error_code ec;
+  std::filesystem::create_directories(options.out_dir, ec);
+  if (ec) return Status::IoError("cannot create folder " + options.out_dir + ": " + ec.message());
+  ProgressReporter progress("render", capture.frames(), options.quiet);
+  std::mutex mutex;
+  Status first_error;
+  ParallelFor(capture.frames(), options.threads, [&](int i) {
+    const Frame frame = capture.RenderFrame(i);
+    std::string bytes;
+    Status st =
+        options.format == "png" ? EncodeFramePng(frame, &bytes) : EncodeFrameExr(frame, &bytes);
+    if (st.ok())
+      st = WriteFileAtomically(options.out_dir + "/" + FrameName(i, options.format), bytes);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!st.ok() && first_error.ok()) first_error = st;
+    progress.Update();
+  });
+  progress.Done();
+  if (!first_error.ok()) return first_error;
+  Status st = WriteMaps(capture.renderer(), options.out_dir);
+  if (!st.ok()) return st;
+  nlohmann::json truth = TruthToJson(capture.Truth());
+  truth["seed"] = capture.seed();
+  truth["frame_format"] = options.format;
+  truth["bit_depth"] = capture.scene().sensor.bit_depth;
+  truth["png_msb_aligned"] = options.format == "png";
+  truth["bayer"] = capture.scene().nuisances.bayer ? capture.scene().sensor.bayer : "";
+  truth["depth_file"] = "depth.exr";
+  truth["normals_file"] = "normals.exr";
+  for (auto& f : truth["frames"]) f["file"] = FrameName(f["index"].get<int>(), options.format);
+  st = WriteFileAtomically(options.out_dir + "/truth.json", truth.dump(1));
+  if (!st.ok()) return st;
+  return WriteFileAtomically(options.out_dir + "/scene.json", SceneToJson(capture.scene()).dump(2));
+}
+
+}  // namespace pif

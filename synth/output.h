@@ -1,0 +1,41 @@
+#pragma once
+// Writing a synthetic capture to a folder: frames as 16-bit PNG (OpenCV) or EXR (OpenEXR), depth
+// and normal maps as EXR, truth.json and scene.json; every file written atomically.
+
+#include <string>
+#include <vector>
+
+#include "pif/image.h"
+#include "pif/io/frame_source.h"
+#include "pif/util/status.h"
+#include "synth/synthetic_source.h"
+
+namespace pif {
+
+// Encodes a frame as a 16-bit PNG, values MSB-aligned (value << (16 - bit_depth)); RGB planes as a
+// colour PNG, a single plane (grey or Bayer mosaic) as a grey PNG.
+Status EncodeFramePng(const Frame& frame, std::string* bytes);
+// Decodes a PNG written by EncodeFramePng back into values at `bit_depth` (for tests and tools).
+Status DecodeFramePng(const std::string& bytes, int bit_depth, Frame* frame);
+// Encodes float planes as an EXR with the given channel names (FLOAT, ZIP compression).
+Status EncodeExr(const PlanarImage& image, const std::vector<std::string>& channels,
+                 std::string* bytes);
+// Encodes a frame's values (as floats, not rescaled) as an EXR: R, G, B or Y.
+Status EncodeFrameExr(const Frame& frame, std::string* bytes);
+
+// How WriteCapture() writes.
+struct CaptureWriteOptions {
+  std::string out_dir;         // folder, created if missing
+  std::string format = "png";  // frames as "png" (16-bit) or "exr"
+  int threads = 0;             // render threads (0: hardware concurrency)
+  bool quiet = false;          // no progress lines
+
+  // Names the violated rule in `why`.
+  bool Check(std::string* why) const;
+};
+
+// Renders every frame of the capture and writes frame_NNNN.png|exr, depth.exr (Z, metres, camera
+// z), normals.exr (X, Y, Z, camera frame), truth.json and scene.json into options.out_dir.
+Status WriteCapture(const SyntheticCapture& capture, const CaptureWriteOptions& options);
+
+}  // namespace pif

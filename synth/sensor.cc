@@ -1,0 +1,83 @@
+#include "synth/sensor.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pif/util/random.h"
+
+namespace pif {
+
+uint64_t MixSeed(uint64_t seed, uint64_t a, uint64_t b) {
+  uint64_t z = seed ^ (a * 0x9E3779B97F4A7C15ull) ^ (b * 0xC2B2AE3D27D4EB4Full);
+  for (int i = 0; i < 2; ++i) {
+    z += 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+  }
+  return z;
+}
+
+double MeanElectrons(const SensorModel& sensor, double radiance) {
+  return std::max(radiance, 0.0) * sensor.exposure_s * sensor.electrons_per_unit;
+}
+
+double ApplyResponse(const SensorModel& sensor, double v) {
+  if (sensor.response == "linear") return v;
+  v = std::clamp(v, 0.0, 1.0);
+  if (sensor.response == "srgb") {
+    return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+  }
+  return std::pow(v, 1.0 / sensor.gamma);
+}
+
+double ElectronsToValue(const SensorModel& sensor, const Nuisances& nuisances, double electrons) {
+  const double max_value = static_cast<double>((1 << sensor.bit_depth) - 1);
+  const double black = nuisances.black_level ? sensor.black_level_dn : 0.0;
+  return black + ApplyResponse(sensor, electrons / sensor.full_well_e) * (max_value - black);
+}
+
+int BayerChannel(const std::string& pattern, int x, int y) {
+  const char c = pattern[(y & 1) * 2 + (x & 1)];
+  return c == 'R' ? 0 : (c == 'G' ? 1 : 2);
+}
+
+void ApplySensor(const PlanarImage& radiance, const SensorModel& sensor, const Nuisances& nuisances,
+                 uint64_t seed, Frame* frame) {
+  const int w = radiance.width(), h = radiance.height();
+  frame->width = w;
+  frame->height = h;
+  frame->bit_depth = sensor.bit_depth;
+  frame->channels = nuisances.bayer ? 1 : 3;
+  frame->bayer = nuisances.bayer ? sensor.bayer : "";
+  frame->exposure_s = sensor.exposure_s;
+  frame->pixels.assign(static_cast<size_t>(frame->channels) * w * h, 0);
+  const double max_value = static_cast<double>((1 << sensor.bit_depth) - 1);
+  const double read_sigma = nuisances.read_noise ? sensor.read_noise_e : 0.0;
+  const double scale = sensor.exposure_s * sensor.electrons_per_unit;
+  for (int y = 0; y < h; ++y) {
+    Rng rng(MixSeed(seed, static_cast<uint64_t>(y), 0x5E5u));
+    for (int x = 0; x < w; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        if (nuisances.bayer && BayerChannel(sensor.bayer, x, y) != c) continue;
+        const double mean = std::max(static_cast<double>(radiance.at(x, y, c)), 0.0) * scale;
+        double e = mean;
+        if (nuisances.shot_noise && mean > 64.0) {
+          e = rng.Normal(mean,
+                         std::sqrt(mean + read_sigma * read_sigma));  // Poisson + read, merged
+        } else {
+          if (nuisances.shot_noise) e = static_cast<double>(rng.Poisson(mean));
+          if (read_sigma > 0.0) e += rng.Normal(0.0, read_sigma);
+        }
+        if (nuisances.saturation) e = std::min(e, sensor.full_well_e);
+        const double v =
+            std::clamp(std::round(ElectronsToValue(sensor, nuisances, e)), 0.0, max_value);
+        const int plane = nuisances.bayer ? 0 : c;
+        frame->pixels[plane * frame->plane_size() + static_cast<size_t>(y) * w + x] =
+            static_cast<uint16_t>(v);
+      }
+    }
+  }
+}
+
+}  // namespace pif

@@ -1,0 +1,86 @@
+#include "synth/synthetic_source.h"
+
+#include <atomic>
+#include <functional>
+#include <stdexcept>
+#include <thread>
+
+#include "synth/sensor.h"
+
+namespace pif {
+
+SyntheticCapture::SyntheticCapture(const Scene& scene, int frames, uint64_t seed)
+    : renderer_(scene), path_(scene, frames >= 1 ? frames : 1, seed), frames_(frames), seed_(seed) {
+  if (frames < 1) throw std::invalid_argument("a synthetic capture needs at least one frame");
+}
+
+PlanarImage SyntheticCapture::RenderRadiance(int frame) const {
+  if (frame < 0 || frame >= frames_) throw std::invalid_argument("frame index out of range");
+  return renderer_.Render(renderer_.FrameLighting(path_, frame));
+}
+
+Frame SyntheticCapture::RenderFrame(int frame) const {
+  Frame f;
+  ApplySensor(RenderRadiance(frame), scene().sensor, scene().nuisances,
+              MixSeed(seed_, static_cast<uint64_t>(frame), 0xF4A3u), &f);
+  f.index = frame;
+  f.timestamp_s = path_.FrameTime(frame);
+  f.metadata["source"] = "synthetic";
+  f.metadata["scene"] = scene().name;
+  return f;
+}
+
+void ParallelFor(int count, int threads, const std::function<void(int)>& fn) {
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::min(threads, count);
+  if (threads <= 1) {
+    for (int i = 0; i < count; ++i) fn(i);
+    return;
+  }
+  std::atomic<int> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&] {
+      for (int i = next++; i < count; i = next++) {
+        try {
+          fn(i);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error) error = std::current_exception();
+        }
+      }
+    });
+  }
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+std::vector<Frame> SyntheticCapture::RenderFrames(int first, int count, int threads) const {
+  std::vector<Frame> frames(count);
+  ParallelFor(count, threads, [&](int i) { frames[i] = RenderFrame(first + i); });
+  return frames;
+}
+
+SceneTruth SyntheticCapture::Truth() const {
+  SceneTruth t = ComputeSceneTruth(renderer_);
+  for (int i = 0; i < frames_; ++i) t.frames.push_back(FrameTruthOf(i));
+  return t;
+}
+
+Status SyntheticSource::Next(Frame* frame, bool* end_of_stream) {
+  *end_of_stream = next_ >= capture_->frames();
+  if (*end_of_stream) return Status::Ok();
+  *frame = capture_->RenderFrame(next_++);
+  return Status::Ok();
+}
+
+std::string SyntheticSource::Describe() const {
+  const CameraModel& c = capture_->renderer().camera();
+  return "synthetic: " + capture_->scene().name + ", " + std::to_string(c.width) + "x" +
+         std::to_string(c.height) + ", " + std::to_string(capture_->frames()) + " frames, seed " +
+         std::to_string(capture_->seed());
+}
+
+}  // namespace pif
