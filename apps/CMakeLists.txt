@@ -11,6 +11,7 @@ pif_add_library(pif_commands
     commands.cc
     bench_relight.cc
     cmd_bench.cc
+    cmd_render.cc
     cmd_run.cc
     cmd_version.cc
     pipeline.cc
