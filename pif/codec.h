@@ -1,0 +1,137 @@
+#pragma once
+// The inter-pixel codec of the SH maps (Wong et al.: neighbouring pixels have similar SH
+// coefficients, so each map is an image): 8x8 orthonormal DCT, uniform quantisation with a step per
+// map chosen by rate control, zig-zag order. Entropy coding (zstd) and the file are in pif/io.
+//
+// Why one common step: with an orthonormal SH basis over the relighting domain and an orthonormal
+// DCT, the relit MSE averaged over lights is the coefficient MSE summed over maps (Parseval), so at
+// high rate the MSE-optimal allocation is one step for every map and frequency (reverse
+// water-filling). kCommon is the default; the per-map rules exist to measure that claim.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pif/image.h"
+
+namespace pif {
+
+// How the per-map quantisation steps relate to the common scale s.
+enum class StepRule {
+  kCommon,       // step_k = s for every map (MSE-optimal for an orthonormal basis)
+  kPerMapRange,  // step_k = s * range_k / mean range (per-plane 8-bit scaling of RTI files)
+  kPerMapStd,    // step_k = s * std_k / mean std
+};
+
+// Name of a step rule ("common", "per_map_range", "per_map_std").
+const char* StepRuleName(StepRule rule);
+
+// Options of the codec's encoder and rate control.
+struct CodecOptions {
+  // 1..100: common step s = peak * 0.01 * 2^((50 - quality) / 6); +6 halves the step (~ +6 dB).
+  double quality = 50.0;
+  // > 0: search s so the relit PSNR at the test lights reaches this (dB); overrides quality.
+  double target_psnr_db = 0.0;
+  // > 0: search s so the encoded size is at most this (bytes); needs a size function. Overrides
+  // quality; exclusive with target_psnr_db.
+  int64_t target_bytes = 0;
+  // Step of each map relative to the common scale.
+  StepRule step_rule = StepRule::kCommon;
+  // Quantiser rounding offset in steps: q = sign(x) floor(|x|/step + rounding); 0.5 = nearest.
+  double rounding = 0.5;
+  // Peak for PSNR (radiance unit); 0 = the largest relit value of the input at the test lights.
+  double peak = 0.0;
+  // Worker threads (over maps).
+  int threads = 2;
+
+  // False with the violated rule in *why.
+  bool Check(std::string* why) const;
+};
+
+// A per-pixel mask: width * height bytes, nonzero = the pixel belongs to the scene. Blocks with no
+// scene pixel are not coded at all; scene-less pixels of partial blocks are filled with the block's
+// scene mean before the DCT (cheap to code) and decode to 0.
+using PixelMask = std::vector<uint8_t>;
+
+// DCT coefficients (float) or quantised values (int32) of every map, in one layout: map index
+// c * ShCount(lmax) + k; per map blocks_x * blocks_y blocks in raster order, 64 values per block in
+// zig-zag order. Edge blocks are padded by replicating the last row/column.
+template <typename T>
+struct BlockMaps {
+  int width = 0;
+  int height = 0;
+  int channels = 0;
+  int lmax = 0;
+  std::vector<uint8_t> coded_blocks;  // per block: 1 = coded; 0 = outside the mask, all values 0
+  std::vector<std::vector<T>> maps;   // per map: blocks * 64 values
+
+  int blocks_x() const { return (width + 7) / 8; }
+  int blocks_y() const { return (height + 7) / 8; }
+  int block_count() const { return blocks_x() * blocks_y(); }
+  int map_count() const { return channels * ShCount(lmax); }
+};
+
+// Quantised maps plus their steps: the codec's lossless payload.
+struct QuantisedMaps : BlockMaps<int32_t> {
+  std::vector<float> steps;  // per map: radiance unit per quantum
+};
+
+// What the encoder chose and reached.
+struct CodecReport {
+  std::string mode;             // "quality", "target_psnr" or "target_bytes"
+  std::string step_rule;        // StepRuleName of the rule used
+  double step = 0.0;            // common scale s (radiance unit)
+  double peak = 0.0;            // PSNR peak used (radiance unit)
+  double mse = 0.0;             // relit MSE at the test lights, decoded vs input (radiance^2)
+  double psnr_db = 0.0;         // 10 log10(peak^2 / mse); +inf if mse == 0
+  double nonzero_fraction = 0;  // quantised values != 0, over coded values
+  int64_t bytes = -1;           // size from the size function, -1 if none was given
+  int iterations = 0;           // rate-control evaluations
+  bool target_reached = true;   // false if a PSNR or byte target could not be met
+  int test_lights = 0;          // rows of the test basis (0 = sphere mean, no basis)
+};
+
+// Encoded size of quantised maps in bytes (pif/io provides the zstd one).
+using SizeFunction = std::function<int64_t(const QuantisedMaps&)>;
+
+// Forward 8x8 DCT of every map (threads over maps). `mask` may be null (all pixels coded).
+// Throws std::invalid_argument if the mask size does not match.
+BlockMaps<float> TransformMaps(const ShMaps& maps, const PixelMask* mask, int threads);
+
+// Quantises DCT maps with one step per map (steps.size() == map_count(), each > 0).
+QuantisedMaps QuantiseMaps(const BlockMaps<float>& dct, const std::vector<float>& steps,
+                           double rounding, int threads);
+
+// Dequantises and inverse-transforms; pixels outside `mask` (may be null) are set to 0.
+ShMaps DecodeShMaps(const QuantisedMaps& q, const PixelMask* mask, int threads);
+
+// Gram matrix G = B^T B / n of a test basis B (n_lights x K, row i = SH values at light i), so
+// that the relit MSE of a coefficient error e is e^T G e. With no basis (null), G = I / (4 pi): the
+// mean over the sphere for an orthonormal basis.
+Eigen::MatrixXd RelitGram(const Eigen::MatrixXd* test_basis, int coeff_count);
+
+// Relit MSE between two map sets of equal size: mean over scene pixels, channels and test lights
+// of the squared difference of the relit values, e^T G e. Throws std::invalid_argument on a size
+// mismatch.
+double RelitMse(const ShMaps& a, const ShMaps& b, const Eigen::MatrixXd& gram,
+                const PixelMask* mask);
+
+// Largest relit value of `maps` at the test lights, over (up to 65536 evenly strided) scene pixels
+// and all channels.
+double RelitPeak(const ShMaps& maps, const Eigen::MatrixXd& test_basis, const PixelMask* mask);
+
+// Encodes SH maps: DCT, rate control (quality, target PSNR or target bytes), quantisation.
+// test_basis: n_lights x ShCount(lmax) SH values at the lights the PSNR is measured at (null: the
+// sphere mean; then options.peak must be > 0). size_fn is needed for target_bytes and fills
+// report->bytes. Throws std::invalid_argument for bad options or mismatched sizes.
+QuantisedMaps EncodeShMaps(const ShMaps& maps, const CodecOptions& options,
+                           const Eigen::MatrixXd* test_basis, const PixelMask* mask,
+                           const SizeFunction& size_fn, CodecReport* report);
+
+// Zeroth-order entropy of the quantised values in bits (sum over maps of count * H(map)): a rate
+// estimate without an entropy coder.
+double EntropyBits(const QuantisedMaps& q);
+
+}  // namespace pif
