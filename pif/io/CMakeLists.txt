@@ -2,4 +2,8 @@
 pif_add_library(pif_io
   SRCS
     atomic_file.cc
-  DEPS pif_core nlohmann_json::nlohmann_json)
+    crc32.cc
+    pif_file.cc
+    pif_read.cc
+    pif_tile_coding.cc
+  DEPS pif_core nlohmann_json::nlohmann_json zstd::libzstd_shared)
