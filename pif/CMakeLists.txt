@@ -4,6 +4,8 @@ pif_add_library(pif_core
     codec.cc
     dct.cc
     image.cc
+    sh.cc
+    sph_grid.cc
     util/progress.cc
     util/random.cc
     util/status.cc
