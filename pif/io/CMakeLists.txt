@@ -3,7 +3,8 @@ pif_add_library(pif_io
   SRCS
     atomic_file.cc
     crc32.cc
+    exr_maps.cc
     pif_file.cc
     pif_read.cc
     pif_tile_coding.cc
-  DEPS pif_core nlohmann_json::nlohmann_json zstd::libzstd_shared)
+  DEPS pif_core nlohmann_json::nlohmann_json zstd::libzstd_shared OpenEXR::OpenEXR)
