@@ -1,2 +1,12 @@
 # Layer 3: camera intrinsics, spheres, table plane, radiometry (issue "Calibration").
-pif_add_library(pif_calibration DEPS pif_core Ceres::ceres ${OpenCV_LIBS})
+pif_add_library(pif_calibration
+  SRCS
+    board.cc
+    camera.cc
+    radiometry.cc
+    rig.cc
+    sphere_calibration.cc
+    sphere_fit.cc
+    sphere_geometry.cc
+    table_plane.cc
+  DEPS pif_core pif_io Ceres::ceres ${OpenCV_LIBS} nlohmann_json::nlohmann_json)

@@ -1,0 +1,71 @@
+#pragma once
+// Camera intrinsics from chessboard views (OpenCV's calibrateCamera, Zhang 2000), with per-view
+// errors and bad views rejected; the pose of a board lying on the table.
+
+#include <Eigen/Geometry>
+#include <opencv2/core/mat.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "calibration/camera.h"
+#include "pif/util/status.h"
+
+namespace pif {
+
+// A chessboard: inner corners cols x rows, square side in metres.
+struct BoardSpec {
+  int cols = 9;             // inner corners along a row
+  int rows = 6;             // inner corners along a column
+  double square_m = 0.025;  // square side, metres
+
+  bool Check(std::string* why) const;
+  // The corners in the board frame (z = 0), row by row, the order OpenCV detects them in.
+  std::vector<Eigen::Vector3d> ObjectPoints() const;
+};
+
+// The inner corners of a chessboard in an 8-bit grey image, refined to sub-pixel accuracy; nullopt
+// if the whole board is not found.
+std::optional<std::vector<Eigen::Vector2d>> DetectChessboard(const cv::Mat& gray8,
+                                                             const BoardSpec& board);
+
+// One view of the board: which frame it came from and its corners in pixels.
+struct BoardView {
+  int frame = 0;
+  std::vector<Eigen::Vector2d> corners_px;
+};
+
+// Options of CalibrateCameraFromBoard.
+struct CameraCalibrationOptions {
+  int min_views = 4;             // views needed after rejection
+  double max_view_rms_px = 1.0;  // a view with a larger RMS reprojection error is rejected...
+  double reject_factor = 3.0;    // ...when it is also this many times the median view RMS
+  bool fix_k3 = true;            // hold k3 at 0 (the usual choice for non-fisheye lenses)
+  bool fix_tangential = false;   // hold p1, p2 at 0
+
+  bool Check(std::string* why) const;
+};
+
+// The outcome of a board calibration.
+struct CameraCalibrationResult {
+  Camera camera;                                  // intrinsics, distortion, their std, rms_px
+  std::vector<int> used_frames;                   // frames of the views kept
+  std::vector<double> view_rms_px;                // RMS reprojection error of each kept view
+  std::vector<int> rejected_frames;               // frames of the views rejected
+  std::vector<Eigen::Isometry3d> cam_from_board;  // pose of each kept view
+
+  std::string BriefReport() const;
+};
+
+// Calibrates intrinsics and distortion from board views of a width x height camera. Fails
+// (InvalidInput) when fewer than options.min_views views remain.
+Status CalibrateCameraFromBoard(const std::vector<BoardView>& views, const BoardSpec& board,
+                                int width_px, int height_px,
+                                const CameraCalibrationOptions& options,
+                                CameraCalibrationResult* result);
+
+// The pose of the board in one view for a known camera (OpenCV solvePnP, iterative).
+Eigen::Isometry3d BoardPose(const Camera& camera, const BoardSpec& board,
+                            const std::vector<Eigen::Vector2d>& corners_px);
+
+}  // namespace pif

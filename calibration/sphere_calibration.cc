@@ -1,0 +1,215 @@
+#include "calibration/sphere_calibration.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "calibration/sphere_residuals.h"
+#include "calibration/table_plane.h"
+
+namespace pif {
+
+bool SphereCalibrationOptions::Check(std::string* why) const {
+  if (!edge.Check(why) || !refine.Check(why)) return false;
+  if (outline_iterations < 1) return *why = "sphere.outline_iterations must be >= 1", false;
+  if (!(final_search_px > 0)) return *why = "sphere.final_search_px must be > 0", false;
+  if (!(outlier_sampson_px > 0)) return *why = "sphere.outlier_sampson_px must be > 0", false;
+  if (!(min_edge_fraction > 0 && min_edge_fraction <= 1)) {
+    return *why = "sphere.min_edge_fraction must be in (0, 1]", false;
+  }
+  return true;
+}
+
+std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& frames,
+                                                const SphereCalibrationOptions& options,
+                                                Ellipse* guess) {
+  EdgeOptions edge = options.edge;
+  std::vector<Eigen::Vector2d> points;
+  for (int round = 0; round < options.outline_iterations; ++round) {
+    points.clear();
+    for (const cv::Mat& f : frames) {
+      const auto p = FindSilhouetteEdges(f, *guess, edge);
+      points.insert(points.end(), p.begin(), p.end());
+    }
+    const std::optional<Ellipse> fit = FitEllipseDirect(points);
+    if (!fit) return {};
+    std::vector<Eigen::Vector2d> kept;
+    for (const auto& p : points) {
+      if (EllipseSampsonDistance(*fit, p) <= options.outlier_sampson_px) kept.push_back(p);
+    }
+    points = std::move(kept);
+    const std::optional<Ellipse> refit = FitEllipseDirect(points);
+    if (!refit) return {};
+    *guess = *refit;
+    edge.search_px = std::min(edge.search_px, options.final_search_px);
+    edge.step_px = std::min(edge.step_px, edge.search_px);
+  }
+  return points;
+}
+
+namespace {
+
+std::string Name(size_t i) { return "sphere " + std::to_string(i + 1); }
+
+// The axis-aligned half-extent of an ellipse.
+Eigen::Vector2d HalfExtent(const Ellipse& e) {
+  const double c = std::cos(e.angle_rad), s = std::sin(e.angle_rad);
+  const double a = e.semi_major_px, b = e.semi_minor_px;
+  return {std::hypot(a * c, b * s), std::hypot(a * s, b * c)};
+}
+
+Status CheckLayout(const Camera& camera, const std::vector<SphereGuess>& guesses,
+                   const SphereCalibrationOptions& options) {
+  const double margin = options.edge.search_px + 1;
+  for (size_t i = 0; i < guesses.size(); ++i) {
+    const Ellipse& e = guesses[i].outline_px;
+    const Eigen::Vector2d h = HalfExtent(e);
+    if (e.center_px.x() - h.x() < margin || e.center_px.y() - h.y() < margin ||
+        e.center_px.x() + h.x() > camera.width_px - 1 - margin ||
+        e.center_px.y() + h.y() > camera.height_px - 1 - margin) {
+      return Status::InvalidInput(Name(i) +
+                                  " is cut by the image border; move it fully into the frame");
+    }
+    for (size_t j = 0; j < i; ++j) {
+      const Ellipse& f = guesses[j].outline_px;
+      // Conservative: the gap between the bounding circles of the two outlines.
+      const double gap = (e.center_px - f.center_px).norm() - e.semi_major_px - f.semi_major_px;
+      if (gap < options.min_gap_px) {
+        return Status::InvalidInput(Name(j) + " and " + Name(i) +
+                                    " touch or overlap in the image; move them apart");
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+// Orthographic cameras see circles: centre (x, y) in metres (or pixel units), z = 0.
+RigSphere OrthographicSphere(const Camera& camera, const Ellipse& e, const SphereGuess& g) {
+  RigSphere s;
+  s.kind = g.kind;
+  s.ellipse = e;
+  s.center_in_cam = Eigen::Vector3d((e.center_px.x() - camera.cx_px) / camera.fx_px,
+                                    (e.center_px.y() - camera.cy_px) / camera.fy_px, 0);
+  s.radius = g.radius.value_or(0.5 * (e.semi_major_px + e.semi_minor_px) / camera.fx_px);
+  s.radius_known = g.radius.has_value();
+  return s;
+}
+
+}  // namespace
+
+Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames,
+                        const std::vector<SphereGuess>& guesses,
+                        const SphereCalibrationOptions& options,
+                        const std::optional<Plane>& known_plane, SphereCalibration* out) {
+  std::string why;
+  if (!options.Check(&why)) return Status::InvalidInput(why);
+  if (guesses.empty())
+    return Status::InvalidInput("no sphere to calibrate; give a mask or positions");
+  if (frames.empty()) return Status::InvalidInput("no frames given for the sphere calibration");
+  for (const cv::Mat& f : frames) {
+    if (f.cols != camera.width_px || f.rows != camera.height_px) {
+      return Status::InvalidInput("frame is " + std::to_string(f.cols) + "x" +
+                                  std::to_string(f.rows) + " but the camera is " +
+                                  std::to_string(camera.width_px) + "x" +
+                                  std::to_string(camera.height_px) +
+                                  "; use frames of the calibrated camera or recalibrate it");
+    }
+  }
+  Status layout = CheckLayout(camera, guesses, options);
+  if (!layout.ok()) return layout;
+
+  // Edges and outlines.
+  std::vector<std::vector<Eigen::Vector2d>> edges;
+  std::vector<Ellipse> outlines;
+  for (size_t i = 0; i < guesses.size(); ++i) {
+    Ellipse e = guesses[i].outline_px;
+    edges.push_back(CollectSphereEdges(frames, options, &e));
+    const double needed = options.min_edge_fraction * options.edge.rays * frames.size();
+    if (edges.back().size() < needed) {
+      return Status::InvalidInput(Name(i) + ": silhouette edge found on only " +
+                                  std::to_string(edges.back().size()) + " of " +
+                                  std::to_string(options.edge.rays * frames.size()) +
+                                  " search lines; improve contrast against the table or the mask");
+    }
+    outlines.push_back(e);
+  }
+  *out = SphereCalibration();
+  if (camera.projection == Projection::kOrthographic) {
+    for (size_t i = 0; i < guesses.size(); ++i) {
+      out->spheres.push_back(OrthographicSphere(camera, outlines[i], guesses[i]));
+    }
+    out->summary.converged = true;
+    return Status::Ok();
+  }
+
+  // Initial 3-D spheres and the plane.
+  std::vector<SphereState> states(guesses.size());
+  std::vector<Eigen::Vector3d> known_centres;
+  std::vector<double> known_radii;
+  for (size_t i = 0; i < guesses.size(); ++i) {
+    if (!guesses[i].radius) continue;
+    const auto s = InitialSphere(camera, edges[i], guesses[i].radius, nullptr);
+    if (!s) return Status::InvalidInput(Name(i) + ": the outline is not the image of a sphere");
+    states[i] = *s;
+    states[i].on_plane = guesses[i].on_plane;
+    if (guesses[i].on_plane) {
+      known_centres.push_back(s->center_in_cam);
+      known_radii.push_back(s->radius);
+    }
+  }
+  std::optional<Plane> plane = known_plane;
+  SphereRefineOptions refine = options.refine;
+  refine.plane_mode = known_plane ? PlaneMode::kFixed : PlaneMode::kNone;
+  if (!known_plane && known_centres.size() >= 3) {
+    plane = FitPlaneToSpheres(known_centres, known_radii);
+    if (plane) refine.plane_mode = PlaneMode::kEstimate;
+  }
+  for (size_t i = 0; i < guesses.size(); ++i) {
+    if (guesses[i].radius) continue;
+    if (!plane || !guesses[i].on_plane) {
+      return Status::InvalidInput(Name(i) +
+                                  " has no radius and no table plane to infer it from; give its "
+                                  "radius, 3 spheres of known radius, or a board on the table");
+    }
+    const auto s = InitialSphere(camera, edges[i], std::nullopt, &*plane);
+    if (!s) return Status::InvalidInput(Name(i) + ": the outline does not meet the table plane");
+    states[i] = *s;
+  }
+  Plane plane_state = plane.value_or(Plane());
+  out->summary = RefineSpheres(camera, edges, refine, &states, &plane_state);
+  if (!out->summary.usable()) {
+    return Status::Internal("sphere refinement did not converge: " + out->summary.message);
+  }
+  for (size_t i = 0; i < states.size(); ++i) {
+    RigSphere s;
+    s.kind = guesses[i].kind;
+    s.center_in_cam = states[i].center_in_cam;
+    s.radius = states[i].radius;
+    s.radius_known = states[i].radius_known;
+    s.center_cov = states[i].center_cov;
+    s.radius_std = states[i].radius_std;
+    s.ellipse = SphereImageEllipse(camera.K(), s.center_in_cam, s.radius).value_or(outlines[i]);
+    double sum2 = 0;
+    for (const auto& p : edges[i]) {
+      double r;
+      SilhouetteResidual(PixelToRay(camera, p).dir_in_cam, camera.fx_px)(s.center_in_cam.data(),
+                                                                         &s.radius, &r);
+      sum2 += r * r;
+    }
+    s.fit_rms_px = std::sqrt(sum2 / edges[i].size());
+    out->spheres.push_back(s);
+  }
+  if (refine.plane_mode != PlaneMode::kNone) {
+    RigTable t;
+    t.plane = plane_state;
+    Eigen::Vector3d hint = Eigen::Vector3d::Zero();
+    for (const SphereState& s : states) hint += s.center_in_cam;
+    t.cam_from_table = CamFromTable(plane_state, hint / states.size());
+    t.normal_std_deg = out->summary.plane_normal_std_rad * 180 / M_PI;
+    t.distance_std = out->summary.plane_distance_std;
+    t.source = known_plane ? "board" : "spheres";
+    out->table = t;
+  }
+  return Status::Ok();
+}
+
+}  // namespace pif

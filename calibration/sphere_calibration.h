@@ -1,0 +1,61 @@
+#pragma once
+// Sphere calibration from frames: silhouette edges around each guessed outline (pooled over the
+// frames), the ellipse each sphere projects to, the 3-D centres from known radii (or radii from the
+// table plane), all refined together with the plane in Ceres. Bad input is reported, never fitted.
+
+#include <opencv2/core/mat.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "calibration/rig.h"
+#include "calibration/sphere_fit.h"
+
+namespace pif {
+
+// A sphere to calibrate: its rough outline (distorted pixels), radius if known, what it is.
+struct SphereGuess {
+  Ellipse outline_px;            // within a few pixels of the silhouette
+  std::optional<double> radius;  // metres; nullopt: solve for it from the table plane
+  SphereKind kind = SphereKind::kUnknown;
+  bool on_plane = true;  // the sphere rests on the table
+};
+
+// Options of CalibrateSpheres.
+struct SphereCalibrationOptions {
+  EdgeOptions edge;                 // first edge search around the guesses
+  SphereRefineOptions refine;       // the joint Ceres refinement
+  int outline_iterations = 2;       // edge search / ellipse fit rounds before the 3-D fit
+  double final_search_px = 2.0;     // half-length of the search lines after the first round
+  double outlier_sampson_px = 1.0;  // edge points farther than this from the fitted ellipse drop
+  double min_edge_fraction = 0.5;   // of the search lines that must find the edge, per frame
+  double min_gap_px = 2.0;          // two outlines closer than this are "touching"
+
+  bool Check(std::string* why) const;
+};
+
+// The spheres (and the table, when it is estimated or given) of a calibration.
+struct SphereCalibration {
+  std::vector<RigSphere> spheres;
+  std::optional<RigTable> table;
+  SphereRefineSummary summary;
+};
+
+// Calibrates spheres in `frames` (CV_32FC1, one static camera) of `camera`. `known_plane` (e.g.
+// from a board) holds the plane fixed; otherwise the plane is estimated when >= 3 known-radius
+// spheres rest on it. InvalidInput with one line naming the sphere for: a frame of the wrong size,
+// a sphere cut by the image border, two spheres touching, an edge not found, an unknown radius
+// without a plane.
+Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames,
+                        const std::vector<SphereGuess>& guesses,
+                        const SphereCalibrationOptions& options,
+                        const std::optional<Plane>& known_plane, SphereCalibration* out);
+
+// Collects the silhouette edges of one sphere over all frames, starting from `guess` and re-fitting
+// the outline each round; returns the edge points and updates `guess` to the final ellipse fitted
+// to them (distorted pixels). The points left after the outlier cut, possibly few.
+std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& frames,
+                                                const SphereCalibrationOptions& options,
+                                                Ellipse* guess);
+
+}  // namespace pif
