@@ -227,7 +227,8 @@ Eigen::Vector3d Renderer::EmitterOver(const Ray& ray, double t_surface, const Li
 Eigen::Vector3d Renderer::Compose(const Ray& ray, const SurfaceHit& hit, const Lighting& lighting,
                                   int depth, const uint64_t* masks, const Secondary* cached) const {
   double coverage = 0.0;
-  const Eigen::Vector3d emit = EmitterOver(ray, hit.valid ? hit.t : kInf, lighting, &coverage);
+  Eigen::Vector3d emit = Eigen::Vector3d::Zero();
+  if (depth == 0) emit = EmitterOver(ray, hit.valid ? hit.t : kInf, lighting, &coverage);
   Eigen::Vector3d base;
   if (!hit.valid) {
     base = lighting.directional ? Eigen::Vector3d::Zero() : EnvironmentRadiance(ray.d);
@@ -361,7 +362,54 @@ PlanarImage Renderer::Render(const Lighting& lighting) const {
       }
     }
   }
+  AddEmitterReflections(lighting, &image);
   return image;
+}
+
+void Renderer::AddEmitterReflections(const Lighting& lighting, PlanarImage* image) const {
+  if (lighting.directional || !scene_.nuisances.emitter_visible) return;
+  const HandheldLight& l = scene_.light;
+  const double weight = 1.0 / static_cast<double>(lighting.samples.size());
+  const Eigen::Vector3d colour = l.intensity_w_sr / l.intensity_w_sr.maxCoeff();
+  const double mean_radiance = 0.5 * l.emitter_radiance;  // mean of the limb-darkened disc
+  const int reach = static_cast<int>(std::ceil(5.0 * kPsfSigmaPx));
+  for (const LightState& s : lighting.samples) {
+    const Eigen::Vector3d& light = s.position_in_table;
+    for (size_t i = 0; i < scene_.spheres.size(); ++i) {
+      const double mirror = materials_[i + 1].mirror;
+      if (mirror <= 0.0) continue;
+      const Eigen::Vector3d c = scene_.spheres[i].center_in_table;
+      const double r = scene_.spheres[i].radius;
+      const Eigen::Vector3d p = MirrorPoint(c, r, eye_, light);
+      const Eigen::Vector3d n = (p - c) / r;
+      if (n.dot(eye_ - p) <= 0.0 || n.dot(light - p) <= 0.0) continue;
+      const Eigen::Vector3d origin = p + kOffset * n;
+      if (Blocked(origin, eye_, lighting.hand)) continue;
+      if (scene_.nuisances.shadows && Blocked(origin, light, lighting.hand)) continue;
+      auto pixel_of = [&](const Eigen::Vector3d& q) {
+        return camera_.Project(scene_.cam_from_table * MirrorPoint(c, r, eye_, q));
+      };
+      const Eigen::Vector3d axis = (light - p).normalized();
+      const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
+      const double delta = 1e-4;  // metres: finite-difference step of the light position
+      Eigen::Matrix2d jac;
+      jac.col(0) = (pixel_of(light + delta * u) - pixel_of(light - delta * u)) / (2 * delta);
+      jac.col(1) = (pixel_of(light + delta * v) - pixel_of(light - delta * v)) / (2 * delta);
+      const double area_px =
+          std::abs(jac.determinant()) * M_PI * l.emitter_radius_m * l.emitter_radius_m;
+      const Eigen::Vector3d energy = (mirror * mean_radiance * area_px * weight) * colour;
+      const Eigen::Vector2d h = camera_.Project(scene_.cam_from_table * p);
+      const double norm = 1.0 / (2 * M_PI * kPsfSigmaPx * kPsfSigmaPx);
+      const int hx = static_cast<int>(std::round(h.x())), hy = static_cast<int>(std::round(h.y()));
+      for (int y = std::max(0, hy - reach); y <= std::min(camera_.height - 1, hy + reach); ++y) {
+        for (int x = std::max(0, hx - reach); x <= std::min(camera_.width - 1, hx + reach); ++x) {
+          const double d2 = (Eigen::Vector2d(x, y) - h).squaredNorm();
+          const double g = norm * std::exp(-d2 / (2 * kPsfSigmaPx * kPsfSigmaPx));
+          for (int ch = 0; ch < 3; ++ch) image->at(x, y, ch) += static_cast<float>(energy[ch] * g);
+        }
+      }
+    }
+  }
 }
 
 PlanarImage Renderer::RenderDirectional(const Eigen::Vector3d& dir_in_table) const {

@@ -6,6 +6,11 @@
 // Radiometric convention: a point light of intensity I (W/sr) at distance d gives irradiance
 // E = I cos(theta) / d^2; a surface returns radiance f_r * E with f_r = albedo / pi (Lambertian)
 // + specular * (s + 8) / (8 pi) * (n.h)^s (normalized Blinn-Phong). The ideal directional light of
+// The emitter seen in a curved mirror is far smaller than a pixel, so it is not ray traced: its
+// image is added analytically (AddEmitterReflections): the energy of the emitter's reflected image
+// (mirror reflectance * mean emitter radiance * its area in pixels, from the Jacobian of the
+// reflection-law point) spread by a Gaussian lens PSF of sigma kPsfSigmaPx, centred exactly on the
+// projected reflection-law point. The ideal directional light of
 // RenderDirectional() has unit irradiance on a surface facing it, so a Lambertian patch returns
 // albedo * max(0, n.l) / pi (times visibility).
 
@@ -44,6 +49,7 @@ struct SurfaceHit {
 // every Render*() is const and may run concurrently from several threads.
 class Renderer {
  public:
+  static constexpr double kPsfSigmaPx = 0.7;  // lens PSF of the emitter's mirror image, pixels
   // Throws std::invalid_argument if scene.Check() fails.
   explicit Renderer(const Scene& scene);
 
@@ -55,11 +61,14 @@ class Renderer {
 
   // The lighting of frame i of a path: blur samples over [t_i, t_i + exposure] (or the midpoint).
   Lighting FrameLighting(const LightPath& path, int frame) const;
-  // Linear radiance of every pixel (3 planes) under `lighting`.
+  // Linear radiance of every pixel (3 planes) under `lighting`: the traced image (equal to
+  // TraceSample() at each pixel centre) plus AddEmitterReflections().
   PlanarImage Render(const Lighting& lighting) const;
   // Radiance under an ideal directional light of unit irradiance towards `dir_in_table`: the true
   // plenoptic function sample for that direction (no ambient, environment, emitter or hand).
   PlanarImage RenderDirectional(const Eigen::Vector3d& dir_in_table) const;
+  // Adds the emitter's image in every mirror-like sphere (see above) for each light sample.
+  void AddEmitterReflections(const Lighting& lighting, PlanarImage* image) const;
   // Slow reference: radiance of the ray through a sub-pixel position, traced from scratch.
   Eigen::Vector3d TraceSample(const Eigen::Vector2d& pixel, const Lighting& lighting) const;
 

@@ -5,28 +5,6 @@
 
 namespace pif {
 
-Eigen::Vector3d MirrorPoint(const Eigen::Vector3d& c, double r, const Eigen::Vector3d& eye,
-                            const Eigen::Vector3d& light) {
-  const Eigen::Vector3d u = (eye - c).normalized();
-  const Eigen::Vector3d to_light = light - c;
-  Eigen::Vector3d w = to_light - to_light.dot(u) * u;
-  if (w.norm() < 1e-15) return c + r * u;  // light behind the eye: the point facing the eye
-  w.normalize();
-  const double theta_light = std::atan2(to_light.dot(w), to_light.dot(u));
-  auto normal = [&](double th) { return Eigen::Vector3d(std::cos(th) * u + std::sin(th) * w); };
-  auto angle = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    return std::atan2(a.cross(b).norm(), a.dot(b));
-  };
-  double lo = 0.0, hi = theta_light;  // g(lo) < 0 < g(hi)
-  for (int i = 0; i < 200 && hi - lo > 1e-16; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    const Eigen::Vector3d n = normal(mid), p = c + r * n;
-    const double g = angle(n, eye - p) - angle(n, light - p);
-    (g < 0.0 ? lo : hi) = mid;
-  }
-  return c + r * normal(0.5 * (lo + hi));
-}
-
 namespace {
 
 // Points on the circle where the camera's rays touch the sphere (the silhouette), table frame.

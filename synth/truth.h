@@ -65,11 +65,6 @@ struct SceneTruth {
   std::vector<FrameTruth> frames;  // filled by the caller, one per rendered frame
 };
 
-// The point on a sphere where a ray from `eye` reflects to `light` (the reflection law), by
-// bisection in the plane of eye, centre and light. All in one frame, metres.
-Eigen::Vector3d MirrorPoint(const Eigen::Vector3d& center, double radius,
-                            const Eigen::Vector3d& eye, const Eigen::Vector3d& light);
-
 // The static truth of the renderer's scene (frames empty).
 SceneTruth ComputeSceneTruth(const Renderer& renderer);
 // The truth of frame i of a path.
