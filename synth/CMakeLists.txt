@@ -1,6 +1,7 @@
 # The synthetic camera: a ray-traced tabletop rig with known ground truth (issue "The synthetic camera").
 pif_add_library(pif_synth
   SRCS
+    board.cc
     camera_model.cc
     geometry.cc
     light_path.cc

@@ -119,9 +119,8 @@ void ReadCamera(Reader& r, Scene* s) {
           rot.determinant() < 0)
         throw StatusError(
             Status::InvalidInput("camera_pose.cam_from_table rotation is not a rotation"));
-      Eigen::Quaterniond q(rot);
       s->cam_from_table = Eigen::Isometry3d::Identity();
-      s->cam_from_table.linear() = q.normalized().toRotationMatrix();
+      s->cam_from_table.linear() = rot;
       s->cam_from_table.translation() = t;
     } else {
       s->cam_from_table = LookAt(eye, target);

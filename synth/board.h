@@ -1,0 +1,45 @@
+#pragma once
+// A chessboard for camera calibration, rendered at any pose through the scene's camera (with its
+// distortion) under uniform light, anti-aliased by supersampling, with its true corner pixels.
+// Board frame: origin at the first inner corner, x along columns, y along rows, z into the board.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "pif/image.h"
+#include "synth/camera_model.h"
+
+namespace pif {
+
+// A chessboard of squares_x x squares_y squares; (squares_x-1) x (squares_y-1) inner corners.
+struct Chessboard {
+  int squares_x = 9;        // squares along x
+  int squares_y = 7;        // squares along y
+  double square_m = 0.025;  // square side, metres
+  double margin_m = 0.02;   // white border around the squares, metres
+  double black = 0.05;      // albedo of black squares
+  double white = 0.85;      // albedo of white squares and border
+  double background = 0.3;  // radiance where the board is not
+  int supersample = 4;      // samples per pixel side (anti-aliasing)
+};
+
+// A rendered board view.
+struct BoardView {
+  PlanarImage radiance;                     // 1 plane: radiance (white square = `white`)
+  std::vector<Eigen::Vector2d> corners_px;  // inner corners row by row, through the distortion;
+                                            // empty entries never happen: off-image corners are
+                                            // listed with their (outside) pixel
+  std::vector<Eigen::Vector3d> corners_in_board;  // metres, z = 0
+};
+
+// Renders `board` seen by `camera` at pose cam_from_board.
+BoardView RenderBoard(const CameraModel& camera, const Chessboard& board,
+                      const Eigen::Isometry3d& cam_from_board);
+
+// A pose of the board centre at `distance_m` in front of the camera, tilted by (tilt_x_rad,
+// tilt_y_rad) and offset laterally by (dx_m, dy_m): a helper to sweep many calibration views.
+Eigen::Isometry3d BoardPose(const Chessboard& board, double distance_m, double tilt_x_rad,
+                            double tilt_y_rad, double dx_m, double dy_m);
+
+}  // namespace pif
