@@ -140,7 +140,8 @@ TEST(RenderCommand, WritesFramesAndTruth) {
 TEST(RenderCommand, BadInputIsOneLine) {
   std::ostringstream out, err;
   EXPECT_EQ(RunPif({"pif", "render", "/nonexistent/scene.json", "--out", "/tmp/x"}, out, err), 2);
-  EXPECT_EQ(std::count(err.str().begin(), err.str().end(), '\n'), 1) << err.str();
+  const std::string message = err.str();
+  EXPECT_EQ(std::count(message.begin(), message.end(), '\n'), 1) << message;
   std::ostringstream out2, err2;
   EXPECT_EQ(RunPif({"pif", "render"}, out2, err2), 2);
 }
