@@ -10,6 +10,9 @@ pif_add_library(pif_commands
     run_pif.cc
     commands.cc
     cmd_bench.cc
+    cmd_bench_codec.cc
+    cmd_info.cc
+    codec_bench_scene.cc
     cmd_run.cc
     cmd_version.cc
     pipeline.cc

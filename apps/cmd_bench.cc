@@ -6,8 +6,13 @@
 
 namespace pif {
 
+std::unique_ptr<Command> MakeBenchCodecCommand();
+
 const std::vector<CommandInfo>& BenchTable() {
-  static const std::vector<CommandInfo> table = {};
+  static const std::vector<CommandInfo> table = {
+      {"codec", "SH-map codec: bytes, held-out relit PSNR, encode/decode time per quality",
+       MakeBenchCodecCommand},
+  };
   return table;
 }
 

@@ -1,6 +1,7 @@
 #include "pif/codec.h"
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -206,11 +207,91 @@ ShMaps DecodeShMaps(const QuantisedMaps& q, const PixelMask* mask, int threads) 
         for (int u = 0; u < 8 && bx * 8 + u < q.width; ++u)
           plane[static_cast<size_t>(by * 8 + v) * q.width + bx * 8 + u] = block[v * 8 + u];
     }
-    if (mask != nullptr)
-      for (size_t i = 0; i < out.coeffs.plane_size(); ++i)
-        if (!(*mask)[i]) plane[i] = 0.0f;
   });
+  if (!q.colour_matrix.empty()) ApplyColourMatrix(q.colour_matrix, true, &out, threads);
+  if (!q.coeff_matrix.empty()) {
+    const int k = q.lmax >= 0 ? ShCount(q.lmax) : 0;
+    if (q.coeff_matrix.size() != static_cast<size_t>(k) * k)
+      throw std::invalid_argument("DecodeShMaps: coefficient matrix is not K x K");
+    ApplyCoeffMatrix(Eigen::Map<const Eigen::Matrix<float, -1, -1, Eigen::RowMajor>>(
+                         q.coeff_matrix.data(), k, k),
+                     &out, threads);
+  }
+  if (mask != nullptr)
+    for (int p = 0; p < out.coeffs.planes(); ++p)
+      for (size_t i = 0; i < out.coeffs.plane_size(); ++i)
+        if (!(*mask)[i]) out.coeffs.plane(p)[i] = 0.0f;
   return out;
+}
+
+void WhiteningMatrices(const Eigen::MatrixXd& gram, double floor, std::vector<float>* decode,
+                       Eigen::MatrixXd* encode) {
+  const int k = static_cast<int>(gram.rows());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(gram);
+  const double top = std::max(eig.eigenvalues().maxCoeff(), 1e-300);
+  Eigen::MatrixXd d = eig.eigenvectors();
+  for (int j = 0; j < k; ++j) d.col(j) /= std::sqrt(std::max(eig.eigenvalues()[j], floor * top));
+  decode->resize(static_cast<size_t>(k) * k);
+  Eigen::MatrixXd d_float(k, k);
+  for (int r = 0; r < k; ++r)
+    for (int c = 0; c < k; ++c) d_float(r, c) = (*decode)[r * k + c] = static_cast<float>(d(r, c));
+  *encode = d_float.inverse();
+}
+
+void ApplyCoeffMatrix(const Eigen::MatrixXf& m, ShMaps* maps, int threads) {
+  const int k = maps->coeff_count();
+  if (m.rows() != k || m.cols() != k)
+    throw std::invalid_argument("ApplyCoeffMatrix: matrix is not K x K");
+  // Planes c*K .. c*K+K-1 form a column-major (pixels x K) matrix X; the result is X m^T.
+  constexpr size_t kChunk = 8192;
+  const size_t pixels = maps->coeffs.plane_size();
+  const int chunks = static_cast<int>((pixels + kChunk - 1) / kChunk);
+  ParallelFor(maps->channels * chunks, threads, [&](int job) {
+    const int c = job / chunks;
+    const size_t start = static_cast<size_t>(job % chunks) * kChunk;
+    const size_t n = std::min(kChunk, pixels - start);
+    Eigen::Map<Eigen::MatrixXf, 0, Eigen::OuterStride<>> x(maps->map(c, 0) + start, n, k,
+                                                           Eigen::OuterStride<>(pixels));
+    const Eigen::MatrixXf y = x * m.transpose();
+    x = y;
+  });
+}
+
+std::vector<float> KltColourMatrix(const ShMaps& maps, const PixelMask* mask) {
+  CheckMask(mask, maps.width(), maps.height());
+  const int n = maps.channels;
+  Eigen::MatrixXd moment = Eigen::MatrixXd::Zero(n, n);
+  for (int k = 0; k < maps.coeff_count(); ++k)
+    for (size_t i = 0; i < maps.coeffs.plane_size(); ++i) {
+      if (!InMask(mask, i)) continue;
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b <= a; ++b) moment(a, b) += double(maps.map(a, k)[i]) * maps.map(b, k)[i];
+    }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(moment.selfadjointView<Eigen::Lower>());
+  std::vector<float> m(n * n);
+  for (int r = 0; r < n; ++r) {  // eigenvalues ascend: row 0 = the largest
+    Eigen::VectorXd v = eig.eigenvectors().col(n - 1 - r);
+    if (v.sum() < 0) v = -v;  // a deterministic sign
+    for (int c = 0; c < n; ++c) m[r * n + c] = static_cast<float>(v[c]);
+  }
+  return m;
+}
+
+void ApplyColourMatrix(const std::vector<float>& m, bool transpose, ShMaps* maps, int threads) {
+  const int n = maps->channels;
+  if (m.size() != static_cast<size_t>(n) * n)
+    throw std::invalid_argument("ApplyColourMatrix: matrix is not channels x channels");
+  ParallelFor(maps->coeff_count(), threads, [&](int k) {
+    std::vector<float> in(n);
+    for (size_t i = 0; i < maps->coeffs.plane_size(); ++i) {
+      for (int c = 0; c < n; ++c) in[c] = maps->map(c, k)[i];
+      for (int r = 0; r < n; ++r) {
+        float acc = 0;
+        for (int c = 0; c < n; ++c) acc += (transpose ? m[c * n + r] : m[r * n + c]) * in[c];
+        maps->map(r, k)[i] = acc;
+      }
+    }
+  });
 }
 
 Eigen::MatrixXd RelitGram(const Eigen::MatrixXd* test_basis, int coeff_count) {
@@ -288,9 +369,10 @@ double EntropyBits(const QuantisedMaps& q) {
   return bits;
 }
 
-QuantisedMaps EncodeShMaps(const ShMaps& maps, const CodecOptions& options,
+QuantisedMaps EncodeShMaps(const ShMaps& input, const CodecOptions& options,
                            const Eigen::MatrixXd* test_basis, const PixelMask* mask,
                            const SizeFunction& size_fn, CodecReport* report) {
+  const ShMaps& maps = input;  // the decoder output is compared with this
   std::string why;
   if (!options.Check(&why)) throw std::invalid_argument("codec options: " + why);
   if (options.target_bytes > 0 && !size_fn)
@@ -301,8 +383,30 @@ QuantisedMaps EncodeShMaps(const ShMaps& maps, const CodecOptions& options,
   const Eigen::MatrixXd gram = RelitGram(test_basis, maps.coeff_count());
   double peak = options.peak > 0 ? options.peak : RelitPeak(maps, *test_basis, mask);
   if (!(peak > 0) || !std::isfinite(peak)) peak = 1.0;  // black or empty scene: any scale works
-  const BlockMaps<float> dct = TransformMaps(maps, mask, options.threads);
-  const std::vector<double> w = RuleWeights(maps, mask, options.step_rule);
+  // The colour rotation is orthonormal: the relit MSE of the rotated maps is that of the input.
+  std::vector<float> colour;
+  ShMaps rotated;
+  if (options.colour_transform == ColourTransform::kKlt && maps.channels > 1) {
+    colour = KltColourMatrix(maps, mask);
+    rotated = maps;
+    ApplyColourMatrix(colour, false, &rotated, options.threads);
+  }
+  // Whitening by the test lights' Gram matrix: the coded coefficients are orthonormal there.
+  std::vector<float> coeff_decode;
+  Eigen::MatrixXd coded_gram = gram;  // relit MSE of an error in the coded coefficients
+  if (options.whiten && test_basis != nullptr) {
+    Eigen::MatrixXd encode;
+    WhiteningMatrices(gram, options.whiten_floor, &coeff_decode, &encode);
+    if (colour.empty()) rotated = maps;
+    ApplyCoeffMatrix(encode.cast<float>(), &rotated, options.threads);
+    const Eigen::MatrixXd d = Eigen::Map<const Eigen::Matrix<float, -1, -1, Eigen::RowMajor>>(
+                                  coeff_decode.data(), gram.rows(), gram.rows())
+                                  .cast<double>();
+    coded_gram = d.transpose() * gram * d;
+  }
+  const ShMaps& to_code = colour.empty() && coeff_decode.empty() ? maps : rotated;
+  const BlockMaps<float> dct = TransformMaps(to_code, mask, options.threads);
+  const std::vector<double> w = RuleWeights(to_code, mask, options.step_rule);
   const int k_count = maps.coeff_count();
   const double norm =
       static_cast<double>(std::max<size_t>(1, SceneCount(mask, maps.coeffs.plane_size()))) *
@@ -313,12 +417,18 @@ QuantisedMaps EncodeShMaps(const ShMaps& maps, const CodecOptions& options,
     for (size_t p = 0; p < w.size(); ++p) steps[p] = static_cast<float>(s * w[p]);
     return steps;
   };
+  auto quantise = [&](double s) {
+    QuantisedMaps q = QuantiseMaps(dct, steps_for(s), options.rounding, options.threads);
+    q.colour_matrix = colour;
+    q.coeff_matrix = coeff_decode;
+    return q;
+  };
   // DCT-domain estimate of the relit MSE (Gram diagonal: rounding errors of maps are uncorrelated).
   auto estimate_mse = [&](double s) {
     std::vector<double> d(dct.map_count());
     ParallelFor(dct.map_count(), options.threads, [&](int p) {
-      d[p] =
-          MapDistortion(dct.maps[p], s * w[p], options.rounding) * gram(p % k_count, p % k_count);
+      d[p] = MapDistortion(dct.maps[p], s * w[p], options.rounding) *
+             coded_gram(p % k_count, p % k_count);
     });
     double sum = 0;
     for (double x : d) sum += x;
@@ -347,7 +457,7 @@ QuantisedMaps EncodeShMaps(const ShMaps& maps, const CodecOptions& options,
     }
     s = std::exp(lo);
     for (int r = 0;; ++r) {
-      q = QuantiseMaps(dct, steps_for(s), options.rounding, options.threads);
+      q = quantise(s);
       mse = exact(q), ++rep.iterations;
       const double got = psnr(mse);
       if (got >= options.target_psnr_db || r == kExactRetries) {
@@ -362,8 +472,7 @@ QuantisedMaps EncodeShMaps(const ShMaps& maps, const CodecOptions& options,
     // Smallest step whose size fits: bytes fall as the step grows.
     auto fits = [&](double log_s) {
       ++rep.iterations;
-      return size_fn(QuantiseMaps(dct, steps_for(std::exp(log_s)), options.rounding,
-                                  options.threads)) <= options.target_bytes;
+      return size_fn(quantise(std::exp(log_s))) <= options.target_bytes;
     };
     rep.target_reached = fits(hi);
     if (rep.target_reached) {
@@ -373,11 +482,11 @@ QuantisedMaps EncodeShMaps(const ShMaps& maps, const CodecOptions& options,
       }
     }
     s = std::exp(hi);
-    q = QuantiseMaps(dct, steps_for(s), options.rounding, options.threads);
+    q = quantise(s);
     mse = exact(q);
   } else {
     rep.mode = "quality";
-    q = QuantiseMaps(dct, steps_for(s), options.rounding, options.threads);
+    q = quantise(s);
     mse = exact(q);
   }
   size_t nonzero = 0, coded = 0;

@@ -28,6 +28,13 @@ enum class StepRule {
 // Name of a step rule ("common", "per_map_range", "per_map_std").
 const char* StepRuleName(StepRule rule);
 
+// Decorrelation of the colour channels before the DCT.
+enum class ColourTransform {
+  kNone,  // code the channels as they are
+  kKlt,   // rotate the channels by the eigenvectors of their second-moment matrix (orthonormal, so
+          // the relit MSE and the optimality of one common step are unchanged)
+};
+
 // Options of the codec's encoder and rate control.
 struct CodecOptions {
   // 1..100: common step s = peak * 0.01 * 2^((50 - quality) / 6); +6 halves the step (~ +6 dB).
@@ -43,6 +50,15 @@ struct CodecOptions {
   double rounding = 0.5;
   // Peak for PSNR (radiance unit); 0 = the largest relit value of the input at the test lights.
   double peak = 0.0;
+  // Colour decorrelation (used when there are 2 or more channels).
+  ColourTransform colour_transform = ColourTransform::kKlt;
+  // With a test basis: code the coefficients in the basis that is orthonormal over the test lights
+  // (whitening by the Gram matrix G = V L V^T: c' = L^1/2 V^T c), where one common step is again
+  // MSE-optimal. A raw SH basis is not orthonormal on a hemisphere of lights.
+  bool whiten = true;
+  // Whitening floor: eigenvalues of G below this fraction of the largest are raised to it, which
+  // bounds the decoder's amplification of quantisation error in directions the lights barely see.
+  double whiten_floor = 1e-4;
   // Worker threads (over maps).
   int threads = 2;
 
@@ -76,7 +92,30 @@ struct BlockMaps {
 // Quantised maps plus their steps: the codec's lossless payload.
 struct QuantisedMaps : BlockMaps<int32_t> {
   std::vector<float> steps;  // per map: radiance unit per quantum
+  // Orthonormal colour rotation M (channels x channels, row-major) applied before the DCT: coded
+  // channel i = sum_j M(i, j) input channel j; the decoder applies M^T. Empty = identity.
+  std::vector<float> colour_matrix;
+  // Coefficient decode matrix D (K x K, row-major, K = ShCount(lmax)): the decoder's SH
+  // coefficients are c_k = sum_j D(k, j) c'_j of the coded ones. Empty = identity.
+  std::vector<float> coeff_matrix;
 };
+
+// The whitening pair of a Gram matrix (pif/codec.h CodecOptions::whiten): decode matrix D =
+// V L^-1/2 as float (row-major) and the encode matrix W = D^-1 (computed from the float D, so
+// encoder and decoder agree exactly). Eigenvalues are floored at floor * the largest.
+void WhiteningMatrices(const Eigen::MatrixXd& gram, double floor, std::vector<float>* decode,
+                       Eigen::MatrixXd* encode);
+
+// Applies a K x K coefficient matrix to every pixel and channel: c_k <- sum_j m(k, j) c_j.
+void ApplyCoeffMatrix(const Eigen::MatrixXf& m, ShMaps* maps, int threads);
+
+// The KLT colour rotation of maps (channels x channels, row-major, rows = eigenvectors of the
+// channels' second-moment matrix over scene pixels and all coefficients, largest first).
+std::vector<float> KltColourMatrix(const ShMaps& maps, const PixelMask* mask);
+
+// Applies a colour matrix (row-major channels x channels) to every pixel and coefficient:
+// out channel i = sum_j m(i, j) in channel j; transpose = true applies m^T.
+void ApplyColourMatrix(const std::vector<float>& m, bool transpose, ShMaps* maps, int threads);
 
 // What the encoder chose and reached.
 struct CodecReport {
@@ -104,7 +143,8 @@ BlockMaps<float> TransformMaps(const ShMaps& maps, const PixelMask* mask, int th
 QuantisedMaps QuantiseMaps(const BlockMaps<float>& dct, const std::vector<float>& steps,
                            double rounding, int threads);
 
-// Dequantises and inverse-transforms; pixels outside `mask` (may be null) are set to 0.
+// Dequantises, inverse-transforms and undoes the colour rotation; pixels outside `mask` (may be
+// null) are set to 0.
 ShMaps DecodeShMaps(const QuantisedMaps& q, const PixelMask* mask, int threads);
 
 // Gram matrix G = B^T B / n of a test basis B (n_lights x K, row i = SH values at light i), so

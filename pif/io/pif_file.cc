@@ -79,6 +79,10 @@ std::string CodePayload(const QuantisedMaps& q, const std::string& encoder_json)
   std::string p;
   bytes::Writer w(&p);
   w.U32(q.map_count());
+  w.U32(static_cast<uint32_t>(q.colour_matrix.size()));
+  for (float m : q.colour_matrix) w.F32(m);
+  w.U32(static_cast<uint32_t>(q.coeff_matrix.size()));
+  for (float m : q.coeff_matrix) w.F32(m);
   for (float s : q.steps) w.F32(s);
   w.Raw(encoder_json);
   return p;
@@ -144,8 +148,10 @@ std::string CodecReportJson(const CodecReport& r) {
 int64_t PifCodedSize(const QuantisedMaps& maps, const PifWriteOptions& write, int tile_blocks) {
   // Signature, HEAD, CODE (steps + report reserve), INDX, IEND, then the TILE chunks.
   const std::vector<std::string> tiles = TileChunks(maps, tile_blocks, write);
-  int64_t size = sizeof(kSignature) + (12 + kHeadBytes) + (12 + 4 + 4 * maps.map_count()) +
-                 kPifReportReserve + (12 + 4 + 14 * tiles.size()) + 12;
+  int64_t size =
+      sizeof(kSignature) + (12 + kHeadBytes) +
+      (12 + 12 + 4 * (maps.colour_matrix.size() + maps.coeff_matrix.size() + maps.map_count())) +
+      kPifReportReserve + (12 + 4 + 14 * tiles.size()) + 12;
   for (const std::string& c : tiles) size += c.size();
   return size;
 }
@@ -167,7 +173,9 @@ PifDataset MakePifDataset(const ShMaps& maps, const PifHeader& header, const Cod
     return PifCodedSize(q, write, header.tile_blocks) + mask_bytes;
   };
   CodecReport rep;
-  ds.maps = EncodeShMaps(maps, options, test_basis, mask, size_fn, &rep);
+  // The size function compresses every tile: only the byte target needs it.
+  ds.maps = EncodeShMaps(maps, options, test_basis, mask,
+                         options.target_bytes > 0 ? size_fn : SizeFunction(), &rep);
   if (mask != nullptr) ds.mask = *mask;
   ds.encoder_json = CodecReportJson(rep);
   if (ds.encoder_json.size() > kPifReportReserve)
@@ -183,7 +191,10 @@ std::string SerializePif(const PifDataset& ds, const PifWriteOptions& write) {
   const QuantisedMaps& q = ds.maps;
   const size_t pixels = static_cast<size_t>(h.width) * h.height;
   if (q.width != h.width || q.height != h.height || q.channels != h.channels || q.lmax != h.lmax ||
-      q.steps.size() != size_t(q.map_count()) || q.maps.size() != size_t(q.map_count()))
+      q.steps.size() != size_t(q.map_count()) || q.maps.size() != size_t(q.map_count()) ||
+      (!q.colour_matrix.empty() && q.colour_matrix.size() != size_t(q.channels * q.channels)) ||
+      (!q.coeff_matrix.empty() &&
+       q.coeff_matrix.size() != size_t(ShCount(q.lmax) * ShCount(q.lmax))))
     throw std::invalid_argument("pif: the coded maps do not match the header");
   if (h.width < 1 || h.height < 1 || h.width > kMaxSide || h.height > kMaxSide || h.channels < 1 ||
       h.channels > kMaxChannels || h.lmax < 0 || h.lmax > kMaxLmax || h.tile_blocks < 1 ||

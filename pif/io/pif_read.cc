@@ -28,6 +28,8 @@ constexpr int64_t kMaxValuesPerFileByte = 1 << 14;
 constexpr uint32_t kMaxChunkBytes = 1u << 30;
 constexpr size_t kHeadBytes = 24;
 constexpr size_t kIndexEntryBytes = 14;
+constexpr float kMaxCoeffMatrixEntry = 1e12f;  // finite; whitening gains are ~1e2 in practice
+constexpr double kOrthonormalTol = 1e-4;       // float32 eigenvectors are orthonormal to ~1e-7
 
 // A chunk found by the scan, with its payload.
 struct Chunk {
@@ -140,6 +142,32 @@ Status ParseCode(const std::string& name, const Chunk& c, PifDataset* ds) {
   uint32_t count = 0;
   if (!r.U32(&count) || count != static_cast<uint32_t>(ds->maps.map_count()))
     return ChunkError(name, c, "map count differs from channels * (lmax+1)^2");
+  uint32_t colour = 0;
+  const uint32_t channels = ds->maps.channels;
+  if (!r.U32(&colour) || (colour != 0 && colour != channels * channels))
+    return ChunkError(name, c, "colour matrix size is neither 0 nor channels^2");
+  ds->maps.colour_matrix.resize(colour);
+  for (float& m : ds->maps.colour_matrix)
+    if (!r.F32(&m) || !(std::abs(m) <= 1.001f))
+      return ChunkError(name, c, "colour matrix entry missing or not in [-1, 1]");
+  // Orthonormal within float rounding: the decoder's M^T must invert M without amplifying error.
+  const std::vector<float>& m = ds->maps.colour_matrix;
+  for (uint32_t a = 0; colour && a < channels; ++a)
+    for (uint32_t b = 0; b < channels; ++b) {
+      double dot = 0;
+      for (uint32_t k = 0; k < channels; ++k)
+        dot += double(m[a * channels + k]) * m[b * channels + k];
+      if (std::abs(dot - (a == b)) > kOrthonormalTol)
+        return ChunkError(name, c, "colour matrix is not orthonormal");
+    }
+  uint32_t coeff = 0;
+  const uint32_t k = ShCount(ds->maps.lmax);
+  if (!r.U32(&coeff) || (coeff != 0 && coeff != k * k))
+    return ChunkError(name, c, "coefficient matrix size is neither 0 nor K^2");
+  ds->maps.coeff_matrix.resize(coeff);
+  for (float& v : ds->maps.coeff_matrix)
+    if (!r.F32(&v) || !(std::abs(v) <= kMaxCoeffMatrixEntry))
+      return ChunkError(name, c, "coefficient matrix entry missing or not finite");
   ds->maps.steps.resize(count);
   for (float& s : ds->maps.steps)
     if (!r.F32(&s) || !(s > 0.0f) || !(s < 1e30f))
