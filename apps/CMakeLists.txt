@@ -12,6 +12,9 @@ pif_add_library(pif_commands
     bench_relight.cc
     cmd_bench.cc
     cmd_render.cc
+    cmd_bench_codec.cc
+    cmd_info.cc
+    codec_bench_scene.cc
     cmd_run.cc
     cmd_version.cc
     pipeline.cc

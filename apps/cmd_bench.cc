@@ -7,11 +7,14 @@
 namespace pif {
 
 std::unique_ptr<Command> MakeBenchRelightCommand();
+std::unique_ptr<Command> MakeBenchCodecCommand();
 
 const std::vector<CommandInfo>& BenchTable() {
   static const std::vector<CommandInfo> table = {
       {"relight", "directional relighting vs the memory-streaming limit; SH fit throughput",
        MakeBenchRelightCommand},
+      {"codec", "SH-map codec: bytes, held-out relit PSNR, encode/decode time per quality",
+       MakeBenchCodecCommand},
   };
   return table;
 }

@@ -6,6 +6,7 @@ namespace pif {
 
 std::unique_ptr<Command> MakeBenchCommand();
 std::unique_ptr<Command> MakeRenderCommand();
+std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakeRunCommand();
 std::unique_ptr<Command> MakeVersionCommand();
 
@@ -15,6 +16,7 @@ const std::vector<CommandInfo>& CommandTable() {
        MakeRunCommand},
       {"render", "render a synthetic tabletop capture with ground truth (frames, truth.json)",
        MakeRenderCommand},
+      {"info", "what a .pif dataset holds: header, chunk sizes, encoder PSNR", MakeInfoCommand},
       {"bench", "measured speed and error figures (--json for scripts)", MakeBenchCommand},
       {"version", "version, git hash and dependency versions", MakeVersionCommand},
   };
