@@ -212,8 +212,20 @@ Status FitDebevec(const std::vector<cv::Mat>& images, const std::vector<double>&
   cv::createCalibrateDebevec()->process(bgr, curve, times);
   response->kind = ResponseKind::kTable;
   response->table.assign(images[0].channels(), std::vector<double>(256));
+  // Debevec's curve is pinned only up to scale and is unreliable near clipping: normalise it so
+  // that the power law fitted to codes 128..230 (log-log least squares) reaches 1 at code 255.
   for (int c = 0; c < images[0].channels(); ++c) {
-    const double top = curve.at<cv::Vec3f>(255)[c];
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int n = 0;
+    for (int v = 128; v <= 230; ++v, ++n) {
+      const double x = std::log(v / 255.0), y = std::log(curve.at<cv::Vec3f>(v)[c]);
+      sx += x;
+      sy += y;
+      sxx += x * x;
+      sxy += x * y;
+    }
+    const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+    const double top = std::exp((sy - slope * sx) / n);
     for (int v = 0; v < 256; ++v) response->table[c][v] = curve.at<cv::Vec3f>(v)[c] / top;
   }
   return Status::Ok();
