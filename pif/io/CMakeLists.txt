@@ -2,4 +2,7 @@
 pif_add_library(pif_io
   SRCS
     atomic_file.cc
-  DEPS pif_core nlohmann_json::nlohmann_json)
+    image_file.cc
+    lp_file.cc
+    rti_capture.cc
+  DEPS pif_core nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs OpenEXR::OpenEXR)
