@@ -2,6 +2,10 @@
 pif_add_library(pif_core
   SRCS
     image.cc
+    sh.cc
+    sph_grid.cc
+    sh_fit.cc
+    relight.cc
     util/progress.cc
     util/random.cc
     util/status.cc
