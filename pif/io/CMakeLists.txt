@@ -2,7 +2,13 @@
 pif_add_library(pif_io
   SRCS
     atomic_file.cc
+    crc32.cc
+    exr_maps.cc
     image_file.cc
     lp_file.cc
+    pif_file.cc
+    pif_read.cc
+    pif_tile_coding.cc
     rti_capture.cc
-  DEPS pif_core nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs OpenEXR::OpenEXR)
+  DEPS pif_core nlohmann_json::nlohmann_json zstd::libzstd_shared OpenEXR::OpenEXR
+    opencv_core opencv_imgcodecs)
