@@ -10,6 +10,9 @@ pif_add_library(pif_commands
     run_pif.cc
     commands.cc
     cmd_bench.cc
+    cmd_build.cc
+    cmd_relight.cc
+    bench_rti.cc
     cmd_run.cc
     cmd_version.cc
     pipeline.cc

@@ -6,8 +6,13 @@
 
 namespace pif {
 
+std::unique_ptr<Command> MakeBenchRtiCommand();
+
 const std::vector<CommandInfo>& BenchTable() {
-  static const std::vector<CommandInfo> table = {};
+  static const std::vector<CommandInfo> table = {
+      {"rti", "leave-one-out PSNR, bytes and build time on an RTI capture (photos + .lp)",
+       MakeBenchRtiCommand},
+  };
   return table;
 }
 

@@ -5,6 +5,8 @@
 namespace pif {
 
 std::unique_ptr<Command> MakeBenchCommand();
+std::unique_ptr<Command> MakeBuildCommand();
+std::unique_ptr<Command> MakeRelightCommand();
 std::unique_ptr<Command> MakeRunCommand();
 std::unique_ptr<Command> MakeVersionCommand();
 
@@ -12,6 +14,10 @@ const std::vector<CommandInfo>& CommandTable() {
   static const std::vector<CommandInfo> table = {
       {"run", "the main job: the full capture pipeline on the built-in synthetic scene",
        MakeRunCommand},
+      {"build", "an RTI capture (photos + .lp) fitted and coded into a .pif dataset",
+       MakeBuildCommand},
+      {"relight", "a .pif dataset under coloured directional lights, to PNG or EXR",
+       MakeRelightCommand},
       {"bench", "measured speed and error figures (--json for scripts)", MakeBenchCommand},
       {"version", "version, git hash and dependency versions", MakeVersionCommand},
   };

@@ -9,6 +9,8 @@ pif_add_library(pif_io
     pif_file.cc
     pif_read.cc
     pif_tile_coding.cc
+    rti_build.cc
     rti_capture.cc
+    rti_relight.cc
   DEPS pif_core nlohmann_json::nlohmann_json zstd::libzstd_shared OpenEXR::OpenEXR
     opencv_core opencv_imgcodecs)

@@ -90,6 +90,7 @@ int PifHeader::tiles_x() const { return ((width + 7) / 8 + tile_blocks - 1) / ti
 int PifHeader::tiles_y() const { return ((height + 7) / 8 + tile_blocks - 1) / tile_blocks; }
 
 const char* PifBasisName(PifBasis v) {
+  if (v == PifBasis::kHemisphereSh) return "hemisphere_sh";
   return v == PifBasis::kShRealOrthonormal ? "sh_real_orthonormal" : "unknown";
 }
 const char* PifLightFrameName(PifLightFrame v) {
@@ -111,6 +112,10 @@ const char* PifColourSpaceName(PifColourSpace v) {
       return "linear_rec709";
     case PifColourSpace::kCameraRawLinear:
       return "camera_raw_linear";
+    case PifColourSpace::kSrgbGrey:
+      return "srgb_grey";
+    case PifColourSpace::kSrgbRec709:
+      return "srgb_rec709";
   }
   return "unknown";
 }
@@ -157,6 +162,8 @@ PifDataset MakePifDataset(const ShMaps& maps, const PifHeader& header, const Cod
   ds.header = header;
   ds.header.width = maps.width(), ds.header.height = maps.height();
   ds.header.channels = maps.channels, ds.header.lmax = maps.lmax;
+  ds.header.basis = maps.basis == ShBasisKind::kHemisphereSh ? PifBasis::kHemisphereSh
+                                                             : PifBasis::kShRealOrthonormal;
   int64_t mask_bytes = 0;  // the MASK chunk counts towards --target-bytes too
   if (mask != nullptr) {
     std::string bits(mask->size(), '\0');
@@ -228,7 +235,10 @@ Status WritePifFile(const std::string& path, const PifDataset& ds, const PifWrit
 }
 
 ShMaps DecodePifMaps(const PifDataset& ds, int threads) {
-  return DecodeShMaps(ds.maps, ds.mask.empty() ? nullptr : &ds.mask, threads);
+  ShMaps maps = DecodeShMaps(ds.maps, ds.mask.empty() ? nullptr : &ds.mask, threads);
+  maps.basis =
+      ds.header.basis == PifBasis::kHemisphereSh ? ShBasisKind::kHemisphereSh : ShBasisKind::kSh;
+  return maps;
 }
 
 }  // namespace pif

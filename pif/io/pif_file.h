@@ -33,6 +33,7 @@ constexpr int kPifVersionMinor = 0;
 // SH basis convention of the coefficients (HEAD byte).
 enum class PifBasis : uint8_t {
   kShRealOrthonormal = 1,  // real orthonormal SH with the (-1)^m phase, index ShIndex(l, m)
+  kHemisphereSh = 2,       // that SH orthonormalised on the upper hemisphere (ShFromBasis, sh.h)
 };
 // Frame the light directions of the basis are expressed in.
 enum class PifLightFrame : uint8_t {
@@ -45,6 +46,8 @@ enum class PifColourSpace : uint8_t {
   kLinearGrey = 1,       // one linear luminance channel
   kLinearRec709 = 2,     // linear RGB, Rec.709/sRGB primaries, D65
   kCameraRawLinear = 3,  // linear camera RGB, no colour matrix applied
+  kSrgbGrey = 4,         // one sRGB-encoded channel (maps fitted to sRGB code values)
+  kSrgbRec709 = 5,       // sRGB-encoded RGB (maps fitted to code values; relit sums are not linear)
 };
 // Unit of the radiance the coefficients reconstruct.
 enum class PifUnits : uint8_t {

@@ -119,7 +119,8 @@ Status ParseHead(const std::string& name, const Chunk& c, PifHeader* h) {
   if (block != 8) return ChunkError(name, c, "DCT block size is not 8");
   if (tile_blocks < 1 || tile_blocks > kMaxTileBlocks)
     return ChunkError(name, c, "tile size not in 1..64 blocks");
-  if (basis != 1 || frame < 1 || frame > 3 || colour < 1 || colour > 3 || units < 1 || units > 2)
+  if (basis < 1 || basis > 2 || frame < 1 || frame > 3 || colour < 1 || colour > 5 || units < 1 ||
+      units > 2)
     return ChunkError(name, c, "unknown basis, light frame, colour space or units code");
   *h = PifHeader{int(width),
                  int(height),

@@ -1,1 +1,2 @@
 pif_add_test(apps cli SRCS cli_test.cc DEPS pif_commands)
+pif_add_test(apps rti_cli SRCS rti_cli_test.cc DEPS pif_commands)

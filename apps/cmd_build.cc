@@ -1,0 +1,115 @@
+// `pif build --images DIR --lp FILE --out DATASET.pif`: an existing RTI capture (photographs plus
+// an `.lp` light file) fitted with SH per pixel, DCT-coded and written as a `.pif` dataset.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "apps/command.h"
+#include "pif/io/rti_build.h"
+
+namespace pif {
+namespace {
+
+// Options of `pif build`.
+struct BuildCommandOptions {
+  std::string images_dir;          // folder of photographs
+  std::string lp_path;             // .lp light file
+  std::string out_path;            // output .pif
+  std::string fit_space = "srgb";  // "srgb" or "linear"
+  RtiBuildOptions build;           // fit and codec settings
+  bool json = false;               // print the result as JSON
+
+  bool Check(std::string* why) const {
+    if (images_dir.empty() || lp_path.empty()) {
+      return *why = "give --images DIR and --lp FILE (an existing RTI capture)", false;
+    }
+    if (out_path.empty()) return *why = "give --out DATASET.pif", false;
+    if (fit_space != "srgb" && fit_space != "linear") {
+      return *why = "--fit-space must be srgb or linear", false;
+    }
+    return build.Check(why);
+  }
+};
+
+class BuildCommand : public Command {
+ public:
+  void AddOptions(CLI::App* app) override {
+    app->add_option("--images", o_.images_dir, "folder of photographs (PNG/JPEG/TIFF/EXR)");
+    app->add_option("--lp", o_.lp_path, ".lp light file (count, then 'filename x y z' lines)");
+    app->add_option("--out", o_.out_path, "output dataset (.pif)");
+    app->add_option("--lmax", o_.build.lmax, "highest SH band")->capture_default_str();
+    app->add_option("--lambda", o_.build.lambda, "Tikhonov weight on l(l+1)")
+        ->capture_default_str();
+    app->add_option("--fit-space", o_.fit_space, "srgb (default, measured) or linear")
+        ->capture_default_str();
+    app->add_option("--quality", o_.build.quality, "codec quality 1..100")->capture_default_str();
+    app->add_option("--target-psnr", o_.build.target_psnr_db,
+                    "rate control to this relit PSNR at the capture's lights (dB)");
+    app->add_flag("--mask-black,!--no-mask-black", o_.build.mask_black,
+                  "leave out black-clipped samples per pixel");
+    app->add_flag("--mask-saturated,!--no-mask-saturated", o_.build.mask_saturated,
+                  "leave out saturated samples per pixel");
+    app->add_option("--threads", o_.build.threads, "worker threads")->capture_default_str();
+    app->add_flag("--plain-sh{false}", o_.build.hemisphere_basis,
+                  "store the paper's SH instead of the hemisphere-orthonormal basis");
+    app->add_flag("--json", o_.json, "print the result as JSON");
+  }
+
+  Status Run(CommandContext& ctx) override {
+    std::string why;
+    if (!o_.Check(&why)) return Status::InvalidInput(why);
+    const auto t0 = std::chrono::steady_clock::now();
+    RtiLoadOptions load;
+    load.images_dir = o_.images_dir;
+    load.lp_path = o_.lp_path;
+    load.fit_space = o_.fit_space == "srgb" ? ColorEncoding::kSrgb : ColorEncoding::kLinear;
+    load.quiet = ctx.quiet;
+    RtiCapture capture;
+    Status s = LoadRtiCapture(load, &capture);
+    if (!s.ok()) return s;
+    nlohmann::ordered_json prov;
+    prov["source"] = "rti_images";
+    prov["images_dir"] = std::filesystem::absolute(o_.images_dir).string();
+    prov["lp_file"] = std::filesystem::absolute(o_.lp_path).string();
+    prov["images"] = static_cast<int>(capture.files.size());
+    const RtiBuildResult r = BuildRtiDataset(capture, o_.build, prov.dump());
+    s = WritePifFile(o_.out_path, r.dataset);
+    if (!s.ok()) return s;
+    const double build_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto bytes = std::filesystem::file_size(o_.out_path);
+    nlohmann::ordered_json j;
+    j["out"] = o_.out_path;
+    j["width"] = capture.width;
+    j["height"] = capture.height;
+    j["lights"] = static_cast<int>(capture.light_dirs.size());
+    j["lmax"] = o_.build.lmax;
+    j["fit_space"] = o_.fit_space;
+    j["bytes"] = bytes;
+    j["codec_psnr_db"] = r.codec.psnr_db;
+    j["fit_s"] = r.fit_s;
+    j["encode_s"] = r.encode_s;
+    j["build_s"] = build_s;
+    j["fit"] = r.fit.BriefReport();
+    if (o_.json) {
+      ctx.out << j.dump(2) << "\n";
+    } else {
+      ctx.out << "wrote " << o_.out_path << ": " << capture.width << "x" << capture.height << ", "
+              << j["lights"] << " lights, lmax " << o_.build.lmax << ", " << bytes
+              << " bytes, codec " << r.codec.psnr_db << " dB, " << build_s
+              << " s\n  fit: " << r.fit.BriefReport() << "\n";
+    }
+    return Status::Ok();
+  }
+
+ private:
+  BuildCommandOptions o_;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> MakeBuildCommand() { return std::make_unique<BuildCommand>(); }
+
+}  // namespace pif

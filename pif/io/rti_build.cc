@@ -1,0 +1,92 @@
+#include "pif/io/rti_build.h"
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+#include "pif/sh.h"
+
+namespace pif {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+bool RtiBuildOptions::Check(std::string* why) const {
+  if (lmax < 0 || lmax > 15) return *why = "--lmax must be 0..15 (the .pif limit)", false;
+  if (!(lambda >= 0.0)) return *why = "--lambda must be >= 0", false;
+  if (!(quality >= 1.0 && quality <= 100.0)) return *why = "--quality must be 1..100", false;
+  if (!(target_psnr_db >= 0.0)) return *why = "--target-psnr must be > 0 dB", false;
+  if (threads < 1) return *why = "--threads must be >= 1", false;
+  return true;
+}
+
+ShFitOptions RtiFitOptions(const RtiBuildOptions& options, const RtiCapture& capture) {
+  ShFitOptions fit;
+  fit.lmax = options.lmax;
+  // Hemisphere-orthonormal coefficients: bounded, so one common quantiser step is MSE-optimal.
+  fit.basis = options.hemisphere_basis ? ShFitBasis::kHemisphereSh : ShFitBasis::kSh;
+  fit.lambda = options.lambda;
+  fit.threads = options.threads;
+  if (options.mask_saturated) {
+    fit.saturation_level = SaturationLevel(capture.fit_space, capture.bit_depth);
+  }
+  if (options.mask_black) fit.black_level = BlackLevel(capture.fit_space, capture.bit_depth);
+  return fit;
+}
+
+PifColourSpace PifColourSpaceFor(ColorEncoding fit_space, int channels) {
+  if (fit_space == ColorEncoding::kSrgb) {
+    return channels == 1 ? PifColourSpace::kSrgbGrey : PifColourSpace::kSrgbRec709;
+  }
+  return channels == 1 ? PifColourSpace::kLinearGrey : PifColourSpace::kLinearRec709;
+}
+
+RtiBuildResult BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions& options,
+                               const std::string& provenance_json) {
+  std::string why;
+  if (!options.Check(&why)) ThrowIfError(Status::InvalidInput(why));
+  RtiBuildResult r;
+  std::vector<const PlanarImage*> images;
+  for (const PlanarImage& im : capture.images) images.push_back(&im);
+  auto t0 = std::chrono::steady_clock::now();
+  r.maps = FitShMaps(capture.light_dirs, images, RtiFitOptions(options, capture), &r.fit);
+  r.fit_s = Seconds(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  CodecOptions codec;
+  codec.quality = options.quality;
+  codec.target_psnr_db = options.target_psnr_db;
+  codec.threads = options.threads;
+  codec.peak = 1.0;  // code values / linear light in [0, 1]
+  // The codec measures PSNR at the capture's lights, in the maps' basis: B = Y T.
+  const Eigen::MatrixXd test_basis =
+      ShBasisMatrix(r.maps.lmax, capture.light_dirs) * ShFromBasis(r.maps.basis, r.maps.lmax);
+  PifHeader header;
+  header.light_frame = PifLightFrame::kRtiImage;  // LightDirFromLp is the identity on axes
+  header.colour_space = PifColourSpaceFor(capture.fit_space, capture.channels);
+  header.units = PifUnits::kRelative;
+  r.dataset = MakePifDataset(r.maps, header, codec, &test_basis, nullptr, &r.codec);
+  r.encode_s = Seconds(t0);
+
+  nlohmann::ordered_json meta = nlohmann::ordered_json::object();
+  if (!provenance_json.empty()) meta = nlohmann::ordered_json::parse(provenance_json);
+  nlohmann::ordered_json fit;
+  fit["lmax"] = options.lmax;
+  fit["basis"] = r.maps.basis == ShBasisKind::kHemisphereSh ? "hemisphere_sh" : "sh";
+  fit["lambda"] = r.fit.lambda;
+  fit["fit_space"] = ColorEncodingName(capture.fit_space);
+  fit["source_encoding"] = ColorEncodingName(capture.source_encoding);
+  fit["bit_depth"] = capture.bit_depth;
+  fit["mask_saturated"] = options.mask_saturated;
+  fit["mask_black"] = options.mask_black;
+  fit["lights"] = static_cast<int>(capture.light_dirs.size());
+  fit["summary"] = r.fit.BriefReport();
+  meta["fit"] = fit;
+  r.dataset.metadata_json = meta.dump();
+  return r;
+}
+
+}  // namespace pif

@@ -1,0 +1,56 @@
+#pragma once
+// From an RTI capture (photographs + `.lp`) to a `.pif` dataset: the SH fit of every pixel (pif
+// core), the DCT codec with rate control, and the provenance metadata. Used by `pif build --images`
+// and by the leave-one-out benchmark `pif bench rti`.
+
+#include <string>
+
+#include "pif/codec.h"
+#include "pif/io/pif_file.h"
+#include "pif/io/rti_capture.h"
+#include "pif/sh_fit.h"
+
+namespace pif {
+
+// Defaults chosen by leave-one-out on rti-dome-synthetic (`pif bench rti`, see the issue note).
+struct RtiBuildOptions {
+  int lmax = 4;          // highest SH band
+  double lambda = 1e-3;  // Tikhonov weight on l(l+1) (sample weights sum to the covered sr)
+  // Store coefficients in the hemisphere-orthonormal SH basis (else the paper's SH).
+  bool hemisphere_basis = true;
+  // Leave out, per pixel, samples at/above the second-highest code (saturated).
+  bool mask_saturated = true;
+  // Leave out, per pixel, samples at code 0 in any channel (black-clipped).
+  bool mask_black = false;
+  // Colour space of the fit: sRGB code values (default, by measurement) or linear light.
+  ColorEncoding fit_space = ColorEncoding::kSrgb;
+  double quality = 50.0;        // codec quality 1..100 (pif/codec.h)
+  double target_psnr_db = 0.0;  // > 0: rate control to this relit PSNR instead (dB)
+  int threads = 2;              // worker threads of fit and codec
+
+  // False with the violated rule in *why.
+  bool Check(std::string* why) const;
+};
+
+// What a build produced and measured.
+struct RtiBuildResult {
+  ShMaps maps;            // the fitted (unquantised) maps
+  PifDataset dataset;     // the encoded dataset (metadata filled)
+  ShFitSummary fit;       // the fitter's summary
+  CodecReport codec;      // the encoder's report
+  double fit_s = 0.0;     // fitting time (s)
+  double encode_s = 0.0;  // codec time (s)
+};
+
+// The fitter's options for a capture under `options` (levels from the capture's bit depth).
+ShFitOptions RtiFitOptions(const RtiBuildOptions& options, const RtiCapture& capture);
+
+// Fits and encodes a loaded capture; `provenance` (a JSON object, may be "") goes into the dataset
+// metadata together with the fit settings. Throws StatusError for unusable lights.
+RtiBuildResult BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions& options,
+                               const std::string& provenance_json);
+
+// The colour space the header records for a fit space.
+PifColourSpace PifColourSpaceFor(ColorEncoding fit_space, int channels);
+
+}  // namespace pif
