@@ -15,6 +15,9 @@ pif_add_library(pif_commands
     cmd_bench_codec.cc
     cmd_info.cc
     codec_bench_scene.cc
+    cmd_build.cc
+    cmd_relight.cc
+    bench_rti.cc
     cmd_run.cc
     cmd_version.cc
     pipeline.cc
