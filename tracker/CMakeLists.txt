@@ -1,2 +1,7 @@
 # Layer 4: highlight detection, light direction and position, Ceres refinement (issue "The tracker").
-pif_add_library(pif_tracker DEPS pif_calibration pif_core)
+pif_add_library(pif_tracker
+  SRCS
+    light_solver.cc
+    mirror_geometry.cc
+    triangulate.cc
+  DEPS pif_calibration pif_core Ceres::ceres)
