@@ -1,6 +1,7 @@
 # Layer 4: highlight detection, light direction and position, Ceres refinement (issue "The tracker").
 pif_add_library(pif_tracker
   SRCS
+    highlight.cc
     light_solver.cc
     mirror_geometry.cc
     triangulate.cc
