@@ -244,13 +244,15 @@ class BenchRelightCommand : public Command {
     fo.lmax = o.lmax;
     fo.saturation_level = 1.0;
     ShFitSummary summary;
-    std::vector<double> t1, tn;
+    std::vector<double> t1, tn, c1;
     for (int r = 0; r < 3; ++r) {
       for (int threads : {1, o.threads}) {
         fo.threads = threads;
+        const double c = ThreadCpuMs();
         auto a = std::chrono::steady_clock::now();
         const ShMaps maps = FitShMaps(dirs, ptrs, fo, &summary);
         (threads == 1 ? t1 : tn).push_back(Ms(std::chrono::steady_clock::now() - a));
+        if (threads == 1) c1.push_back(ThreadCpuMs() - c);
       }
     }
     const double pixels = static_cast<double>(o.fit_width) * o.fit_height;
@@ -259,7 +261,9 @@ class BenchRelightCommand : public Command {
     (*j)["fit_lights"] = o.fit_lights;
     (*j)["fit_ms"] = Median(t1);
     (*j)["fit_ms_threads"] = Median(tn);
+    (*j)["fit_cpu_ms"] = Median(c1);
     (*j)["fit_pixels_per_s"] = pixels / (Median(t1) * 1e-3);
+    (*j)["fit_pixels_per_cpu_s"] = pixels / (Median(c1) * 1e-3);
     (*j)["fit_pixels_per_s_threads"] = pixels / (Median(tn) * 1e-3);
     (*j)["fit_masked_pixels"] = summary.masked_pixels;
     (*j)["fit_summary"] = summary.BriefReport();
