@@ -119,6 +119,8 @@ bool ShFitOptions::Check(std::string* why) const {
   if (std::isnan(saturation_level) || std::isnan(black_level) || !(saturation_level > black_level))
     return fail("saturation_level must exceed black_level");
   if (threads < 1 || threads > 256) return fail("threads must be in 1..256");
+  if (!(masked_fallback_lambda >= 0.0) || !std::isfinite(masked_fallback_lambda))
+    return fail("masked_fallback_lambda must be finite and >= 0");
   return true;
 }
 
@@ -176,7 +178,8 @@ ShFitter::ShFitter(const std::vector<Eigen::Vector3d>& light_dirs, const ShFitOp
   design_ = weights_.cwiseSqrt().asDiagonal() * (ShBasisMatrix(lmax, d) * t);
   Eigen::VectorXd gamma(k);
   for (int i = 0; i < k; ++i) gamma[i] = std::sqrt(ShBand(i) * (ShBand(i) + 1.0));
-  const Eigen::MatrixXd penalty_unit = gamma.asDiagonal() * t;
+  penalty_unit_ = gamma.asDiagonal() * t;
+  const Eigen::MatrixXd& penalty_unit = penalty_unit_;
 
   // Rank and the largest fully supported order (T is upper triangular, so leading columns span
   // the leading SH bands).
@@ -260,6 +263,11 @@ Eigen::MatrixXd ShFitter::MaskedSolve(const std::vector<bool>& keep, const Eigen
   cod.setThreshold(options_.rank_tolerance);
   cod.compute(a);
   if (deficient) *deficient = cod.rank() < k;
+  if (cod.rank() < k && options_.masked_fallback_lambda > 0.0) {
+    // Too few kept samples for all coefficients: regularise rather than extrapolate wildly.
+    a.bottomRows(k) = std::sqrt(summary_.lambda + options_.masked_fallback_lambda) * penalty_unit_;
+    cod.compute(a);
+  }
   return cod.solve(rhs);
 }
 

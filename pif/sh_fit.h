@@ -45,6 +45,9 @@ struct ShFitOptions {
   double saturation_level = std::numeric_limits<double>::infinity();
   // Samples <= black_level in any channel are masked for that pixel (radiance units).
   double black_level = -std::numeric_limits<double>::infinity();
+  // λ added for a masked pixel whose kept samples are rank deficient (same units as lambda;
+  // sh-numerics.md §2 measures 1e-4 as a good dome value). 0: minimum-norm solution instead.
+  double masked_fallback_lambda = 1e-4;
   // Worker threads for FitShMaps (>= 1).
   int threads = 2;
 
@@ -73,6 +76,7 @@ struct ShFitSummary {
   int64_t masked_pixels = 0;      // pixels with at least one masked sample (own solve)
   int64_t empty_pixels = 0;       // pixels with every sample masked (coefficients 0)
   int64_t deficient_pixels = 0;   // masked pixels whose kept samples were rank deficient
+                                  // (regularised with masked_fallback_lambda)
   int64_t nonfinite_samples = 0;  // NaN/Inf pixel samples (masked)
   int64_t clipped_samples = 0;    // samples at/above saturation or at/below black (masked)
 
@@ -84,7 +88,7 @@ struct ShFitSummary {
 struct PixelFitInfo {
   int kept = 0;            // samples used
   bool masked = false;     // some samples were masked
-  bool deficient = false;  // kept samples were rank deficient (minimum-norm solution)
+  bool deficient = false;  // kept samples were rank deficient (fallback λ or minimum norm)
 };
 
 // The factored system for one set of light directions.
@@ -124,10 +128,11 @@ class ShFitter {
  private:
   ShFitOptions options_;
   ShFitSummary summary_;
-  Eigen::MatrixXd design_;   // W^1/2 A T (lights x coeffs)
-  Eigen::MatrixXd penalty_;  // sqrt(λ) Γ T (coeffs x coeffs)
-  Eigen::VectorXd weights_;  // w_i
-  Eigen::MatrixXd solve_;    // S
+  Eigen::MatrixXd design_;        // W^1/2 A T (lights x coeffs)
+  Eigen::MatrixXd penalty_;       // sqrt(λ) Γ T (coeffs x coeffs)
+  Eigen::MatrixXd penalty_unit_;  // Γ T (coeffs x coeffs)
+  Eigen::VectorXd weights_;       // w_i
+  Eigen::MatrixXd solve_;         // S
 };
 
 // Fits every pixel of an image set sharing light directions: images[i] is the photo under light

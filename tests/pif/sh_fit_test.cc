@@ -351,6 +351,43 @@ TEST(ShFitMaps, SaturatedSamplesAreMaskedPerPixel) {
   EXPECT_LT(em, ec);
 }
 
+TEST(ShFitMaps, HeavilyClippedPixelStaysBrightAndBounded) {
+  // A bright Lambertian pixel (peak 3) clipped at 1 on most lights: the 10 kept grazing samples
+  // are rank deficient. The fallback λ keeps the highlight bright where samples were clipped;
+  // the minimum-norm solution would pull it towards 0 (measured mean 0.17, minimum -0.36).
+  const std::vector<Eigen::Vector3d> d = Dome(49, 0.1, 1.4);
+  auto truth = [](const Eigen::Vector3d& l) { return 3.0 * std::max(0.0, l.z()); };
+  std::vector<PlanarImage> imgs(d.size(), PlanarImage(1, 1, 1));
+  for (size_t i = 0; i < d.size(); ++i) imgs[i].at(0, 0, 0) = std::min(1.0f, float(truth(d[i])));
+  auto masked_mean = [&](double fallback, double* biggest, ShFitSummary* s) {
+    ShFitOptions o;
+    o.saturation_level = 1.0;
+    o.masked_fallback_lambda = fallback;
+    const ShMaps maps = FitShMaps(d, Ptrs(imgs), o, s);
+    const ShFitter fit(d, o);
+    Eigen::VectorXd u(25);
+    for (int k = 0; k < 25; ++k) u[k] = maps.map(0, k)[0];
+    *biggest = u.cwiseAbs().maxCoeff();
+    double sum = 0.0;
+    int n = 0;
+    for (const Eigen::Vector3d& l : d)
+      if (truth(l) >= 1.0) sum += Predict(fit, u, l), ++n;
+    return sum / n;
+  };
+  ShFitSummary s;
+  double biggest = 0.0, biggest_min_norm = 0.0;
+  const double bright = masked_mean(1e-4, &biggest, &s);
+  const double min_norm = masked_mean(0.0, &biggest_min_norm, &s);
+  EXPECT_EQ(s.deficient_pixels, 1);
+  EXPECT_GT(bright, 1.0);         // clipped samples were >= 1
+  EXPECT_LT(min_norm, 0.5);       // what the fallback avoids
+  EXPECT_LT(biggest, 3.0 * 3.0);  // |u| <= 3 max f (peak 3)
+  ShFitOptions bad;
+  bad.masked_fallback_lambda = -1.0;
+  std::string why;
+  EXPECT_FALSE(bad.Check(&why));
+}
+
 TEST(ShFitMaps, ThreadsGiveIdenticalMaps) {
   const std::vector<Eigen::Vector3d> d = Dome(49, 0.1, 1.4);
   std::vector<PlanarImage> imgs = LambertImages(d, 16, 9, 37);
