@@ -5,6 +5,10 @@
 #include <limits>
 
 namespace pif {
+namespace {
+// Bumps end at 5 sigma (exp(-12.5) = 4e-6 of their height): saves most exp() calls.
+constexpr double kBumpCutoff = 12.5;
+}  // namespace
 
 bool IntersectSphere(const Ray& ray, const Eigen::Vector3d& c, double r, double t_min, double t_max,
                      PrimHit* hit) {
@@ -73,7 +77,8 @@ double ReliefHeight(const ReliefObject& r, const Eigen::Vector2d& xy) {
   if (std::abs(q.x()) > r.half_size.x() || std::abs(q.y()) > r.half_size.y()) return 0.0;
   double h = r.base_height;
   for (const ReliefBump& b : r.bumps) {
-    h += b.height * std::exp(-(q - b.center).squaredNorm() / (2 * b.sigma * b.sigma));
+    const double u = (q - b.center).squaredNorm() / (2 * b.sigma * b.sigma);
+    if (u < kBumpCutoff) h += b.height * std::exp(-u);
   }
   return std::max(h, 0.0);
 }
@@ -92,7 +97,9 @@ Eigen::Vector3d ReliefNormal(const ReliefObject& r, const Eigen::Vector2d& xy) {
   Eigen::Vector2d grad(0.0, 0.0);
   for (const ReliefBump& b : r.bumps) {
     const Eigen::Vector2d e = q - b.center;
-    const double g = b.height * std::exp(-e.squaredNorm() / (2 * b.sigma * b.sigma));
+    const double u = e.squaredNorm() / (2 * b.sigma * b.sigma);
+    if (u >= kBumpCutoff) continue;
+    const double g = b.height * std::exp(-u);
     grad += -g / (b.sigma * b.sigma) * e;
   }
   return Eigen::Vector3d(-grad.x(), -grad.y(), 1.0).normalized();

@@ -90,7 +90,10 @@ SurfaceHit Renderer::Intersect(const Ray& ray, double t_min, double t_max,
       IntersectCapsule(ray, hand.a_in_table, hand.b_in_table, hand.radius, t_min, t_best, &h)) {
     take(m);
   }
-  if (best.valid) best.p = ray.o + best.t * ray.d;
+  if (best.valid) {
+    best.p = ray.o + best.t * ray.d;
+    best.albedo = Albedo(best);
+  }
   return best;
 }
 
@@ -156,7 +159,7 @@ Eigen::Vector3d Renderer::EnvironmentRadiance(const Eigen::Vector3d& dir) const 
 Eigen::Vector3d Renderer::ShadeSurface(const SurfaceHit& hit, const Eigen::Vector3d& to_eye,
                                        const Lighting& lighting, const uint64_t* masks) const {
   const Material& m = materials_[hit.material];
-  const Eigen::Vector3d albedo = Albedo(hit);
+  const Eigen::Vector3d& albedo = hit.albedo;
   const double spec_norm = m.specular * (m.shininess + 8.0) / (8.0 * M_PI);
   const Eigen::Vector3d origin = hit.p + kOffset * hit.n;
   const bool shadows = scene_.nuisances.shadows;
@@ -164,7 +167,9 @@ Eigen::Vector3d Renderer::ShadeSurface(const SurfaceHit& hit, const Eigen::Vecto
     Eigen::Vector3d f = albedo * kInvPi;
     if (spec_norm > 0.0) {
       const double nh = hit.n.dot((l + to_eye).normalized());
-      if (nh > 0.0) f.array() += spec_norm * std::pow(nh, m.shininess);
+      // Single precision: the lobe is a smooth model term, and powf is twice as fast.
+      if (nh > 0.0)
+        f.array() += spec_norm * std::pow(static_cast<float>(nh), static_cast<float>(m.shininess));
     }
     return f * cos_n;
   };

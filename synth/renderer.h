@@ -39,10 +39,11 @@ struct Lighting {
 // A surface hit in the table frame.
 struct SurfaceHit {
   bool valid = false;
-  double t = 0.0;                                // distance along the ray, metres
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();   // point, table frame
-  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();  // outward unit normal, table frame
-  int material = -1;                             // index into the renderer's materials
+  double t = 0.0;                                    // distance along the ray, metres
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();       // point, table frame
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();      // outward unit normal, table frame
+  int material = -1;                                 // index into the renderer's materials
+  Eigen::Vector3d albedo = Eigen::Vector3d::Zero();  // diffuse albedo at p (texture applied)
 };
 
 // Renders one scene. Construction traces the static geometry once (the camera does not move);
