@@ -9,6 +9,7 @@ pif_add_library(pif_commands
   SRCS
     run_pif.cc
     commands.cc
+    bench_render.cc
     cmd_bench.cc
     cmd_render.cc
     cmd_run.cc

@@ -6,8 +6,12 @@
 
 namespace pif {
 
+std::unique_ptr<Command> MakeBenchRenderCommand();
+
 const std::vector<CommandInfo>& BenchTable() {
-  static const std::vector<CommandInfo> table = {};
+  static const std::vector<CommandInfo> table = {
+      {"render", "synthetic camera: ms per frame, one core and a batch", MakeBenchRenderCommand},
+  };
   return table;
 }
 
