@@ -132,23 +132,21 @@ bool IntersectRelief(const Ray& ray, const ReliefObject& r, double t_min, double
     hit->n[a0] = ray.d[a0] > 0 ? -1.0 : 1.0;
     return true;
   }
-  constexpr int kSteps = 48;  // march step: a sixth of the narrowest default bump
-  double a = t0;
-  for (int i = 1; i <= kSteps; ++i) {
-    const double b = t0 + (t1 - t0) * i / kSteps;
-    const double fb = f(b);
-    if (fb <= 0.0) {
-      double lo_t = a, hi_t = b;
-      for (int k = 0; k < 40; ++k) {
-        const double m = 0.5 * (lo_t + hi_t);
-        (f(m) > 0.0 ? lo_t : hi_t) = m;
-      }
-      hit->t = hi_t;
-      hit->n = ReliefNormal(r, (ray.o + hi_t * ray.d).head<2>());
+  // Sphere tracing: |grad h| <= K, so f(t) / (|d_z| + K |d_xy|) never steps through the surface.
+  double slope = 0.0;
+  for (const ReliefBump& b : r.bumps) slope += std::abs(b.height) / b.sigma * std::exp(-0.5);
+  const double rate = std::abs(ray.d.z()) + slope * ray.d.head<2>().norm();
+  constexpr double kHitTol = 1e-7;  // metres: a hit is this close above the surface
+  double t = t0;
+  for (int i = 0; i < 256; ++i) {
+    const double ft = i == 0 ? fa : f(t);
+    if (ft <= kHitTol) {
+      hit->t = t;
+      hit->n = ReliefNormal(r, (ray.o + t * ray.d).head<2>());
       return true;
     }
-    a = b;
-    fa = fb;
+    t += ft / rate;
+    if (t >= t1) return false;
   }
   return false;
 }

@@ -42,6 +42,38 @@ int BayerChannel(const std::string& pattern, int x, int y) {
   return c == 'R' ? 0 : (c == 'G' ? 1 : 2);
 }
 
+namespace {
+
+// Standard normal variates by Box-Muller in single precision (noise needs no more), two per call
+// of the generator; the stream is still a pure function of the seed.
+class FastNormal {
+ public:
+  explicit FastNormal(uint64_t seed) : rng_(seed) {}
+  double operator()() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    const uint64_t bits = rng_.Next();
+    const float u1 = (static_cast<float>(bits >> 40) + 0.5f) * 0x1.0p-24f;  // (0, 1)
+    const float u2 = static_cast<float>((bits >> 16) & 0xFFFFFF) * 0x1.0p-24f;
+    const float r = std::sqrt(-2.0f * std::log(u1));
+    float sn, cs;
+    sincosf(6.2831853f * u2, &sn, &cs);
+    spare_ = r * sn;
+    has_spare_ = true;
+    return r * cs;
+  }
+  Rng& rng() { return rng_; }
+
+ private:
+  Rng rng_;
+  bool has_spare_ = false;
+  double spare_ = 0.0;
+};
+
+}  // namespace
+
 void ApplySensor(const PlanarImage& radiance, const SensorModel& sensor, const Nuisances& nuisances,
                  uint64_t seed, Frame* frame) {
   const int w = radiance.width(), h = radiance.height();
@@ -56,18 +88,18 @@ void ApplySensor(const PlanarImage& radiance, const SensorModel& sensor, const N
   const double read_sigma = nuisances.read_noise ? sensor.read_noise_e : 0.0;
   const double scale = sensor.exposure_s * sensor.electrons_per_unit;
   for (int y = 0; y < h; ++y) {
-    Rng rng(MixSeed(seed, static_cast<uint64_t>(y), 0x5E5u));
+    FastNormal normal(MixSeed(seed, static_cast<uint64_t>(y), 0x5E5u));
     for (int x = 0; x < w; ++x) {
       for (int c = 0; c < 3; ++c) {
         if (nuisances.bayer && BayerChannel(sensor.bayer, x, y) != c) continue;
         const double mean = std::max(static_cast<double>(radiance.at(x, y, c)), 0.0) * scale;
         double e = mean;
         if (nuisances.shot_noise && mean > 64.0) {
-          e = rng.Normal(mean,
-                         std::sqrt(mean + read_sigma * read_sigma));  // Poisson + read, merged
+          // Poisson + read noise, merged into one Gaussian.
+          e = mean + std::sqrt(mean + read_sigma * read_sigma) * normal();
         } else {
-          if (nuisances.shot_noise) e = static_cast<double>(rng.Poisson(mean));
-          if (read_sigma > 0.0) e += rng.Normal(0.0, read_sigma);
+          if (nuisances.shot_noise) e = static_cast<double>(normal.rng().Poisson(mean));
+          if (read_sigma > 0.0) e += read_sigma * normal();
         }
         if (nuisances.saturation) e = std::min(e, sensor.full_well_e);
         const double v =

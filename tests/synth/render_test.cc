@@ -192,8 +192,9 @@ TEST(Render, ImageMatchesSlowReferenceTrace) {
       for (int x = 0; x < 160; x += 5) {
         const Eigen::Vector3d ref = capture.renderer().TraceSample(Eigen::Vector2d(x, y), lighting);
         for (int c = 0; c < 3; ++c) {
-          if (splat.at(x, y, c) == 0.0f)
+          if (splat.at(x, y, c) == 0.0f) {
             EXPECT_FLOAT_EQ(image.at(x, y, c), static_cast<float>(ref[c]));
+          }
         }
       }
     }
