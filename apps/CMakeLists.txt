@@ -10,6 +10,7 @@ pif_add_library(pif_commands
     run_pif.cc
     commands.cc
     bench_relight.cc
+    bench_render.cc
     cmd_bench.cc
     cmd_render.cc
     cmd_bench_codec.cc

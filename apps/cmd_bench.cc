@@ -9,6 +9,7 @@ namespace pif {
 std::unique_ptr<Command> MakeBenchRelightCommand();
 std::unique_ptr<Command> MakeBenchCodecCommand();
 std::unique_ptr<Command> MakeBenchRtiCommand();
+std::unique_ptr<Command> MakeBenchRenderCommand();
 
 const std::vector<CommandInfo>& BenchTable() {
   static const std::vector<CommandInfo> table = {
@@ -18,6 +19,7 @@ const std::vector<CommandInfo>& BenchTable() {
        MakeBenchCodecCommand},
       {"rti", "leave-one-out PSNR, bytes and build time on an RTI capture (photos + .lp)",
        MakeBenchRtiCommand},
+      {"render", "synthetic camera: ms per frame, one core and a batch", MakeBenchRenderCommand},
   };
   return table;
 }
