@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <nlohmann/json.hpp>
 #include <ostream>
 
@@ -11,6 +12,7 @@
 #include "pif/codec.h"
 #include "pif/io/pif_file.h"
 #include "pif/sh.h"
+#include "pif/util/random.h"
 
 namespace pif {
 namespace {
@@ -43,6 +45,21 @@ struct BenchCodecOptions {
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Process CPU seconds since `c0` (all threads): the wall time on an idle machine is about this
+// divided by the threads in use, whatever else the machine is running.
+double CpuSeconds(std::clock_t c0) { return double(std::clock() - c0) / CLOCKS_PER_SEC; }
+
+// `count` directions with polar angle in [lo, hi] (radians), seeded: lights outside the domain.
+std::vector<Eigen::Vector3d> Band(int count, double lo, double hi, uint64_t seed) {
+  Rng rng(seed);
+  std::vector<Eigen::Vector3d> dirs;
+  for (int i = 0; i < count; ++i) {
+    const double theta = rng.Uniform(lo, hi), phi = rng.Uniform(0, 2 * M_PI);
+    dirs.push_back(ShDirection(theta, phi));
+  }
+  return dirs;
 }
 
 // Largest relit value of the maps at the lights, over every pixel and channel.
@@ -88,6 +105,12 @@ class BenchCodecCommand : public Command {
     const Eigen::MatrixXd test = ShBasisMatrix(o_.scene.lmax, scene.test_dirs);
     const Eigen::MatrixXd test_gram = RelitGram(&test, scene.maps.coeff_count());
     const double peak = ExactPeak(scene.maps, test);
+    // Grazing lights, 80-89 degrees from the zenith: outside the capture domain (whitening
+    // trades accuracy there for bits inside it).
+    const Eigen::MatrixXd grazing =
+        ShBasisMatrix(o_.scene.lmax, Band(20, 80.0 * M_PI / 180, 89.0 * M_PI / 180, 11));
+    const Eigen::MatrixXd grazing_gram = RelitGram(&grazing, scene.maps.coeff_count());
+    const double grazing_peak = ExactPeak(scene.maps, grazing);
     const double coefs = double(scene.maps.coeffs.data().size());
 
     nlohmann::ordered_json rows = nlohmann::json::array();
@@ -95,24 +118,31 @@ class BenchCodecCommand : public Command {
       PifWriteOptions write;
       write.zstd_level = o_.zstd_level, write.threads = o_.scene.threads;
       auto t = std::chrono::steady_clock::now();
+      std::clock_t c = std::clock();
       CodecReport rep;
       const PifDataset ds =
           MakePifDataset(scene.maps, PifHeader{}, opt, &capture, nullptr, &rep, write);
       const std::string bytes = SerializePif(ds, write);
-      const double encode_s = Seconds(t);
+      const double encode_s = Seconds(t), encode_cpu_s = CpuSeconds(c);
       t = std::chrono::steady_clock::now();
+      c = std::clock();
       PifDataset back;
       ThrowIfError(ParsePif(bytes, "bench.pif", &back, nullptr, o_.scene.threads));
       const ShMaps decoded = DecodePifMaps(back, o_.scene.threads);
-      const double decode_s = Seconds(t);
+      const double decode_s = Seconds(t), decode_cpu_s = CpuSeconds(c);
       const double mse = RelitMse(scene.maps, decoded, test_gram, nullptr);
+      const double grazing_mse = RelitMse(scene.maps, decoded, grazing_gram, nullptr);
       nlohmann::ordered_json r;
       r["row"] = label, r["mode"] = rep.mode, r["step_rule"] = rep.step_rule;
+      r["whiten"] = opt.whiten;
+      r["colour_klt"] = opt.colour_transform == ColourTransform::kKlt;
       r["quality"] = opt.quality;
       r["bytes"] = bytes.size();
       r["psnr_db"] = 10 * std::log10(peak * peak / mse);
       r["encoder_psnr_db"] = rep.psnr_db;
+      r["psnr_grazing_db"] = 10 * std::log10(grazing_peak * grazing_peak / grazing_mse);
       r["encode_s"] = encode_s, r["decode_s"] = decode_s;
+      r["encode_cpu_s"] = encode_cpu_s, r["decode_cpu_s"] = decode_cpu_s;
       r["bits_per_coef"] = 8.0 * bytes.size() / coefs;
       r["nonzero_fraction"] = rep.nonzero_fraction, r["step"] = rep.step;
       r["lights"] = o_.scene.lights, r["width"] = o_.scene.width, r["height"] = o_.scene.height;
@@ -134,6 +164,14 @@ class BenchCodecCommand : public Command {
       CodecOptions opt;
       opt.target_bytes = o_.target_bytes, opt.threads = o_.scene.threads;
       row(opt, "target_bytes");
+    }
+    if (o_.compare_rules && o_.target_psnr_db > 0) {  // what the transforms buy at equal PSNR
+      CodecOptions opt;
+      opt.target_psnr_db = o_.target_psnr_db, opt.threads = o_.scene.threads;
+      opt.whiten = false;
+      row(opt, "target_psnr_no_whiten");
+      opt.colour_transform = ColourTransform::kNone;
+      row(opt, "target_psnr_plain");
     }
     if (o_.compare_rules && psnr_row_bytes > 0) {
       for (StepRule rule : {StepRule::kPerMapRange, StepRule::kPerMapStd}) {
@@ -161,15 +199,15 @@ class BenchCodecCommand : public Command {
     ctx.out << "codec: " << o_.scene.width << "x" << o_.scene.height << ", " << o_.scene.lights
             << " lights, lmax " << o_.scene.lmax << ", PSNR at " << o_.scene.test_lights
             << " held-out lights (fit RMS " << scene.fit_rms << ")\n";
-    ctx.out << "row                        rule           quality     bytes  psnr_db  encode_s  "
-               "decode_s\n";
+    ctx.out << "row                        rule           quality     bytes  psnr_db  grazing  "
+               "encode_s  decode_s\n";
     for (const auto& r : rows) {
       char line[200];
-      std::snprintf(line, sizeof(line), "%-26s %-14s %7.1f %9lld %8.2f %9.3f %9.3f\n",
+      std::snprintf(line, sizeof(line), "%-26s %-14s %7.1f %9lld %8.2f %8.2f %9.3f %9.3f\n",
                     r["row"].get<std::string>().c_str(), r["step_rule"].get<std::string>().c_str(),
                     r["quality"].get<double>(), (long long)r["bytes"].get<int64_t>(),
-                    r["psnr_db"].get<double>(), r["encode_s"].get<double>(),
-                    r["decode_s"].get<double>());
+                    r["psnr_db"].get<double>(), r["psnr_grazing_db"].get<double>(),
+                    r["encode_s"].get<double>(), r["decode_s"].get<double>());
       ctx.out << line;
     }
     return Status::Ok();
