@@ -17,14 +17,20 @@
 namespace pif {
 namespace {
 
+constexpr int kDomainLights = 400;  // encoder test lights: dense enough for a K=81 Gram matrix
+
 // Options of the codec benchmark.
 struct BenchCodecOptions {
   CodecSceneOptions scene;
   std::vector<double> qualities = {30, 40, 50, 60, 70};  // one table row each
-  double target_psnr_db = 40.0;    // a rate-controlled row (dB at the capture lights); 0 = none
+  double target_psnr_db = 40.0;    // a rate-controlled row (dB at the encoder's test lights); 0 = none
   int64_t target_bytes = 2000000;  // a rate-controlled row (bytes); 0 = none
   bool compare_rules = true;       // rows for the per-map step rules at the bytes of the PSNR row
   int zstd_level = 6;              // zstd level of the .pif chunks
+  // The encoder's test lights (rate control and whitening): kDomainLights Fibonacci directions with
+  // polar angle <= this: the relighting domain (90 = the whole upper hemisphere, beyond the
+  // capture's 80, so grazing lights are protected too).
+  double encoder_max_theta_deg = 90.0;
   bool json = false;               // print JSON
 
   bool Check(std::string* why) const {
@@ -37,6 +43,8 @@ struct BenchCodecOptions {
     for (double q : qualities)
       if (q < 1 || q > 100) return *why = "--qualities must be in [1, 100]", false;
     if (zstd_level < 1 || zstd_level > 19) return *why = "--zstd-level must be in [1, 19]", false;
+    if (!(encoder_max_theta_deg > 0 && encoder_max_theta_deg <= 180))
+      return *why = "--encoder-domain-deg must be in (0, 180]", false;
     if (scene.threads < 1 || scene.threads > 64)
       return *why = "--threads must be in [1, 64]", false;
     return true;
@@ -91,6 +99,8 @@ class BenchCodecCommand : public Command {
     app->add_option("--target-bytes", o_.target_bytes, "a rate-controlled row (bytes); 0 = none");
     app->add_option("--compare-rules", o_.compare_rules, "rows for per-map step rules (0/1)");
     app->add_option("--zstd-level", o_.zstd_level, "zstd level of the chunks");
+    app->add_option("--encoder-domain-deg", o_.encoder_max_theta_deg,
+                    "polar angle bound of the encoder's test lights (deg)");
     app->add_option("--threads", o_.scene.threads, "worker threads");
     app->add_flag("--json", o_.json, "print JSON");
   }
@@ -101,12 +111,13 @@ class BenchCodecCommand : public Command {
     auto t0 = std::chrono::steady_clock::now();
     const CodecScene scene = MakeCodecScene(o_.scene);
     const double scene_s = Seconds(t0);
-    const Eigen::MatrixXd capture = ShBasisMatrix(o_.scene.lmax, scene.capture_dirs);
+    const Eigen::MatrixXd domain = ShBasisMatrix(
+        o_.scene.lmax, FibonacciCap(kDomainLights, o_.encoder_max_theta_deg * M_PI / 180.0));
     const Eigen::MatrixXd test = ShBasisMatrix(o_.scene.lmax, scene.test_dirs);
     const Eigen::MatrixXd test_gram = RelitGram(&test, scene.maps.coeff_count());
     const double peak = ExactPeak(scene.maps, test);
-    // Grazing lights, 80-89 degrees from the zenith: outside the capture domain (whitening
-    // trades accuracy there for bits inside it).
+    // Grazing lights, 80-89 degrees from the zenith: outside the capture domain (whitening trades
+    // accuracy outside the encoder's test-light domain for bits inside it).
     const Eigen::MatrixXd grazing =
         ShBasisMatrix(o_.scene.lmax, Band(20, 80.0 * M_PI / 180, 89.0 * M_PI / 180, 11));
     const Eigen::MatrixXd grazing_gram = RelitGram(&grazing, scene.maps.coeff_count());
@@ -121,7 +132,7 @@ class BenchCodecCommand : public Command {
       std::clock_t c = std::clock();
       CodecReport rep;
       const PifDataset ds =
-          MakePifDataset(scene.maps, PifHeader{}, opt, &capture, nullptr, &rep, write);
+          MakePifDataset(scene.maps, PifHeader{}, opt, &domain, nullptr, &rep, write);
       const std::string bytes = SerializePif(ds, write);
       const double encode_s = Seconds(t), encode_cpu_s = CpuSeconds(c);
       t = std::chrono::steady_clock::now();
@@ -188,6 +199,8 @@ class BenchCodecCommand : public Command {
     j["width"] = o_.scene.width, j["height"] = o_.scene.height, j["lmax"] = o_.scene.lmax;
     j["lights"] = o_.scene.lights, j["test_lights"] = o_.scene.test_lights;
     j["threads"] = o_.scene.threads;
+    j["encoder_test_lights"] = kDomainLights;
+    j["encoder_domain_deg"] = o_.encoder_max_theta_deg;
     j["fit_rms"] = scene.fit_rms, j["relit_peak"] = peak, j["scene_s"] = scene_s;
     j["raw_8bit_bytes"] = int64_t{o_.scene.width} * o_.scene.height * o_.scene.lights * 3;
     j["sh_float_bytes"] = int64_t(coefs) * 4;
