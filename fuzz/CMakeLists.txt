@@ -13,3 +13,4 @@ function(pif_add_fuzzer name)
 endfunction()
 
 pif_add_fuzzer(lp_file SRCS lp_file_fuzzer.cc DEPS pif_io)
+pif_add_fuzzer(pif_reader SRCS pif_reader_fuzz.cc DEPS pif_io)
