@@ -9,7 +9,9 @@ pif_add_library(pif_commands
   SRCS
     run_pif.cc
     commands.cc
+    bench_calibration.cc
     bench_relight.cc
+    cmd_calibrate.cc
     cmd_bench.cc
     cmd_render.cc
     cmd_run.cc

@@ -6,10 +6,13 @@
 
 namespace pif {
 
+std::unique_ptr<Command> MakeBenchCalibrationCommand();
 std::unique_ptr<Command> MakeBenchRelightCommand();
 
 const std::vector<CommandInfo>& BenchTable() {
   static const std::vector<CommandInfo> table = {
+      {"calibration", "rig calibration accuracy on the synthetic tabletop (spheres, camera, table)",
+       MakeBenchCalibrationCommand},
       {"relight", "directional relighting vs the memory-streaming limit; SH fit throughput",
        MakeBenchRelightCommand},
   };

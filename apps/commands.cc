@@ -5,6 +5,7 @@
 namespace pif {
 
 std::unique_ptr<Command> MakeBenchCommand();
+std::unique_ptr<Command> MakeCalibrateCommand();
 std::unique_ptr<Command> MakeRenderCommand();
 std::unique_ptr<Command> MakeRunCommand();
 std::unique_ptr<Command> MakeVersionCommand();
@@ -15,6 +16,8 @@ const std::vector<CommandInfo>& CommandTable() {
        MakeRunCommand},
       {"render", "render a synthetic tabletop capture with ground truth (frames, truth.json)",
        MakeRenderCommand},
+      {"calibrate", "calibrate the rig: camera, spheres and table, response (writes rig.json)",
+       MakeCalibrateCommand},
       {"bench", "measured speed and error figures (--json for scripts)", MakeBenchCommand},
       {"version", "version, git hash and dependency versions", MakeVersionCommand},
   };

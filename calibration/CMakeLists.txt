@@ -3,9 +3,11 @@ pif_add_library(pif_calibration
   SRCS
     board.cc
     camera.cc
+    image_io.cc
     radiometry.cc
     rig.cc
     sphere_calibration.cc
+    sphere_detect.cc
     sphere_fit.cc
     sphere_geometry.cc
     table_plane.cc

@@ -91,9 +91,9 @@ Eigen::Vector2d PixelToNormalized(const Camera& camera, const Eigen::Vector2d& p
   return Undistort(camera.distortion, xy_d);
 }
 
-Ray PixelToRay(const Camera& camera, const Eigen::Vector2d& pixel) {
+ViewRay PixelToRay(const Camera& camera, const Eigen::Vector2d& pixel) {
   const Eigen::Vector2d xy = PixelToNormalized(camera, pixel);
-  Ray ray;
+  ViewRay ray;
   if (camera.projection == Projection::kOrthographic) {
     ray.origin_in_cam = Eigen::Vector3d(xy.x(), xy.y(), 0);
   } else {

@@ -39,7 +39,7 @@ struct Camera {
 };
 
 // A view ray in camera coordinates: origin (0 for perspective) and unit direction.
-struct Ray {
+struct ViewRay {
   Eigen::Vector3d origin_in_cam = Eigen::Vector3d::Zero();
   Eigen::Vector3d dir_in_cam = Eigen::Vector3d::UnitZ();
 };
@@ -55,7 +55,7 @@ Eigen::Vector2d ProjectToPixel(const Camera& camera, const Eigen::Vector3d& x_in
 // The normalised, undistorted coordinates (x/z, y/z) of the ray through a distorted pixel.
 Eigen::Vector2d PixelToNormalized(const Camera& camera, const Eigen::Vector2d& pixel);
 // The view ray through a distorted pixel, in camera coordinates.
-Ray PixelToRay(const Camera& camera, const Eigen::Vector2d& pixel);
+ViewRay PixelToRay(const Camera& camera, const Eigen::Vector2d& pixel);
 // The pixel a distortion-free camera with the same K would see: K * undistorted normalised point.
 Eigen::Vector2d UndistortPixel(const Camera& camera, const Eigen::Vector2d& pixel);
 

@@ -9,24 +9,24 @@ namespace pif {
 
 using Json = nlohmann::ordered_json;
 
-const char* SphereKindName(SphereKind k) {
+const char* RigSphereKindName(RigSphereKind k) {
   switch (k) {
-    case SphereKind::kChrome:
-      return "chrome";
-    case SphereKind::kGlossyBlack:
+    case RigSphereKind::kMirror:
+      return "mirror";
+    case RigSphereKind::kGlossyBlack:
       return "glossy_black";
-    case SphereKind::kMatte:
-      return "matte";
-    case SphereKind::kUnknown:
+    case RigSphereKind::kMatteWhite:
+      return "matte_white";
+    case RigSphereKind::kUnknown:
       return "unknown";
   }
   return "unknown";
 }
 
-bool ParseSphereKind(const std::string& name, SphereKind* k) {
-  for (SphereKind c :
-       {SphereKind::kChrome, SphereKind::kGlossyBlack, SphereKind::kMatte, SphereKind::kUnknown}) {
-    if (name == SphereKindName(c)) return *k = c, true;
+bool ParseRigSphereKind(const std::string& name, RigSphereKind* k) {
+  for (RigSphereKind c : {RigSphereKind::kMirror, RigSphereKind::kGlossyBlack,
+                          RigSphereKind::kMatteWhite, RigSphereKind::kUnknown}) {
+    if (name == RigSphereKindName(c)) return *k = c, true;
   }
   return false;
 }
@@ -142,7 +142,7 @@ Camera ParseCamera(const Json& j) {
 
 Json SphereJson(const RigSphere& s) {
   Json j;
-  j["kind"] = SphereKindName(s.kind);
+  j["kind"] = RigSphereKindName(s.kind);
   j["center_in_cam_m"] = Array(s.center_in_cam);
   j["radius_m"] = s.radius;
   j["radius_known"] = s.radius_known;
@@ -158,8 +158,8 @@ Json SphereJson(const RigSphere& s) {
 
 RigSphere ParseSphere(const Json& j, const std::string& w) {
   RigSphere s;
-  if (!ParseSphereKind(Text(j, "kind", w), &s.kind)) {
-    throw BadField{w + ".kind must be chrome, glossy_black, matte or unknown"};
+  if (!ParseRigSphereKind(Text(j, "kind", w), &s.kind)) {
+    throw BadField{w + ".kind must be mirror, glossy_black, matte_white or unknown"};
   }
   const auto c = Numbers(j, "center_in_cam_m", w, 3);
   s.center_in_cam = Eigen::Vector3d(c[0], c[1], c[2]);

@@ -16,13 +16,13 @@
 namespace pif {
 
 // What a calibration sphere is made of (what the tracker may read off it).
-enum class SphereKind { kChrome, kGlossyBlack, kMatte, kUnknown };
-const char* SphereKindName(SphereKind k);
-bool ParseSphereKind(const std::string& name, SphereKind* k);
+enum class RigSphereKind { kMirror, kGlossyBlack, kMatteWhite, kUnknown };
+const char* RigSphereKindName(RigSphereKind k);
+bool ParseRigSphereKind(const std::string& name, RigSphereKind* k);
 
 // One calibration sphere.
 struct RigSphere {
-  SphereKind kind = SphereKind::kUnknown;
+  RigSphereKind kind = RigSphereKind::kUnknown;
   Eigen::Vector3d center_in_cam = Eigen::Vector3d::Zero();  // metres (orthographic: z = 0)
   double radius = 0;                                        // metres
   bool radius_known = true;                                 // given by the user, not solved for

@@ -26,10 +26,7 @@ std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& fram
   std::vector<Eigen::Vector2d> points;
   for (int round = 0; round < options.outline_iterations; ++round) {
     points.clear();
-    for (const cv::Mat& f : frames) {
-      const auto p = FindSilhouetteEdges(f, *guess, edge);
-      points.insert(points.end(), p.begin(), p.end());
-    }
+    points = FindSilhouetteEdges(frames, *guess, edge);
     const std::optional<Ellipse> fit = FitEllipseDirect(points);
     if (!fit) return {};
     std::vector<Eigen::Vector2d> kept;
@@ -123,11 +120,11 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
   for (size_t i = 0; i < guesses.size(); ++i) {
     Ellipse e = guesses[i].outline_px;
     edges.push_back(CollectSphereEdges(frames, options, &e));
-    const double needed = options.min_edge_fraction * options.edge.rays * frames.size();
+    const double needed = options.min_edge_fraction * options.edge.rays;
     if (edges.back().size() < needed) {
       return Status::InvalidInput(Name(i) + ": silhouette edge found on only " +
                                   std::to_string(edges.back().size()) + " of " +
-                                  std::to_string(options.edge.rays * frames.size()) +
+                                  std::to_string(options.edge.rays) +
                                   " search lines; improve contrast against the table or the mask");
     }
     outlines.push_back(e);

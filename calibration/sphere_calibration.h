@@ -17,7 +17,7 @@ namespace pif {
 struct SphereGuess {
   Ellipse outline_px;            // within a few pixels of the silhouette
   std::optional<double> radius;  // metres; nullopt: solve for it from the table plane
-  SphereKind kind = SphereKind::kUnknown;
+  RigSphereKind kind = RigSphereKind::kUnknown;
   bool on_plane = true;  // the sphere rests on the table
 };
 

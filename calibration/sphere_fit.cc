@@ -68,21 +68,20 @@ std::vector<double> DerivativeKernel(double sigma) {
   return k;
 }
 
-// The sub-pixel position (in samples) of the strongest derivative of `profile` among samples
-// [first, last], or nullopt. The kernel must fit around every candidate.
-std::optional<double> StrongestEdge(const std::vector<double>& profile,
-                                    const std::vector<double>& kernel, int first, int last) {
+// Adds |profile (*) kernel| to `acc` over samples [first, last] (the kernel must fit).
+void AccumulateDerivative(const std::vector<double>& profile, const std::vector<double>& kernel,
+                          int first, int last, double weight, std::vector<double>* acc) {
   const int half = static_cast<int>(kernel.size()) / 2;
-  const int n = static_cast<int>(profile.size());
-  first = std::max(first, half + 1);
-  last = std::min(last, n - half - 2);
-  if (first > last) return std::nullopt;
-  std::vector<double> d(n, 0.0);
-  for (int i = first - 1; i <= last + 1; ++i) {
+  for (int i = first; i <= last; ++i) {
     double s = 0;
     for (int j = -half; j <= half; ++j) s += kernel[j + half] * profile[i - j];
-    d[i] = std::abs(s);
+    (*acc)[i] += weight * std::abs(s);
   }
+}
+
+// The sub-pixel position (in samples) of the peak of `d` in [first, last] (a parabola through
+// the three samples around the largest one).
+double PeakOf(const std::vector<double>& d, int first, int last) {
   int best = first;
   for (int i = first; i <= last; ++i) {
     if (d[i] > d[best]) best = i;
@@ -94,12 +93,16 @@ std::optional<double> StrongestEdge(const std::vector<double>& profile,
 
 }  // namespace
 
-std::vector<Eigen::Vector2d> FindSilhouetteEdges(const cv::Mat& gray, const Ellipse& guess,
-                                                 const EdgeOptions& options) {
-  if (gray.type() != CV_32FC1) throw std::invalid_argument("FindSilhouetteEdges: need CV_32FC1");
-  double lo, hi;
-  cv::minMaxLoc(gray, &lo, &hi);
-  const double min_step = options.min_contrast * (hi - lo);
+std::vector<Eigen::Vector2d> FindSilhouetteEdges(const std::vector<cv::Mat>& frames,
+                                                 const Ellipse& guess, const EdgeOptions& options,
+                                                 std::vector<int>* lines) {
+  std::vector<double> min_step;
+  for (const cv::Mat& f : frames) {
+    if (f.type() != CV_32FC1) throw std::invalid_argument("FindSilhouetteEdges: need CV_32FC1");
+    double lo, hi;
+    cv::minMaxLoc(f, &lo, &hi);
+    min_step.push_back(options.min_contrast * (hi - lo));
+  }
   const std::vector<double> kernel = DerivativeKernel(options.smooth_px / options.step_px);
   const int half_kernel = static_cast<int>(kernel.size()) / 2;
   const int search = static_cast<int>(std::round(options.search_px / options.step_px));
@@ -107,30 +110,47 @@ std::vector<Eigen::Vector2d> FindSilhouetteEdges(const cv::Mat& gray, const Elli
   const int samples = 2 * (search + margin) + 1;
   const double start_px = -(search + margin) * options.step_px;
   const int tail = margin;  // samples averaged at each end for the contrast
+  const int first = margin - 1, last = margin + 2 * search + 1;  // peak range plus one each side
   const Eigen::Matrix3d conic = guess.Conic();
   std::vector<Eigen::Vector2d> points;
-  std::vector<double> profile(samples);
+  std::vector<double> profile(samples), acc(samples);
   for (int k = 0; k < options.rays; ++k) {
     const Eigen::Vector2d p0 = guess.PointAt(2 * std::numbers::pi * k / options.rays);
     const Eigen::Vector2d normal =
         (conic * Eigen::Vector3d(p0.x(), p0.y(), 1)).head<2>().normalized();
-    bool inside = true;
-    for (int j = 0; j < samples && inside; ++j) {
-      const Eigen::Vector2d q = p0 + normal * (start_px + j * options.step_px);
-      inside = Sample(gray, q.x(), q.y(), &profile[j]);
+    std::fill(acc.begin(), acc.end(), 0.0);
+    int used = 0;
+    for (size_t f = 0; f < frames.size(); ++f) {
+      bool inside = true;
+      for (int j = 0; j < samples && inside; ++j) {
+        const Eigen::Vector2d q = p0 + normal * (start_px + j * options.step_px);
+        inside = Sample(frames[f], q.x(), q.y(), &profile[j]);
+      }
+      if (!inside) break;
+      double in = 0, out = 0;
+      for (int j = 0; j < tail; ++j) {
+        in += profile[j];
+        out += profile[samples - 1 - j];
+      }
+      const double step = std::abs(out - in) / tail;
+      if (step <= min_step[f]) continue;
+      // Frames where the silhouette is a clear step weigh more than those where a shadow or a
+      // shading terminator meets it.
+      AccumulateDerivative(profile, kernel, first, last, step, &acc);
+      ++used;
     }
-    if (!inside) continue;
-    double in = 0, out = 0;
-    for (int j = 0; j < tail; ++j) {
-      in += profile[j];
-      out += profile[samples - 1 - j];
-    }
-    if (std::abs(out - in) / tail <= min_step) continue;
-    const std::optional<double> at = StrongestEdge(profile, kernel, margin, margin + 2 * search);
-    if (!at) continue;
-    points.push_back(p0 + normal * (start_px + *at * options.step_px));
+    if (used == 0) continue;
+    const double at = PeakOf(acc, first + 1, last - 1);
+    points.push_back(p0 + normal * (start_px + at * options.step_px));
+    if (lines) lines->push_back(k);
   }
   return points;
+}
+
+std::vector<Eigen::Vector2d> FindSilhouetteEdges(const cv::Mat& gray, const Ellipse& guess,
+                                                 const EdgeOptions& options,
+                                                 std::vector<int>* lines) {
+  return FindSilhouetteEdges(std::vector<cv::Mat>{gray}, guess, options, lines);
 }
 
 std::vector<Eigen::Vector2d> SphereSilhouettePoints(const Camera& camera,

@@ -27,8 +27,16 @@ struct EdgeOptions {
 // Edge points (distorted pixels) found on the lines normal to `guess`: on each line the sub-pixel
 // peak of the smoothed profile's derivative (a parabola through the three samples around it). Lines
 // that leave the image or have too little contrast give no point. `gray` is CV_32F, one channel.
+// `lines`, when given, receives the search line index of each point. With several frames (one
+// static camera) the derivative magnitudes of all frames with enough contrast on a line are summed
+// before the peak is taken: the silhouette adds up while shadows, shading terminators and
+// highlights, which move with the light, smear out.
+std::vector<Eigen::Vector2d> FindSilhouetteEdges(const std::vector<cv::Mat>& frames,
+                                                 const Ellipse& guess, const EdgeOptions& options,
+                                                 std::vector<int>* lines = nullptr);
 std::vector<Eigen::Vector2d> FindSilhouetteEdges(const cv::Mat& gray, const Ellipse& guess,
-                                                 const EdgeOptions& options);
+                                                 const EdgeOptions& options,
+                                                 std::vector<int>* lines = nullptr);
 
 // A sphere while it is being refined: centre and radius in metres, camera frame.
 struct SphereState {

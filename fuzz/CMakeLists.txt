@@ -11,3 +11,5 @@ function(pif_add_fuzzer name)
   target_link_libraries(fuzz_${name} PRIVATE ${ARG_DEPS})
   add_dependencies(fuzz_all fuzz_${name})
 endfunction()
+
+pif_add_fuzzer(rig_json SRCS rig_json_fuzzer.cc DEPS pif_calibration)

@@ -37,7 +37,7 @@ TEST(Camera, RayRoundTrip) {
   const Camera cam = testing::TestCamera();
   for (int y = 0; y < cam.height_px; y += 97) {
     for (int x = 0; x < cam.width_px; x += 101) {
-      const Ray ray = PixelToRay(cam, Eigen::Vector2d(x, y));
+      const ViewRay ray = PixelToRay(cam, Eigen::Vector2d(x, y));
       EXPECT_NEAR(ray.dir_in_cam.norm(), 1.0, 1e-12);
       const Eigen::Vector2d back = ProjectToPixel(cam, 0.7 * ray.dir_in_cam);
       EXPECT_NEAR(back.x(), x, kRoundTripTol);
@@ -71,7 +71,7 @@ TEST(Camera, FromFocalLength) {
 
 TEST(Camera, Orthographic) {
   const Camera c = OrthographicCamera(100, 80, 1000);
-  const Ray r = PixelToRay(c, Eigen::Vector2d(59.5, 39.5));
+  const ViewRay r = PixelToRay(c, Eigen::Vector2d(59.5, 39.5));
   EXPECT_NEAR(r.origin_in_cam.x(), 0.01, 1e-12);
   EXPECT_EQ(r.dir_in_cam, Eigen::Vector3d::UnitZ());
   const Eigen::Vector2d p = ProjectToPixel(c, Eigen::Vector3d(0.01, 0, 5));

@@ -1,0 +1,339 @@
+// `pif bench calibration`: accuracy of the rig calibration on the synthetic tabletop (synth/): the
+// spheres detected automatically in rendered frames (all nuisances on), fitted with the true camera
+// and with the board-calibrated one; the camera calibrated from chessboard views rendered by an
+// exact ray-plane texture lookup through the same distorted camera (synth/ has no board yet).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "apps/command.h"
+#include "calibration/board.h"
+#include "calibration/image_io.h"
+#include "calibration/sphere_detect.h"
+#include "calibration/table_plane.h"
+#include "pif/util/random.h"
+#include "synth/synthetic_source.h"
+#include "synth/truth.h"
+
+namespace pif {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// Options of the calibration benchmark.
+struct BenchCalibrationOptions {
+  int frames = 9;             // rendered frames of the static scene (median/max for detection)
+  int views = 15;             // chessboard views for the camera calibration
+  int scale = 1;              // camera resolution multiplier over the default 640x480 scene
+  uint64_t seed = 1;          // light path, sensor noise and board poses
+  double board_noise = 0.01;  // board images: Gaussian noise sigma, fraction of full scale
+  bool json = false;          // print JSON
+
+  bool Check(std::string* why) const {
+    if (frames < 1 || frames > 200) return *why = "--frames must be in 1..200", false;
+    if (views < 4 || views > 100) return *why = "--views must be in 4..100", false;
+    if (scale < 1 || scale > 4) return *why = "--scale must be in 1..4", false;
+    if (!(board_noise >= 0)) return *why = "--board-noise must be >= 0", false;
+    return true;
+  }
+};
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Camera FromModel(const CameraModel& m) {
+  Camera c;
+  c.width_px = m.width;
+  c.height_px = m.height;
+  c.fx_px = m.fx;
+  c.fy_px = m.fy;
+  c.cx_px = m.cx;
+  c.cy_px = m.cy;
+  c.distortion = {m.k1, m.k2, m.p1, m.p2, m.k3};
+  return c;
+}
+
+// Chessboard views through a distorted camera: each output pixel averages ss x ss sub-pixel rays,
+// each ray intersected with the board plane and looked up in the board's squares (one square of
+// white margin, grey table outside), then Gaussian noise and 8-bit quantisation.
+class BoardRenderer {
+ public:
+  BoardRenderer(const Camera& camera, int ss) : camera_(camera), ss_(ss) {
+    rays_.resize(static_cast<size_t>(camera.width_px) * camera.height_px * ss * ss);
+    size_t k = 0;
+    for (int y = 0; y < camera.height_px; ++y) {
+      for (int x = 0; x < camera.width_px; ++x) {
+        for (int j = 0; j < ss; ++j) {
+          for (int i = 0; i < ss; ++i) {
+            const Eigen::Vector2d p(x - 0.5 + (i + 0.5) / ss, y - 0.5 + (j + 0.5) / ss);
+            rays_[k++] = PixelToNormalized(camera, p).cast<float>();
+          }
+        }
+      }
+    }
+  }
+
+  cv::Mat Render(const BoardSpec& b, const Eigen::Isometry3d& cam_from_board, double noise,
+                 Rng* rng) const {
+    constexpr float kBlack = 0.06f, kWhite = 0.85f, kTable = 0.4f;
+    const Eigen::Matrix3d r = cam_from_board.linear();
+    const Eigen::Vector3d t = cam_from_board.translation(), n = r.col(2);
+    const double sq = b.square_m;
+    cv::Mat out(camera_.height_px, camera_.width_px, CV_8UC1);
+    size_t k = 0;
+    for (int y = 0; y < camera_.height_px; ++y) {
+      for (int x = 0; x < camera_.width_px; ++x) {
+        double sum = 0;
+        for (int s = 0; s < ss_ * ss_; ++s, ++k) {
+          const Eigen::Vector3d d(rays_[k].x(), rays_[k].y(), 1.0);
+          const double depth = n.dot(t) / n.dot(d);
+          const Eigen::Vector3d q = r.transpose() * (depth * d - t);
+          const double u = q.x() / sq, v = q.y() / sq;
+          float value = kTable;
+          if (depth > 0 && u >= -2 && v >= -2 && u < b.cols + 1 && v < b.rows + 1) {
+            const int iu = static_cast<int>(std::floor(u)), iv = static_cast<int>(std::floor(v));
+            const bool square = iu >= -1 && iv >= -1 && iu < b.cols && iv < b.rows;
+            value = square && ((iu + iv) & 1) == 0 ? kBlack : kWhite;
+          }
+          sum += value;
+        }
+        const double v = sum / (ss_ * ss_) + rng->Normal(0, noise);
+        out.at<uint8_t>(y, x) = static_cast<uint8_t>(std::clamp(std::lround(v * 255), 0L, 255L));
+      }
+    }
+    return out;
+  }
+
+ private:
+  Camera camera_;
+  int ss_;
+  std::vector<Eigen::Vector2f> rays_;
+};
+
+// A random board pose 0.4-0.7 m in front of the camera, tilted up to ~40 degrees, fully in view.
+Eigen::Isometry3d BoardPoseInView(const Camera& cam, const BoardSpec& b, Rng* rng) {
+  for (;;) {
+    const Eigen::Vector3d axis(rng->Uniform(-1, 1), rng->Uniform(-1, 1), rng->Uniform(-0.3, 0.3));
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() =
+        Eigen::AngleAxisd(rng->Uniform(0.15, 0.7), axis.normalized()).toRotationMatrix();
+    const double z = rng->Uniform(0.4, 0.7);
+    const Eigen::Vector3d centre(rng->Uniform(-0.25, 0.25) * z, rng->Uniform(-0.18, 0.18) * z, z);
+    const Eigen::Vector3d mid((b.cols - 1) * b.square_m / 2, (b.rows - 1) * b.square_m / 2, 0);
+    pose.translation() = centre - pose.linear() * mid;
+    bool inside = true;
+    for (double u : {-2.0, b.cols + 1.0}) {
+      for (double v : {-2.0, b.rows + 1.0}) {
+        const Eigen::Vector3d p = pose * Eigen::Vector3d(u * b.square_m, v * b.square_m, 0);
+        if (p.z() <= 0.1) {
+          inside = false;
+          continue;
+        }
+        const Eigen::Vector2d px = ProjectToPixel(cam, p);
+        inside &=
+            px.x() > 5 && px.y() > 5 && px.x() < cam.width_px - 6 && px.y() < cam.height_px - 6;
+      }
+    }
+    if (inside) return pose;
+  }
+}
+
+// The truth sphere nearest to an outline (by the distorted projection of its centre).
+int NearestTruth(const SceneTruth& truth, const Ellipse& outline) {
+  int best = -1;
+  double best_d = 1e300;
+  for (size_t i = 0; i < truth.spheres.size(); ++i) {
+    const double d = (truth.spheres[i].center_px - outline.center_px).norm();
+    if (d < best_d) best_d = d, best = static_cast<int>(i);
+  }
+  return best;
+}
+
+RigSphereKind KindOf(SphereKind k) {
+  switch (k) {
+    case SphereKind::kMirror:
+      return RigSphereKind::kMirror;
+    case SphereKind::kGlossyBlack:
+      return RigSphereKind::kGlossyBlack;
+    case SphereKind::kMatteWhite:
+      return RigSphereKind::kMatteWhite;
+    default:
+      return RigSphereKind::kUnknown;
+  }
+}
+
+class BenchCalibrationCommand : public Command {
+ public:
+  void AddOptions(CLI::App* app) override {
+    BenchCalibrationOptions& o = options_;
+    app->add_option("--frames", o.frames, "rendered frames of the scene")->capture_default_str();
+    app->add_option("--views", o.views, "chessboard views")->capture_default_str();
+    app->add_option("--scale", o.scale, "camera resolution multiplier")->capture_default_str();
+    app->add_option("--seed", o.seed, "seed")->capture_default_str();
+    app->add_option("--board-noise", o.board_noise, "board image noise, fraction of full scale")
+        ->capture_default_str();
+    app->add_flag("--json", o.json, "print JSON");
+  }
+
+  Status Run(CommandContext& ctx) override {
+    std::string why;
+    if (!options_.Check(&why)) return Status::InvalidInput(why);
+    Scene scene = DefaultScene();
+    CameraModel& m = scene.camera;
+    const int s = options_.scale;
+    m.width *= s, m.height *= s, m.fx *= s, m.fy *= s;
+    m.cx = (m.cx + 0.5) * s - 0.5, m.cy = (m.cy + 0.5) * s - 0.5;
+    Json j;
+    j["data"] = "synth DefaultScene (all nuisances on) at " + std::to_string(m.width) + "x" +
+                std::to_string(m.height) +
+                "; board views: exact ray-plane chessboard, 2x2 "
+                "supersampled, through the same distorted camera";
+    auto t0 = std::chrono::steady_clock::now();
+    SyntheticCapture capture(scene, options_.frames, options_.seed);
+    std::vector<cv::Mat> frames;
+    for (const Frame& f : capture.RenderFrames(0, options_.frames, 0))
+      frames.push_back(FrameToGray(f));
+    const SceneTruth truth = ComputeSceneTruth(capture.renderer());
+    j["render_s"] = Seconds(t0);
+    const Camera true_cam = FromModel(truth.camera);
+
+    // Detection and sphere calibration with the true camera.
+    t0 = std::chrono::steady_clock::now();
+    std::vector<DetectedSphere> found;
+    Status st = DetectSpheres(frames, cv::Mat(), SphereDetectOptions(), &found);
+    if (!st.ok()) return Status(st.code(), "bench: detection failed: " + st.message());
+    j["detect_s"] = Seconds(t0);
+    j["spheres_true"] = truth.spheres.size();
+    j["spheres_found"] = found.size();
+    int kinds_right = 0;
+    std::vector<SphereGuess> guesses;
+    std::vector<int> match;
+    for (const DetectedSphere& d : found) {
+      const int i = NearestTruth(truth, d.outline_px);
+      match.push_back(i);
+      SphereGuess g;
+      g.outline_px = d.outline_px;
+      g.kind = d.kind;
+      const SphereKind k = truth.spheres[i].kind;
+      kinds_right += KindOf(k) == d.kind || (k == SphereKind::kDiffuse);
+      if (k != SphereKind::kMatteWhite) g.radius = truth.spheres[i].radius;  // matte: solved
+      guesses.push_back(g);
+    }
+    j["kinds_right"] = kinds_right;
+    t0 = std::chrono::steady_clock::now();
+    SphereCalibration cal;
+    st =
+        CalibrateSpheres(true_cam, frames, guesses, SphereCalibrationOptions(), std::nullopt, &cal);
+    if (!st.ok()) return Status(st.code(), "bench: sphere fit failed: " + st.message());
+    j["sphere_fit_s"] = Seconds(t0);
+    Errors e = Measure(truth, match, cal);
+    j["spheres"] = Json::array();
+    for (size_t k = 0; k < cal.spheres.size(); ++k) {
+      const SphereTruth& t = truth.spheres[match[k]];
+      const RigSphere& rs = cal.spheres[k];
+      j["spheres"].push_back(
+          {{"truth", t.name},
+           {"kind", RigSphereKindName(rs.kind)},
+           {"center_px_err", (rs.ellipse.center_px - t.ellipse.center_px).norm()},
+           {"center_mm_err", (rs.center_in_cam - t.center_in_cam).norm() * 1e3},
+           {"radius_mm", rs.radius * 1e3},
+           {"true_radius_mm", t.radius * 1e3},
+           {"fit_rms_px", rs.fit_rms_px},
+           {"edge_fraction", found[k].edge_fraction},
+           {"detect_vs_truth_outline_px",
+            (found[k].outline_px.center_px - FitEllipseDirect(t.silhouette_px)->center_px).norm()},
+           {"detect_radius_px", found[k].outline_px.semi_major_px},
+           {"truth_radius_px", FitEllipseDirect(t.silhouette_px)->semi_major_px},
+           {"fit_vs_truth_outline_px",
+            (FitEllipseDirect(SphereSilhouettePoints(true_cam, rs.center_in_cam, rs.radius, 72))
+                 ->center_px -
+             FitEllipseDirect(t.silhouette_px)->center_px)
+                .norm()}});
+    }
+
+    // Camera from board views, then the spheres again with the calibrated camera.
+    t0 = std::chrono::steady_clock::now();
+    const BoardSpec board;
+    BoardRenderer renderer(true_cam, 2);
+    Rng rng(options_.seed * 7919 + 1);
+    std::vector<BoardView> views;
+    for (int v = 0; v < options_.views; ++v) {
+      const cv::Mat img = renderer.Render(board, BoardPoseInView(true_cam, board, &rng),
+                                          options_.board_noise, &rng);
+      if (const auto c = DetectChessboard(img, board)) views.push_back({v, *c});
+    }
+    j["board_views_found"] = views.size();
+    CameraCalibrationResult cam_cal;
+    st =
+        CalibrateCameraFromBoard(views, board, true_cam.width_px, true_cam.height_px, {}, &cam_cal);
+    if (!st.ok()) return Status(st.code(), "bench: camera calibration failed: " + st.message());
+    j["camera_calib_s"] = Seconds(t0);
+    const double focal_err = std::max(std::abs(cam_cal.camera.fx_px / true_cam.fx_px - 1),
+                                      std::abs(cam_cal.camera.fy_px / true_cam.fy_px - 1));
+    SphereCalibration cal2;
+    st = CalibrateSpheres(cam_cal.camera, frames, guesses, SphereCalibrationOptions(), std::nullopt,
+                          &cal2);
+    if (!st.ok())
+      return Status(st.code(), "bench: sphere fit (calibrated camera): " + st.message());
+    const Errors e2 = Measure(truth, match, cal2);
+
+    j["sphere_center_px_err"] = e.center_px;
+    j["sphere_center_mm_err"] = e.center_mm;
+    j["radius_rel_err"] = e.radius_rel;
+    j["focal_rel_err"] = focal_err;
+    j["plane_normal_deg_err"] = e.normal_deg;
+    j["camera_rms_px"] = cam_cal.camera.rms_px;
+    j["sphere_center_mm_err_calibrated_camera"] = e2.center_mm;
+    j["radius_rel_err_calibrated_camera"] = e2.radius_rel;
+    j["plane_normal_deg_err_calibrated_camera"] = e2.normal_deg;
+    j["sphere_fit_rms_px"] = cal.summary.rms_px;
+    j["sphere_center_std_mm"] = e.center_std_mm;
+    j["note"] =
+        "errors are the worst over the spheres; the matte_white radius is solved from the "
+        "table plane of the others; *_calibrated_camera use the board calibration";
+    if (options_.json) {
+      ctx.out << j.dump(2) << "\n";
+    } else {
+      for (const auto& [k, v] : j.items()) ctx.out << k << ": " << v.dump() << "\n";
+    }
+    return Status::Ok();
+  }
+
+ private:
+  struct Errors {
+    double center_px = 0, center_mm = 0, radius_rel = 0, normal_deg = 0, center_std_mm = 0;
+  };
+
+  static Errors Measure(const SceneTruth& truth, const std::vector<int>& match,
+                        const SphereCalibration& cal) {
+    Errors e;
+    for (size_t k = 0; k < cal.spheres.size(); ++k) {
+      const SphereTruth& t = truth.spheres[match[k]];
+      const RigSphere& s = cal.spheres[k];
+      e.center_px = std::max(e.center_px, (s.ellipse.center_px - t.ellipse.center_px).norm());
+      e.center_mm = std::max(e.center_mm, (s.center_in_cam - t.center_in_cam).norm() * 1e3);
+      e.center_std_mm = std::max(e.center_std_mm, std::sqrt(s.center_cov.trace()) * 1e3);
+      if (!s.radius_known) e.radius_rel = std::max(e.radius_rel, std::abs(s.radius / t.radius - 1));
+    }
+    if (cal.table) {
+      Plane p;
+      p.normal_in_cam = truth.table_normal_in_cam;
+      const double a = PlaneNormalAngleDeg(cal.table->plane, p);
+      e.normal_deg = std::min(a, 180 - a);
+    }
+    return e;
+  }
+
+  BenchCalibrationOptions options_;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> MakeBenchCalibrationCommand() {
+  return std::make_unique<BenchCalibrationCommand>();
+}
+
+}  // namespace pif

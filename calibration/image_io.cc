@@ -1,0 +1,59 @@
+#include "calibration/image_io.h"
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "pif/io/atomic_file.h"
+
+namespace pif {
+
+Status ReadRawImage(const std::string& path, cv::Mat* image) {
+  if (!std::filesystem::exists(path)) return Status::NotFound(path + ": no such image file");
+  *image = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  if (image->empty()) return Status::InvalidInput(path + ": not an image OpenCV can read");
+  if (image->channels() == 4) cv::cvtColor(*image, *image, cv::COLOR_BGRA2BGR);
+  return Status::Ok();
+}
+
+Status ReadGrayImage(const std::string& path, cv::Mat* gray) {
+  cv::Mat raw;
+  Status st = ReadRawImage(path, &raw);
+  if (!st.ok()) return st;
+  double scale = 1.0;
+  if (raw.depth() == CV_8U) {
+    scale = 1.0 / 255;
+  } else if (raw.depth() == CV_16U) {
+    scale = 1.0 / 65535;
+  } else if (raw.depth() != CV_32F) {
+    return Status::InvalidInput(path + ": unsupported pixel type (use 8/16-bit or float)");
+  }
+  cv::Mat f;
+  raw.convertTo(f, CV_32F, scale);
+  if (f.channels() == 3) {
+    cv::transform(f, *gray, cv::Matx13f(1.f / 3, 1.f / 3, 1.f / 3));
+  } else {
+    *gray = f;
+  }
+  return Status::Ok();
+}
+
+cv::Mat FrameToGray(const Frame& frame) {
+  cv::Mat gray(frame.height, frame.width, CV_32FC1, cv::Scalar(0));
+  const float scale = 1.0f / (frame.max_value() * frame.channels);
+  for (int c = 0; c < frame.channels; ++c) {
+    const uint16_t* p = frame.pixels.data() + c * frame.plane_size();
+    float* g = gray.ptr<float>();
+    for (size_t i = 0; i < frame.plane_size(); ++i) g[i] += p[i] * scale;
+  }
+  return gray;
+}
+
+Status WritePng(const std::string& path, const cv::Mat& image) {
+  std::vector<uint8_t> buf;
+  if (!cv::imencode(".png", image, buf)) return Status::Internal("PNG encoding failed");
+  return WriteFileAtomically(
+      path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
+}
+
+}  // namespace pif

@@ -1,0 +1,22 @@
+#pragma once
+// Image files for calibration: any 8/16-bit or float image OpenCV reads, as normalised grey.
+
+#include <opencv2/core/mat.hpp>
+#include <string>
+
+#include "pif/io/frame_source.h"
+#include "pif/util/status.h"
+
+namespace pif {
+
+// Reads an image file as CV_32FC1 in [0, 1] (colour averaged; 8-bit / 255, 16-bit / 65535, float
+// as is). NotFound / InvalidInput naming the path.
+Status ReadGrayImage(const std::string& path, cv::Mat* gray);
+// Reads an image file unchanged (depth and channels kept), for the response fit.
+Status ReadRawImage(const std::string& path, cv::Mat* image);
+// A frame as CV_32FC1 in [0, 1]: the channels averaged, divided by the bit depth's maximum.
+cv::Mat FrameToGray(const Frame& frame);
+// Writes a BGR or grey 8-bit image as PNG, atomically.
+Status WritePng(const std::string& path, const cv::Mat& image);
+
+}  // namespace pif
