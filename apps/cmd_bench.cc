@@ -6,6 +6,7 @@
 
 namespace pif {
 
+std::unique_ptr<Command> MakeBenchCalibrationCommand();
 std::unique_ptr<Command> MakeBenchRelightCommand();
 std::unique_ptr<Command> MakeBenchCodecCommand();
 std::unique_ptr<Command> MakeBenchRtiCommand();
@@ -13,6 +14,8 @@ std::unique_ptr<Command> MakeBenchRenderCommand();
 
 const std::vector<CommandInfo>& BenchTable() {
   static const std::vector<CommandInfo> table = {
+      {"calibration", "rig calibration accuracy on the synthetic tabletop (spheres, camera, table)",
+       MakeBenchCalibrationCommand},
       {"relight", "directional relighting vs the memory-streaming limit; SH fit throughput",
        MakeBenchRelightCommand},
       {"codec", "SH-map codec: bytes, held-out relit PSNR, encode/decode time per quality",

@@ -5,6 +5,7 @@
 namespace pif {
 
 std::unique_ptr<Command> MakeBenchCommand();
+std::unique_ptr<Command> MakeCalibrateCommand();
 std::unique_ptr<Command> MakeRenderCommand();
 std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakeBuildCommand();
@@ -23,6 +24,8 @@ const std::vector<CommandInfo>& CommandTable() {
        MakeBuildCommand},
       {"relight", "a .pif dataset under coloured directional lights, to PNG or EXR",
        MakeRelightCommand},
+      {"calibrate", "calibrate the rig: camera, spheres and table, response (writes rig.json)",
+       MakeCalibrateCommand},
       {"bench", "measured speed and error figures (--json for scripts)", MakeBenchCommand},
       {"version", "version, git hash and dependency versions", MakeVersionCommand},
   };

@@ -14,3 +14,4 @@ endfunction()
 
 pif_add_fuzzer(lp_file SRCS lp_file_fuzzer.cc DEPS pif_io)
 pif_add_fuzzer(pif_reader SRCS pif_reader_fuzz.cc DEPS pif_io)
+pif_add_fuzzer(rig_json SRCS rig_json_fuzzer.cc DEPS pif_calibration)
