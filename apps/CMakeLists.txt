@@ -10,6 +10,8 @@ pif_add_library(pif_commands
     run_pif.cc
     commands.cc
     bench_relight.cc
+    bench_tracker.cc
+    tracker_eval.cc
     cmd_bench.cc
     cmd_render.cc
     cmd_run.cc

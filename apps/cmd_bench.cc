@@ -7,11 +7,14 @@
 namespace pif {
 
 std::unique_ptr<Command> MakeBenchRelightCommand();
+std::unique_ptr<Command> MakeBenchTrackerCommand();
 
 const std::vector<CommandInfo>& BenchTable() {
   static const std::vector<CommandInfo> table = {
       {"relight", "directional relighting vs the memory-streaming limit; SH fit throughput",
        MakeBenchRelightCommand},
+      {"tracker", "light tracking error vs time on the synthetic rig (centroid/fit/Ceres, spheres)",
+       MakeBenchTrackerCommand},
   };
   return table;
 }

@@ -4,5 +4,6 @@ pif_add_library(pif_tracker
     highlight.cc
     light_solver.cc
     mirror_geometry.cc
+    tracker.cc
     triangulate.cc
-  DEPS pif_calibration pif_core Ceres::ceres)
+  DEPS pif_calibration pif_core pif_io Ceres::ceres)

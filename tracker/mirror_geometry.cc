@@ -1,5 +1,6 @@
 #include "tracker/mirror_geometry.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 

@@ -1,0 +1,46 @@
+#pragma once
+// The tracker benchmark split in two translation units: bench_tracker.cc renders the synthetic
+// capture (synth headers) and tracker_eval.cc runs the tracker variants (calibration/tracker
+// headers), because synth/geometry.h and calibration/camera.h both define pif::Ray (and
+// synth/scene.h and calibration/rig.h both pif::SphereKind). This header uses neither.
+
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pif/io/frame_source.h"
+
+namespace pif {
+
+// The rig as the bench's calibration knows it (the synthetic truth).
+struct TrackerBenchRig {
+  int width = 0, height = 0;                    // pixels
+  double fx = 0, fy = 0, cx = 0, cy = 0;        // pixels
+  std::array<double, 5> distortion{};           // k1 k2 p1 p2 k3
+  std::vector<std::string> names;               // highlight spheres, at most 4 used
+  std::vector<Eigen::Vector3d> centers_in_cam;  // metres
+  std::vector<double> radii;                    // metres
+  double black_level = 0;                       // normalised black code
+};
+
+// Runs every variant of the comparison on the same frames.
+class TrackerBenchEval {
+ public:
+  explicit TrackerBenchEval(const TrackerBenchRig& rig);
+  ~TrackerBenchEval();
+  // Tracks one frame with every variant; `light_in_cam` is the true light (metres).
+  void Add(const Frame& frame, const Eigen::Vector3d& light_in_cam);
+  // The figures: the full variant's keys at the top level, every variant under "variants".
+  nlohmann::ordered_json Report() const;
+  // The same as a text table.
+  std::string Table() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pif

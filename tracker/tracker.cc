@@ -1,0 +1,371 @@
+#include "tracker/tracker.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "tracker/triangulate.h"
+
+namespace pif {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kGatePx = 4.0;  // a candidate this close to a hypothesis' prediction agrees
+constexpr float kReferenceStep = 0.01f;  // running-median step of the occlusion reference
+
+double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
+}
+
+// A hypothesis of the light for selecting candidates.
+struct Hypothesis {
+  Eigen::Vector3d light = Eigen::Vector3d::Zero();
+  bool at_infinity = false;
+};
+
+}  // namespace
+
+bool TrackerOptions::Check(std::string* why) const {
+  if (!highlight.Check(why) || !solve.Check(why)) return false;
+  if (!(black_level >= 0 && black_level < 1)) return *why = "black_level must be in [0, 1)", false;
+  if (!(highlight_sigma_px > 0)) return *why = "highlight_sigma_px must be > 0", false;
+  if (!(max_residual_px > 0)) return *why = "max_residual_px must be > 0", false;
+  if (!(max_normal_deg > 0 && max_normal_deg <= 90))
+    return *why = "max_normal_deg must be in (0, 90]", false;
+  if (!(window_px >= 3)) return *why = "window_px must be >= 3", false;
+  if (!(max_jump_deg > 0)) return *why = "max_jump_deg must be > 0", false;
+  if (!(occlusion_fraction > 0 && occlusion_fraction <= 1))
+    return *why = "occlusion_fraction must be in (0, 1]", false;
+  if (!(occlusion_delta > 0)) return *why = "occlusion_delta must be > 0", false;
+  if (!(blur_elongation >= 1)) return *why = "blur_elongation must be >= 1", false;
+  if (!(max_dir_std_deg > 0)) return *why = "max_dir_std_deg must be > 0", false;
+  return true;
+}
+
+Tracker::Tracker(TrackerSetup setup, TrackerOptions options)
+    : setup_(std::move(setup)), options_(std::move(options)) {
+  std::string why;
+  if (!options_.Check(&why)) throw std::invalid_argument("TrackerOptions: " + why);
+  const Camera& cam = setup_.camera;
+  for (const TrackerSphere& ts : setup_.spheres) {
+    const MirrorSphere& s = ts.sphere;
+    std::vector<Eigen::Vector2d> rim;
+    if (cam.projection == Projection::kOrthographic) {
+      for (int k = 0; k < 72; ++k) {
+        const double phi = 2 * M_PI * k / 72;
+        rim.push_back(ProjectToPixel(
+            cam, s.center_in_cam + s.radius * Eigen::Vector3d(std::cos(phi), std::sin(phi), 0)));
+      }
+    } else {
+      const double dist = s.center_in_cam.norm();
+      if (!(s.center_in_cam.z() > 0) || !(dist > s.radius))
+        throw std::invalid_argument("Tracker: sphere " + ts.name +
+                                    " is not in front of the camera");
+      const Eigen::Vector3d c = s.center_in_cam / dist;
+      const Eigen::Vector3d e1 = c.unitOrthogonal(), e2 = c.cross(e1);
+      const double a = std::asin(s.radius / dist);
+      for (int k = 0; k < 72; ++k) {
+        const double phi = 2 * M_PI * k / 72;
+        const Eigen::Vector3d u =
+            std::cos(a) * c + std::sin(a) * (std::cos(phi) * e1 + std::sin(phi) * e2);
+        if (u.z() <= 1e-6) throw std::invalid_argument("Tracker: sphere reaches behind the camera");
+        rim.push_back(ProjectToPixel(cam, u));
+      }
+    }
+    Disc d;
+    for (const Eigen::Vector2d& p : rim) d.center += p;
+    d.center /= static_cast<double>(rim.size());
+    d.radius = 1e30;
+    Eigen::Vector2d lo = rim[0], hi = rim[0];
+    for (const Eigen::Vector2d& p : rim) {
+      d.radius = std::min(d.radius, (p - d.center).norm());
+      lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    }
+    d.x0 = std::max(0, static_cast<int>(std::floor(lo.x())) - 1);
+    d.y0 = std::max(0, static_cast<int>(std::floor(lo.y())) - 1);
+    d.x1 = std::min(cam.width_px - 1, static_cast<int>(std::ceil(hi.x())) + 1);
+    d.y1 = std::min(cam.height_px - 1, static_cast<int>(std::ceil(hi.y())) + 1);
+    discs_.push_back(d);
+  }
+}
+
+void Tracker::Reset() {
+  history_.clear();
+  last_index_ = -1;
+  for (Disc& d : discs_) d.reference.clear();
+}
+
+ViewModel Tracker::view() const {
+  const Camera& c = setup_.camera;
+  return {c.projection == Projection::kOrthographic, c.fx_px, c.fy_px};
+}
+
+HighlightObservation Tracker::ObservationOf(int i, const Eigen::Vector2d& px) const {
+  HighlightObservation o;
+  o.sphere = setup_.spheres[i].sphere;
+  o.image_xy = PixelToNormalized(setup_.camera, px);
+  o.sigma_px = options_.highlight_sigma_px;
+  return o;
+}
+
+void Tracker::Predict(std::vector<std::optional<Eigen::Vector2d>>* predicted) const {
+  predicted->assign(setup_.spheres.size(), std::nullopt);
+  if (history_.empty()) return;
+  // Constant velocity from the last two accepted estimates of the same model.
+  const LightEstimate& a = history_.back();
+  Eigen::Vector3d light = a.model == LightModel::kPoint ? a.position_in_cam : a.dir_in_cam;
+  if (history_.size() == 2 && history_[0].model == a.model) {
+    const Eigen::Vector3d prev =
+        a.model == LightModel::kPoint ? history_[0].position_in_cam : history_[0].dir_in_cam;
+    light = 2 * light - prev;
+    if (a.model == LightModel::kDirectional) light.normalize();
+  }
+  for (size_t i = 0; i < setup_.spheres.size(); ++i) {
+    const std::optional<Eigen::Vector2d> xy = PredictHighlight(
+        setup_.spheres[i].sphere, view(), light, a.model == LightModel::kDirectional);
+    if (!xy) continue;
+    const Eigen::Vector3d p = view().orthographic ? Eigen::Vector3d(xy->x(), xy->y(), 0)
+                                                  : Eigen::Vector3d(xy->x(), xy->y(), 1);
+    (*predicted)[i] = ProjectToPixel(setup_.camera, p);
+  }
+}
+
+FrameTrack Tracker::Track(const Frame& frame) {
+  if (frame.width != setup_.camera.width_px || frame.height != setup_.camera.height_px) {
+    throw std::invalid_argument("Tracker: the frame size differs from the calibrated camera's");
+  }
+  const float scale = 1.0f / static_cast<float>(frame.max_value());
+  const float black = static_cast<float>(options_.black_level);
+  const float gain = 1.0f / (1.0f - black);
+  const size_t plane = frame.plane_size();
+  const uint16_t* px = frame.pixels.data();
+  const int channels = frame.channels;
+  const int w = frame.width;
+  auto get = [=](int x, int y) {
+    const size_t i = static_cast<size_t>(y) * w + x;
+    uint16_t m = px[i];
+    for (int c = 1; c < channels; ++c) m = std::max(m, px[c * plane + i]);
+    return (m * scale - black) * gain;
+  };
+  return TrackImpl(get, frame.width, frame.height, frame.index);
+}
+
+FrameTrack Tracker::Track(const float* grey, int width, int height, int64_t index) {
+  if (width != setup_.camera.width_px || height != setup_.camera.height_px) {
+    throw std::invalid_argument("Tracker: the image size differs from the calibrated camera's");
+  }
+  auto get = [=](int x, int y) { return grey[static_cast<size_t>(y) * width + x]; };
+  return TrackImpl(get, width, height, index);
+}
+
+template <typename Getter>
+FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t index) {
+  FrameTrack out;
+  out.index = index;
+  const size_t n = setup_.spheres.size();
+  out.spheres.resize(n);
+  std::vector<std::optional<Eigen::Vector2d>> predicted(n);
+  if (options_.temporal && index == last_index_ + 1) Predict(&predicted);
+  std::vector<HighlightDetection> det(n);
+  for (size_t i = 0; i < n; ++i) {
+    Disc& d = discs_[i];
+    SphereTrack& st = out.spheres[i];
+    if (d.x1 - d.x0 < 2 || d.y1 - d.y0 < 2) {
+      st.status = "out_of_image";
+      continue;
+    }
+    GreyRoi roi;
+    roi.x0 = d.x0, roi.y0 = d.y0, roi.width = d.x1 - d.x0 + 1, roi.height = d.y1 - d.y0 + 1;
+    roi.v.resize(static_cast<size_t>(roi.width) * roi.height);
+    for (int y = 0; y < roi.height; ++y)
+      for (int x = 0; x < roi.width; ++x) roi.v[y * roi.width + x] = get(d.x0 + x, d.y0 + y);
+    // Occlusion: too many disc pixels differ from the running-median reference.
+    if (!d.reference.empty()) {
+      int changed = 0, total = 0;
+      const double r2 = d.radius * d.radius * 0.9;
+      for (int y = 0; y < roi.height; ++y) {
+        for (int x = 0; x < roi.width; ++x) {
+          const double dx = d.x0 + x - d.center.x(), dy = d.y0 + y - d.center.y();
+          if (dx * dx + dy * dy > r2) continue;
+          const size_t k = static_cast<size_t>(y) * roi.width + x;
+          ++total;
+          changed += std::abs(roi.v[k] - d.reference[k]) > options_.occlusion_delta;
+        }
+      }
+      if (total > 0 && changed > options_.occlusion_fraction * total) {
+        st.status = "occluded";
+        continue;
+      }
+      for (size_t k = 0; k < roi.v.size(); ++k) {
+        d.reference[k] += roi.v[k] > d.reference[k] ? kReferenceStep : -kReferenceStep;
+      }
+    } else {
+      d.reference = roi.v;
+    }
+    if (predicted[i]) {
+      // Search the predicted window first.
+      const Eigen::Vector2d& p = *predicted[i];
+      GreyRoi win;
+      win.x0 = std::max(roi.x0, static_cast<int>(p.x() - options_.window_px));
+      win.y0 = std::max(roi.y0, static_cast<int>(p.y() - options_.window_px));
+      const int wx1 =
+          std::min(roi.x0 + roi.width - 1, static_cast<int>(p.x() + options_.window_px));
+      const int wy1 =
+          std::min(roi.y0 + roi.height - 1, static_cast<int>(p.y() + options_.window_px));
+      win.width = wx1 - win.x0 + 1, win.height = wy1 - win.y0 + 1;
+      if (win.width >= 5 && win.height >= 5) {
+        win.v.resize(static_cast<size_t>(win.width) * win.height);
+        for (int y = 0; y < win.height; ++y)
+          for (int x = 0; x < win.width; ++x)
+            win.v[y * win.width + x] = roi.at(win.x0 + x, win.y0 + y);
+        det[i] = DetectHighlight(win, d.center, d.radius, options_.highlight);
+        // The window's background is not the disc's: keep its noise floor from the full disc.
+        if (det[i].status == HighlightStatus::kFound) {
+          st.windowed = true;
+          continue;
+        }
+      }
+    }
+    det[i] = DetectHighlight(roi, d.center, d.radius, options_.highlight);
+    if (det[i].status != HighlightStatus::kFound) st.status = HighlightStatusName(det[i].status);
+  }
+  Select(det, &out);
+  last_index_ = index;
+  if (out.accepted) {
+    history_.push_back(out.light);
+    if (history_.size() > 2) history_.erase(history_.begin());
+  }
+  return out;
+}
+
+void Tracker::Select(std::vector<HighlightDetection>& det, FrameTrack* out) {
+  const size_t n = det.size();
+  const ViewModel vm = view();
+  // Drop candidates whose normal is too close to the limb.
+  for (size_t i = 0; i < n; ++i) {
+    if (det[i].status != HighlightStatus::kFound) continue;
+    std::vector<HighlightCandidate> keep;
+    for (const HighlightCandidate& c : det[i].candidates) {
+      const std::optional<MirrorReflection> r =
+          ReflectObservation(ObservationOf(i, c.center_px), vm);
+      if (r && r->cos_incidence > std::cos(options_.max_normal_deg * kDeg)) keep.push_back(c);
+    }
+    det[i].candidates = keep;
+    if (keep.empty()) out->spheres[i].status = "near_limb";
+  }
+  // Hypotheses: the prediction, then every pair of candidates on two spheres (point model), then
+  // every single candidate (directional).
+  std::vector<Hypothesis> hyps;
+  if (!history_.empty()) {
+    const LightEstimate& a = history_.back();
+    hyps.push_back({a.model == LightModel::kPoint ? a.position_in_cam : a.dir_in_cam,
+                    a.model == LightModel::kDirectional});
+  }
+  std::vector<std::vector<Ray3>> rays(n);
+  for (size_t i = 0; i < n; ++i) {
+    for (const HighlightCandidate& c : det[i].candidates) {
+      const std::optional<MirrorReflection> r =
+          ReflectObservation(ObservationOf(i, c.center_px), vm);
+      rays[i].push_back({r->point_in_cam, r->light_dir_in_cam});
+    }
+  }
+  bool multi = false;
+  for (size_t i = 0; i < n; ++i) multi |= det[i].candidates.size() > 1;
+  if (multi || hyps.empty()) {
+    for (size_t i = 0; i < n; ++i)
+      for (size_t j = i + 1; j < n; ++j)
+        for (const Ray3& a : rays[i])
+          for (const Ray3& b : rays[j]) {
+            const RayIntersection x = IntersectRays({a, b}, {}, options_.solve.min_ray_eigen);
+            if (x.ok && x.min_ray_t > 0 && x.rms_distance < 0.05 * x.min_ray_t)
+              hyps.push_back({x.point, false});
+          }
+    for (size_t i = 0; i < n; ++i)
+      for (const Ray3& a : rays[i]) hyps.push_back({a.dir, true});
+  }
+  // Score: spheres whose candidate agrees with the hypothesis' predicted highlight.
+  std::vector<int> choice(n, -1);
+  int best_in = -1;
+  double best_err = 1e30;
+  for (const Hypothesis& h : hyps) {
+    std::vector<int> ch(n, -1);
+    int in = 0;
+    double err = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (det[i].candidates.empty()) continue;
+      const std::optional<Eigen::Vector2d> xy =
+          PredictHighlight(setup_.spheres[i].sphere, vm, h.light, h.at_infinity);
+      if (!xy) continue;
+      const Eigen::Vector3d p = vm.orthographic ? Eigen::Vector3d(xy->x(), xy->y(), 0)
+                                                : Eigen::Vector3d(xy->x(), xy->y(), 1);
+      const Eigen::Vector2d pred = ProjectToPixel(setup_.camera, p);
+      double best = h.at_infinity ? 4 * kGatePx : kGatePx;
+      for (size_t k = 0; k < det[i].candidates.size(); ++k) {
+        const double e = (det[i].candidates[k].center_px - pred).norm();
+        if (e < best) best = e, ch[i] = static_cast<int>(k);
+      }
+      if (ch[i] >= 0) ++in, err += best;
+    }
+    if (in > best_in || (in == best_in && err < best_err))
+      best_in = in, best_err = err, choice = ch;
+  }
+  // Without any agreeing hypothesis (one sphere, first frame), take the brightest candidates.
+  if (best_in <= 0) {
+    for (size_t i = 0; i < n; ++i) choice[i] = det[i].candidates.empty() ? -1 : 0;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!det[i].candidates.empty() && choice[i] < 0) out->spheres[i].status = "spurious";
+  }
+  // Solve, dropping the worst sphere while its residual says it disagrees.
+  std::vector<int> used;
+  for (size_t i = 0; i < n; ++i)
+    if (choice[i] >= 0) used.push_back(static_cast<int>(i));
+  for (int i : used) {
+    const HighlightCandidate& c = det[i].candidates[choice[i]];
+    SphereTrack& st = out->spheres[i];
+    st.highlight_px = c.center_px;
+    st.snr = c.snr;
+    st.elongation = c.elongation;
+  }
+  while (!used.empty()) {
+    std::vector<HighlightObservation> obs;
+    for (int i : used) obs.push_back(ObservationOf(i, out->spheres[i].highlight_px));
+    out->light = SolveLight(obs, vm, options_.solve);
+    if (!out->light.ok) break;
+    size_t worst = 0;
+    for (size_t k = 0; k < used.size(); ++k)
+      if (out->light.residual_px[k] > out->light.residual_px[worst]) worst = k;
+    if (out->light.residual_px[worst] <= options_.max_residual_px || used.size() == 1) break;
+    out->spheres[used[worst]].status = "spurious";
+    used.erase(used.begin() + worst);
+  }
+  for (size_t k = 0; k < used.size() && out->light.ok; ++k) {
+    SphereTrack& st = out->spheres[used[k]];
+    st.status = "ok";
+    st.used = true;
+    st.residual_px = out->light.residual_px[k];
+    out->motion_blur |= st.elongation > options_.blur_elongation;
+  }
+  // Accept or reject the frame.
+  if (used.empty() || !out->light.ok) {
+    bool all_occluded = n > 0;
+    for (const SphereTrack& st : out->spheres) all_occluded &= st.status == "occluded";
+    out->reason = all_occluded   ? "all spheres occluded"
+                  : used.empty() ? "no highlight on any sphere"
+                                 : out->light.note;
+    return;
+  }
+  if (out->light.dir_std_deg > options_.max_dir_std_deg) {
+    out->reason = "direction too uncertain";
+    return;
+  }
+  if (used.size() == 1 && !history_.empty() &&
+      AngleDeg(out->light.dir_in_cam, history_.back().dir_in_cam) > options_.max_jump_deg) {
+    out->reason = "one sphere and a jump from the previous frames";
+    return;
+  }
+  out->accepted = true;
+}
+
+}  // namespace pif

@@ -1,0 +1,114 @@
+#pragma once
+// The per-frame light tracker: finds the highlight on every highlight sphere (in a window predicted
+// from the last frames when it can), rejects spurious reflections by consistency between spheres
+// and with the previous frames, marks occluded spheres, solves the light (tracker/light_solver.h)
+// and accepts or rejects the frame with a reason.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "calibration/camera.h"
+#include "pif/io/frame_source.h"
+#include "tracker/highlight.h"
+#include "tracker/light_solver.h"
+
+namespace pif {
+
+// A sphere the tracker reads highlights from.
+struct TrackerSphere {
+  std::string name;
+  MirrorSphere sphere;  // camera frame, metres (orthographic camera: centre z = 0, x/y metres)
+};
+
+// What the tracker knows about the rig: the camera and the highlight spheres.
+struct TrackerSetup {
+  Camera camera;
+  std::vector<TrackerSphere> spheres;
+};
+
+// Options of the tracker. Pixel values are normalised: (value - black) / (max - black).
+struct TrackerOptions {
+  HighlightOptions highlight;
+  LightSolveOptions solve;
+  double black_level = 0;           // normalised code of black (0..1 of the full range)
+  double highlight_sigma_px = 0.3;  // highlight standard deviation given to the solver, pixels
+  double max_residual_px = 2.5;     // a highlight farther from the joint solution is spurious
+  double max_normal_deg = 78;       // highlights closer to the limb are not used, degrees
+  bool temporal = true;             // predict the highlight from the previous frames
+  double window_px = 20;            // half size of the predicted search window, pixels
+  double max_jump_deg = 20;         // direction change from the previous frame that rejects
+  double occlusion_delta = 0.08;    // normalised change from the sphere's reference image
+  double occlusion_fraction = 0.2;  // fraction of changed disc pixels that marks occlusion
+  double blur_elongation = 2.5;     // highlight elongation above which a frame is flagged blurred
+  double max_dir_std_deg = 1.5;     // frames with a larger direction uncertainty are rejected
+
+  // Names the violated rule in `why`.
+  bool Check(std::string* why) const;
+};
+
+// One sphere's outcome in one frame.
+struct SphereTrack {
+  std::string status = "no_highlight";  // ok, no_highlight, occluded, spurious, near_limb,
+                                        // blob_too_large, out_of_image
+  Eigen::Vector2d highlight_px = Eigen::Vector2d::Zero();  // distorted pixel
+  double snr = 0;
+  double elongation = 1;
+  double residual_px = 0;  // against the joint solution (used spheres)
+  bool used = false;       // in the light solution
+  bool windowed = false;   // found in the predicted window
+};
+
+// One frame's outcome.
+struct FrameTrack {
+  int64_t index = 0;
+  bool accepted = false;
+  std::string reason;        // why rejected (empty when accepted)
+  bool motion_blur = false;  // the highlights are smeared by fast motion
+  LightEstimate light;       // valid when light.ok
+  std::vector<SphereTrack> spheres;
+};
+
+// The tracker. Track() is called once per frame in capture order.
+class Tracker {
+ public:
+  // Precomputes each sphere's image disc (through the distortion). Throws std::invalid_argument
+  // if the options fail Check() or a sphere is not in front of the camera.
+  Tracker(TrackerSetup setup, TrackerOptions options);
+
+  // Tracks one sensor frame (any channel count; the maximum over channels is used).
+  FrameTrack Track(const Frame& frame);
+  // Tracks a normalised grey image (row-major width x height floats).
+  FrameTrack Track(const float* grey, int width, int height, int64_t index);
+  // Forgets the previous frames (prediction, references).
+  void Reset();
+
+  const TrackerSetup& setup() const { return setup_; }
+  const TrackerOptions& options() const { return options_; }
+  // The image disc of sphere i: centre and (inscribed) radius in distorted pixels.
+  Eigen::Vector2d disc_center_px(int i) const { return discs_[i].center; }
+  double disc_radius_px(int i) const { return discs_[i].radius; }
+
+ private:
+  struct Disc {
+    Eigen::Vector2d center = Eigen::Vector2d::Zero();
+    double radius = 0;
+    int x0 = 0, y0 = 0, x1 = -1, y1 = -1;  // bounding box, inclusive
+    std::vector<float> reference;          // running median image of the disc's box
+  };
+  template <typename Getter>
+  FrameTrack TrackImpl(const Getter& get, int width, int height, int64_t index);
+  void Select(std::vector<HighlightDetection>& det, FrameTrack* out);
+  void Predict(std::vector<std::optional<Eigen::Vector2d>>* predicted) const;
+  HighlightObservation ObservationOf(int sphere, const Eigen::Vector2d& px) const;
+  ViewModel view() const;
+
+  TrackerSetup setup_;
+  TrackerOptions options_;
+  std::vector<Disc> discs_;
+  std::vector<LightEstimate> history_;  // last accepted estimates (up to 2)
+  int64_t last_index_ = -1;
+};
+
+}  // namespace pif
