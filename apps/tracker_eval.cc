@@ -26,6 +26,7 @@ struct Variant {
   bool orthographic = false;  // classic shortcut: per-sphere 2-D offset, directions averaged
   std::vector<double> err_deg, pos_rel;
   int accepted = 0, wrong = 0, frames = 0, blurred = 0;
+  std::map<std::string, int> reasons;  // rejection reasons
   double ms = 0;
   std::unique_ptr<Tracker> tracker;
 };
@@ -65,7 +66,6 @@ nlohmann::ordered_json Row(const Variant& v) {
 
 struct TrackerBenchEval::Impl {
   std::vector<Variant> variants;
-  std::map<std::string, int> reasons;  // rejection reasons of the full variant
 };
 
 TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& rig) : impl_(std::make_unique<Impl>()) {
@@ -108,7 +108,7 @@ void TrackerBenchEval::Add(const Frame& frame, const Eigen::Vector3d& light_in_c
     v.ms +=
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     ++v.frames;
-    if (&v == &impl_->variants[0] && !f.accepted) ++impl_->reasons[f.reason];
+    if (!f.accepted) ++v.reasons[f.reason];
     if (!f.accepted) continue;
     ++v.accepted;
     v.blurred += f.motion_blur;
@@ -129,7 +129,7 @@ nlohmann::ordered_json TrackerBenchEval::Report() const {
   nlohmann::ordered_json j;
   const nlohmann::ordered_json full = Row(impl_->variants[0]);
   for (const auto& [k, val] : full.items()) j[k] = val;
-  for (const auto& [reason, count] : impl_->reasons) j["rejections"][reason] = count;
+  for (const auto& [reason, count] : impl_->variants[0].reasons) j["rejections"][reason] = count;
   for (const Variant& v : impl_->variants) j["variants"][v.name] = Row(v);
   return j;
 }
@@ -147,8 +147,9 @@ std::string TrackerBenchEval::Table() const {
                   r["blurred_frac"].get<double>());
     s += line;
   }
-  for (const auto& [reason, count] : impl_->reasons)
-    s += "rejected (full): " + reason + ": " + std::to_string(count) + "\n";
+  for (const Variant& v : impl_->variants)
+    for (const auto& [reason, count] : v.reasons)
+      s += "rejected (" + v.name + "): " + reason + ": " + std::to_string(count) + "\n";
   return s;
 }
 

@@ -160,6 +160,39 @@ FrameTrack Tracker::Track(const float* grey, int width, int height, int64_t inde
 }
 
 template <typename Getter>
+bool Tracker::Occluded(const Getter& get, Disc* d) const {
+  // Every second pixel of the inner disc against the running-median reference.
+  const int step = 2;
+  const double r2 = d->radius * d->radius * 0.9;
+  const bool first = d->reference.empty();
+  size_t k = 0;
+  int changed = 0;
+  for (int y = d->y0; y <= d->y1; y += step) {
+    const double dy = y - d->center.y();
+    for (int x = d->x0; x <= d->x1; x += step) {
+      const double dx = x - d->center.x();
+      if (dx * dx + dy * dy > r2) continue;
+      const float v = get(x, y);
+      if (first) {
+        d->reference.push_back(v);
+      } else {
+        changed += std::abs(v - d->reference[k]) > options_.occlusion_delta;
+        d->scratch[k] = v;
+      }
+      ++k;
+    }
+  }
+  if (first) {
+    d->scratch.resize(d->reference.size());
+    return false;
+  }
+  if (changed > options_.occlusion_fraction * static_cast<double>(k)) return true;
+  for (size_t i = 0; i < k; ++i)
+    d->reference[i] += d->scratch[i] > d->reference[i] ? kReferenceStep : -kReferenceStep;
+  return false;
+}
+
+template <typename Getter>
 FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t index) {
   FrameTrack out;
   out.index = index;
@@ -175,58 +208,35 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
       st.status = "out_of_image";
       continue;
     }
-    GreyRoi roi;
-    roi.x0 = d.x0, roi.y0 = d.y0, roi.width = d.x1 - d.x0 + 1, roi.height = d.y1 - d.y0 + 1;
-    roi.v.resize(static_cast<size_t>(roi.width) * roi.height);
-    for (int y = 0; y < roi.height; ++y)
-      for (int x = 0; x < roi.width; ++x) roi.v[y * roi.width + x] = get(d.x0 + x, d.y0 + y);
-    // Occlusion: too many disc pixels differ from the running-median reference.
-    if (!d.reference.empty()) {
-      int changed = 0, total = 0;
-      const double r2 = d.radius * d.radius * 0.9;
-      for (int y = 0; y < roi.height; ++y) {
-        for (int x = 0; x < roi.width; ++x) {
-          const double dx = d.x0 + x - d.center.x(), dy = d.y0 + y - d.center.y();
-          if (dx * dx + dy * dy > r2) continue;
-          const size_t k = static_cast<size_t>(y) * roi.width + x;
-          ++total;
-          changed += std::abs(roi.v[k] - d.reference[k]) > options_.occlusion_delta;
-        }
-      }
-      if (total > 0 && changed > options_.occlusion_fraction * total) {
-        st.status = "occluded";
-        continue;
-      }
-      for (size_t k = 0; k < roi.v.size(); ++k) {
-        d.reference[k] += roi.v[k] > d.reference[k] ? kReferenceStep : -kReferenceStep;
-      }
-    } else {
-      d.reference = roi.v;
+    if (Occluded(get, &d)) {
+      st.status = "occluded";
+      continue;
     }
+    auto extract = [&](int x0, int y0, int x1, int y1) {
+      GreyRoi roi;
+      roi.x0 = x0, roi.y0 = y0, roi.width = x1 - x0 + 1, roi.height = y1 - y0 + 1;
+      roi.v.resize(static_cast<size_t>(roi.width) * roi.height);
+      for (int y = 0; y < roi.height; ++y)
+        for (int x = 0; x < roi.width; ++x) roi.v[y * roi.width + x] = get(x0 + x, y0 + y);
+      return roi;
+    };
     if (predicted[i]) {
       // Search the predicted window first.
       const Eigen::Vector2d& p = *predicted[i];
-      GreyRoi win;
-      win.x0 = std::max(roi.x0, static_cast<int>(p.x() - options_.window_px));
-      win.y0 = std::max(roi.y0, static_cast<int>(p.y() - options_.window_px));
-      const int wx1 =
-          std::min(roi.x0 + roi.width - 1, static_cast<int>(p.x() + options_.window_px));
-      const int wy1 =
-          std::min(roi.y0 + roi.height - 1, static_cast<int>(p.y() + options_.window_px));
-      win.width = wx1 - win.x0 + 1, win.height = wy1 - win.y0 + 1;
-      if (win.width >= 5 && win.height >= 5) {
-        win.v.resize(static_cast<size_t>(win.width) * win.height);
-        for (int y = 0; y < win.height; ++y)
-          for (int x = 0; x < win.width; ++x)
-            win.v[y * win.width + x] = roi.at(win.x0 + x, win.y0 + y);
-        det[i] = DetectHighlight(win, d.center, d.radius, options_.highlight);
-        // The window's background is not the disc's: keep its noise floor from the full disc.
+      const int wx0 = std::max(d.x0, static_cast<int>(p.x() - options_.window_px));
+      const int wy0 = std::max(d.y0, static_cast<int>(p.y() - options_.window_px));
+      const int wx1 = std::min(d.x1, static_cast<int>(p.x() + options_.window_px));
+      const int wy1 = std::min(d.y1, static_cast<int>(p.y() + options_.window_px));
+      if (wx1 - wx0 >= 4 && wy1 - wy0 >= 4) {
+        det[i] = DetectHighlight(extract(wx0, wy0, wx1, wy1), d.center, d.radius,
+                                 options_.highlight);
         if (det[i].status == HighlightStatus::kFound) {
           st.windowed = true;
           continue;
         }
       }
     }
+    const GreyRoi roi = extract(d.x0, d.y0, d.x1, d.y1);
     det[i] = DetectHighlight(roi, d.center, d.radius, options_.highlight);
     if (det[i].status != HighlightStatus::kFound) st.status = HighlightStatusName(det[i].status);
   }
@@ -270,9 +280,10 @@ void Tracker::Select(std::vector<HighlightDetection>& det, FrameTrack* out) {
       rays[i].push_back({r->point_in_cam, r->light_dir_in_cam});
     }
   }
-  bool multi = false;
-  for (size_t i = 0; i < n; ++i) multi |= det[i].candidates.size() > 1;
-  if (multi || hyps.empty()) {
+  // The prediction alone when every sphere with a candidate has its first one where predicted.
+  bool search = hyps.empty();
+  for (size_t i = 0; i < n && !search; ++i) search |= !out->spheres[i].windowed && !det[i].candidates.empty();
+  if (search) {
     for (size_t i = 0; i < n; ++i)
       for (size_t j = i + 1; j < n; ++j)
         for (const Ray3& a : rays[i])

@@ -33,7 +33,7 @@ struct TrackerOptions {
   HighlightOptions highlight;
   LightSolveOptions solve;
   double black_level = 0;           // normalised code of black (0..1 of the full range)
-  double highlight_sigma_px = 0.3;  // highlight standard deviation given to the solver, pixels
+  double highlight_sigma_px = 0.15; // highlight standard deviation given to the solver, pixels
   double max_residual_px = 2.5;     // a highlight farther from the joint solution is spurious
   double max_normal_deg = 78;       // highlights closer to the limb are not used, degrees
   bool temporal = true;             // predict the highlight from the previous frames
@@ -42,7 +42,7 @@ struct TrackerOptions {
   double occlusion_delta = 0.08;    // normalised change from the sphere's reference image
   double occlusion_fraction = 0.2;  // fraction of changed disc pixels that marks occlusion
   double blur_elongation = 2.5;     // highlight elongation above which a frame is flagged blurred
-  double max_dir_std_deg = 1.5;     // frames with a larger direction uncertainty are rejected
+  double max_dir_std_deg = 2.0;     // frames with a larger direction uncertainty are rejected
 
   // Names the violated rule in `why`.
   bool Check(std::string* why) const;
@@ -95,8 +95,12 @@ class Tracker {
     Eigen::Vector2d center = Eigen::Vector2d::Zero();
     double radius = 0;
     int x0 = 0, y0 = 0, x1 = -1, y1 = -1;  // bounding box, inclusive
-    std::vector<float> reference;          // running median image of the disc's box
+    std::vector<float> reference;          // running median of every second inner-disc pixel
+    std::vector<float> scratch;            // this frame's samples
   };
+  // True if the disc differs from its reference (a hand); updates the reference otherwise.
+  template <typename Getter>
+  bool Occluded(const Getter& get, Disc* d) const;
   template <typename Getter>
   FrameTrack TrackImpl(const Getter& get, int width, int height, int64_t index);
   void Select(std::vector<HighlightDetection>& det, FrameTrack* out);
