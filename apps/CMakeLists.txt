@@ -14,6 +14,12 @@ pif_add_library(pif_commands
     tracker_eval.cc
     cmd_bench.cc
     cmd_render.cc
+    cmd_bench_codec.cc
+    cmd_info.cc
+    codec_bench_scene.cc
+    cmd_build.cc
+    cmd_relight.cc
+    bench_rti.cc
     cmd_run.cc
     cmd_version.cc
     pipeline.cc

@@ -8,6 +8,8 @@ namespace pif {
 
 std::unique_ptr<Command> MakeBenchRelightCommand();
 std::unique_ptr<Command> MakeBenchTrackerCommand();
+std::unique_ptr<Command> MakeBenchCodecCommand();
+std::unique_ptr<Command> MakeBenchRtiCommand();
 
 const std::vector<CommandInfo>& BenchTable() {
   static const std::vector<CommandInfo> table = {
@@ -15,6 +17,10 @@ const std::vector<CommandInfo>& BenchTable() {
        MakeBenchRelightCommand},
       {"tracker", "light tracking error vs time on the synthetic rig (centroid/fit/Ceres, spheres)",
        MakeBenchTrackerCommand},
+      {"codec", "SH-map codec: bytes, held-out relit PSNR, encode/decode time per quality",
+       MakeBenchCodecCommand},
+      {"rti", "leave-one-out PSNR, bytes and build time on an RTI capture (photos + .lp)",
+       MakeBenchRtiCommand},
   };
   return table;
 }

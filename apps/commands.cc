@@ -6,6 +6,9 @@ namespace pif {
 
 std::unique_ptr<Command> MakeBenchCommand();
 std::unique_ptr<Command> MakeRenderCommand();
+std::unique_ptr<Command> MakeInfoCommand();
+std::unique_ptr<Command> MakeBuildCommand();
+std::unique_ptr<Command> MakeRelightCommand();
 std::unique_ptr<Command> MakeRunCommand();
 std::unique_ptr<Command> MakeVersionCommand();
 
@@ -15,6 +18,11 @@ const std::vector<CommandInfo>& CommandTable() {
        MakeRunCommand},
       {"render", "render a synthetic tabletop capture with ground truth (frames, truth.json)",
        MakeRenderCommand},
+      {"info", "what a .pif dataset holds: header, chunk sizes, encoder PSNR", MakeInfoCommand},
+      {"build", "an RTI capture (photos + .lp) fitted and coded into a .pif dataset",
+       MakeBuildCommand},
+      {"relight", "a .pif dataset under coloured directional lights, to PNG or EXR",
+       MakeRelightCommand},
       {"bench", "measured speed and error figures (--json for scripts)", MakeBenchCommand},
       {"version", "version, git hash and dependency versions", MakeVersionCommand},
   };

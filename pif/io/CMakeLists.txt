@@ -4,7 +4,13 @@ pif_add_library(pif_io
     atomic_file.cc
     crc32.cc
     exr_maps.cc
+    image_file.cc
+    lp_file.cc
     pif_file.cc
     pif_read.cc
     pif_tile_coding.cc
-  DEPS pif_core nlohmann_json::nlohmann_json zstd::libzstd_shared OpenEXR::OpenEXR)
+    rti_build.cc
+    rti_capture.cc
+    rti_relight.cc
+  DEPS pif_core nlohmann_json::nlohmann_json zstd::libzstd_shared OpenEXR::OpenEXR
+    opencv_core opencv_imgcodecs)
