@@ -13,6 +13,8 @@ pif_add_library(pif_commands
     bench_relight.cc
     bench_render.cc
     cmd_calibrate.cc
+    bench_tracker.cc
+    tracker_eval.cc
     cmd_bench.cc
     cmd_render.cc
     cmd_bench_codec.cc

@@ -8,6 +8,7 @@ namespace pif {
 
 std::unique_ptr<Command> MakeBenchCalibrationCommand();
 std::unique_ptr<Command> MakeBenchRelightCommand();
+std::unique_ptr<Command> MakeBenchTrackerCommand();
 std::unique_ptr<Command> MakeBenchCodecCommand();
 std::unique_ptr<Command> MakeBenchRtiCommand();
 std::unique_ptr<Command> MakeBenchRenderCommand();
@@ -18,6 +19,8 @@ const std::vector<CommandInfo>& BenchTable() {
        MakeBenchCalibrationCommand},
       {"relight", "directional relighting vs the memory-streaming limit; SH fit throughput",
        MakeBenchRelightCommand},
+      {"tracker", "light tracking error vs time on the synthetic rig (centroid/fit/Ceres, spheres)",
+       MakeBenchTrackerCommand},
       {"codec", "SH-map codec: bytes, held-out relit PSNR, encode/decode time per quality",
        MakeBenchCodecCommand},
       {"rti", "leave-one-out PSNR, bytes and build time on an RTI capture (photos + .lp)",
