@@ -20,6 +20,7 @@ struct RenderOptions {
   uint64_t seed = 1;           // seed of the light path and the noise
   std::string format = "png";  // frame files: png (16-bit) or exr
   int threads = 0;             // render threads; 0: all cores
+  int board_views = 0;         // chessboard views for camera calibration (0: none)
 
   // Names the violated rule in `why`.
   bool Check(std::string* why) const {
@@ -27,6 +28,8 @@ struct RenderOptions {
     if (frames < 0 || frames > 100000) return *why = "--frames must be in [1, 100000]", false;
     if (format != "png" && format != "exr") return *why = "--format must be png or exr", false;
     if (threads < 0 || threads > 256) return *why = "--threads must be in [0, 256]", false;
+    if (board_views < 0 || board_views > 1000)
+      return *why = "--board-views must be in [0, 1000]", false;
     return true;
   }
 };
@@ -43,6 +46,9 @@ class RenderCommand : public Command {
     app->add_option("--format", options_.format, "frame files: png (16-bit) or exr")
         ->capture_default_str();
     app->add_option("--threads", options_.threads, "render threads (0: all cores)")
+        ->capture_default_str();
+    app->add_option("--board-views", options_.board_views,
+                    "also write N chessboard views with true corners (board_*.png, board.json)")
         ->capture_default_str();
   }
 
@@ -64,6 +70,11 @@ class RenderCommand : public Command {
     write.quiet = ctx.quiet;
     Status st = WriteCapture(capture, write);
     if (!st.ok()) return st;
+    if (options_.board_views > 0) {
+      st = WriteBoardViews(capture.renderer().camera(), options_.board_views, options_.seed,
+                           options_.out_dir, ctx.quiet);
+      if (!st.ok()) return st;
+    }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ctx.out << "rendered " << frames << " frames of '" << scene.name << "' (" << scene.camera.width

@@ -6,6 +6,8 @@
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStdIO.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
@@ -14,6 +16,7 @@
 
 #include "pif/io/atomic_file.h"
 #include "pif/util/progress.h"
+#include "pif/util/random.h"
 #include "synth/scene_json.h"
 
 namespace pif {
@@ -132,6 +135,62 @@ Status WriteMaps(const Renderer& renderer, const std::string& dir) {
 }
 
 }  // namespace
+
+Status WriteBoardViews(const CameraModel& camera, int views, uint64_t seed,
+                       const std::string& out_dir, bool quiet) {
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) return Status::IoError("cannot create folder " + out_dir + ": " + ec.message());
+  const Chessboard board;
+  Rng rng(seed ^ 0xB0A4Dull);
+  nlohmann::json j;
+  j["format"] = "pif-synth-board/1";
+  j["camera"] = {{"width", camera.width},
+                 {"height", camera.height},
+                 {"fx", camera.fx},
+                 {"fy", camera.fy},
+                 {"cx", camera.cx},
+                 {"cy", camera.cy},
+                 {"distortion", {camera.k1, camera.k2, camera.p1, camera.p2, camera.k3}}};
+  j["board"] = {{"squares_x", board.squares_x},
+                {"squares_y", board.squares_y},
+                {"square_m", board.square_m},
+                {"inner_corners_x", board.squares_x - 1},
+                {"inner_corners_y", board.squares_y - 1}};
+  j["views"] = nlohmann::json::array();
+  ProgressReporter progress("board", views, quiet);
+  for (int v = 0; v < views; ++v) {
+    const double distance = rng.Uniform(0.3, 0.6);
+    const Eigen::Isometry3d pose =
+        BoardPose(board, distance, rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5),
+                  rng.Uniform(-0.08, 0.08) * distance, rng.Uniform(-0.06, 0.06) * distance);
+    const BoardView view = RenderBoard(camera, board, pose);
+    Frame f;
+    f.width = camera.width;
+    f.height = camera.height;
+    f.channels = 1;
+    f.bit_depth = 16;
+    for (float value : view.radiance.data())
+      f.pixels.push_back(
+          static_cast<uint16_t>(std::lround(std::clamp(value, 0.0f, 1.0f) * 65535.0f)));
+    char name[64];
+    std::snprintf(name, sizeof(name), "board_%04d.png", v);
+    std::string bytes;
+    Status st = EncodeFramePng(f, &bytes);
+    if (st.ok()) st = WriteFileAtomically(out_dir + "/" + name, bytes);
+    if (!st.ok()) return st;
+    nlohmann::json corners = nlohmann::json::array();
+    for (const Eigen::Vector2d& c : view.corners_px) corners.push_back({c.x(), c.y()});
+    nlohmann::json m = nlohmann::json::array();
+    for (int r = 0; r < 4; ++r)
+      m.push_back(
+          {pose.matrix()(r, 0), pose.matrix()(r, 1), pose.matrix()(r, 2), pose.matrix()(r, 3)});
+    j["views"].push_back({{"file", name}, {"cam_from_board", m}, {"corners_px", corners}});
+    progress.Update();
+  }
+  progress.Done();
+  return WriteFileAtomically(out_dir + "/board.json", j.dump(1));
+}
 
 Status WriteCapture(const SyntheticCapture& capture, const CaptureWriteOptions& options) {
   std::string why;

@@ -8,6 +8,7 @@
 #include "pif/image.h"
 #include "pif/io/frame_source.h"
 #include "pif/util/status.h"
+#include "synth/board.h"
 #include "synth/synthetic_source.h"
 
 namespace pif {
@@ -33,6 +34,12 @@ struct CaptureWriteOptions {
   // Names the violated rule in `why`.
   bool Check(std::string* why) const;
 };
+
+// Renders `views` chessboard views at poses drawn from `seed` (distance 0.3-0.6 m, tilts up to
+// 0.5 rad, centred within the image) through `camera`, writes board_NNNN.png (16-bit, radiance x
+// 65535) and board.json {camera, board, views[] {file, cam_from_board, corners_px}} into out_dir.
+Status WriteBoardViews(const CameraModel& camera, int views, uint64_t seed,
+                       const std::string& out_dir, bool quiet);
 
 // Renders every frame of the capture and writes frame_NNNN.png|exr, depth.exr (Z, metres, camera
 // z), normals.exr (X, Y, Z, camera frame), truth.json and scene.json into options.out_dir.

@@ -122,11 +122,13 @@ TEST(RenderCommand, WritesFramesAndTruth) {
       "fy": 56, "cx": 31.5, "cy": 23.5}})")
                   .ok());
   std::ostringstream out, err;
-  ASSERT_EQ(
-      RunPif({"pif", "--quiet", "render", scene_path, "--out", dir, "--frames", "2"}, out, err), 0)
+  ASSERT_EQ(RunPif({"pif", "--quiet", "render", scene_path, "--out", dir, "--frames", "2",
+                    "--board-views", "1"},
+                   out, err),
+            0)
       << err.str();
   for (const char* name : {"frame_0000.png", "frame_0001.png", "depth.exr", "normals.exr",
-                           "truth.json", "scene.json"}) {
+                           "truth.json", "scene.json", "board_0000.png", "board.json"}) {
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + name)) << name;
   }
   std::string bytes;
