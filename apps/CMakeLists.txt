@@ -11,6 +11,7 @@ pif_add_library(pif_commands
     commands.cc
     cmd_bench.cc
     cmd_bench_codec.cc
+    cmd_codec.cc
     cmd_info.cc
     codec_bench_scene.cc
     cmd_run.cc

@@ -6,6 +6,8 @@ namespace pif {
 
 std::unique_ptr<Command> MakeBenchCommand();
 std::unique_ptr<Command> MakeInfoCommand();
+std::unique_ptr<Command> MakeEncodeCommand();
+std::unique_ptr<Command> MakeDecodeCommand();
 std::unique_ptr<Command> MakeRunCommand();
 std::unique_ptr<Command> MakeVersionCommand();
 
@@ -13,6 +15,9 @@ const std::vector<CommandInfo>& CommandTable() {
   static const std::vector<CommandInfo> table = {
       {"run", "the main job: the full capture pipeline on the built-in synthetic scene",
        MakeRunCommand},
+      {"encode", "SH maps (.exr) to a .pif dataset: DCT codec with rate control",
+       MakeEncodeCommand},
+      {"decode", "a .pif dataset to SH maps (.exr)", MakeDecodeCommand},
       {"info", "what a .pif dataset holds: header, chunk sizes, encoder PSNR", MakeInfoCommand},
       {"bench", "measured speed and error figures (--json for scripts)", MakeBenchCommand},
       {"version", "version, git hash and dependency versions", MakeVersionCommand},

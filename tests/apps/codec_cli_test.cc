@@ -7,6 +7,7 @@
 
 #include "apps/command.h"
 #include "pif/io/atomic_file.h"
+#include "pif/io/exr_maps.h"
 #include "pif/io/pif_file.h"
 #include "tests/pif/codec_test_util.h"
 
@@ -65,6 +66,29 @@ TEST(InfoCommand, DamagedFileIsOneLineExit2) {
   EXPECT_NE(r.err.find("chunk #"), std::string::npos) << r.err;
   std::filesystem::remove(path);
   EXPECT_NE(RunCli({"info", path}).code, 0);
+}
+
+TEST(EncodeDecodeCommands, ExrToPifAndBack) {
+  const auto tmp = std::filesystem::temp_directory_path();
+  const std::string exr = (tmp / "codec_cli_test_in.exr").string();
+  const std::string pif = (tmp / "codec_cli_test_enc.pif").string();
+  const std::string back = (tmp / "codec_cli_test_out.exr").string();
+  const ShMaps maps = testing::SmoothMaps(30, 20, 3, 2, 62);
+  ASSERT_TRUE(WriteShMapsExr(exr, maps).ok());
+  Result r = RunCli({"encode", exr, "-o", pif, "--target-psnr", "45"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("target_psnr"), std::string::npos) << r.out;
+  r = RunCli({"info", pif, "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GE(nlohmann::json::parse(r.out)["encoder"]["psnr_db"].get<double>(), 45.0);
+  r = RunCli({"decode", pif, "-o", back});
+  ASSERT_EQ(r.code, 0) << r.err;
+  ShMaps decoded;
+  ASSERT_TRUE(ReadShMapsExr(back, &decoded).ok());
+  EXPECT_EQ(decoded.coeffs.data().size(), maps.coeffs.data().size());
+  EXPECT_EQ(RunCli({"encode", exr, "-o", pif, "--quality", "0"}).code, 2);
+  EXPECT_EQ(RunCli({"encode", (tmp / "missing.exr").string(), "-o", pif}).code, 2);
+  for (const std::string& f : {exr, pif, back}) std::filesystem::remove(f);
 }
 
 TEST(BenchCodec, SmallTablePrintsTheIssueKeys) {
