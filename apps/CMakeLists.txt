@@ -18,6 +18,7 @@ pif_add_library(pif_commands
     cmd_bench.cc
     cmd_render.cc
     cmd_bench_codec.cc
+    cmd_codec.cc
     cmd_info.cc
     codec_bench_scene.cc
     cmd_build.cc

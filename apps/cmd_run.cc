@@ -19,6 +19,8 @@ class RunCommand : public Command {
         ->capture_default_str();
     app->add_option("--seed", options_.seed, "seed of the synthetic capture")
         ->capture_default_str();
+    app->add_option("--board-views", options_.board_views, "chessboard views for the camera")
+        ->capture_default_str();
     app->add_flag("--json", options_.json, "print the stage report as JSON");
   }
 

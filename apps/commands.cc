@@ -10,6 +10,8 @@ std::unique_ptr<Command> MakeRenderCommand();
 std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakeBuildCommand();
 std::unique_ptr<Command> MakeRelightCommand();
+std::unique_ptr<Command> MakeEncodeCommand();
+std::unique_ptr<Command> MakeDecodeCommand();
 std::unique_ptr<Command> MakeRunCommand();
 std::unique_ptr<Command> MakeVersionCommand();
 
@@ -19,6 +21,9 @@ const std::vector<CommandInfo>& CommandTable() {
        MakeRunCommand},
       {"render", "render a synthetic tabletop capture with ground truth (frames, truth.json)",
        MakeRenderCommand},
+      {"encode", "SH maps (.exr) to a .pif dataset: DCT codec with rate control",
+       MakeEncodeCommand},
+      {"decode", "a .pif dataset to SH maps (.exr)", MakeDecodeCommand},
       {"info", "what a .pif dataset holds: header, chunk sizes, encoder PSNR", MakeInfoCommand},
       {"build", "an RTI capture (photos + .lp) fitted and coded into a .pif dataset",
        MakeBuildCommand},

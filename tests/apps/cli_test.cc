@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "apps/command.h"
+#include "apps/pipeline.h"
 
 namespace pif {
 namespace {
@@ -71,10 +72,28 @@ TEST(Cli, VersionJsonHasHashAndDependencies) {
   }
 }
 
-TEST(Cli, RunSaysWhichStagesExist) {
-  const Result r = RunCli({"run", "--json"});
-  EXPECT_EQ(r.code, 0);
-  EXPECT_NE(r.out.find("\"stages\""), std::string::npos);
+TEST(Cli, RunStagesAreRealCommandsOfThisBuild) {
+  PipelineOptions options;
+  options.out_dir = "/tmp/session";
+  const std::vector<PipelineStage> stages = PipelineStages(options);
+  ASSERT_EQ(stages.size(), 6u);
+  EXPECT_EQ(stages.front().name, "render");
+  EXPECT_EQ(stages.back().name, "relight");
+  for (const PipelineStage& stage : stages) {
+    bool in_table = false;
+    for (const CommandInfo& info : CommandTable()) in_table |= info.name == stage.args[0];
+    EXPECT_EQ(stage.available, in_table) << stage.name;
+    // Every path a stage writes is inside the session folder.
+    for (size_t i = 1; i < stage.args.size(); ++i) {
+      if (stage.args[i - 1] == "--out") EXPECT_EQ(stage.args[i].rfind("/tmp/session/", 0), 0u);
+    }
+  }
+}
+
+TEST(Cli, RunIntoAFileIsAnError) {
+  const Result r = RunCli({"run", "--out", "/proc/version", "--frames", "8"});
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
 }
 
 }  // namespace
