@@ -30,6 +30,7 @@ struct BenchCalibrationOptions {
   uint64_t seed = 1;          // light path, sensor noise and board poses
   double board_noise = 0.01;  // board images: Gaussian noise sigma, fraction of full scale
   bool json = false;          // print JSON
+  std::string review;         // optional review PNG of the sphere fit (true camera)
 
   bool Check(std::string* why) const {
     if (frames < 1 || frames > 200) return *why = "--frames must be in 1..200", false;
@@ -175,6 +176,7 @@ class BenchCalibrationCommand : public Command {
     app->add_option("--seed", o.seed, "seed")->capture_default_str();
     app->add_option("--board-noise", o.board_noise, "board image noise, fraction of full scale")
         ->capture_default_str();
+    app->add_option("--review", o.review, "write a review PNG of the sphere fit");
     app->add_flag("--json", o.json, "print JSON");
   }
 
@@ -192,12 +194,19 @@ class BenchCalibrationCommand : public Command {
                 "; board views: exact ray-plane chessboard, 2x2 "
                 "supersampled, through the same distorted camera";
     auto t0 = std::chrono::steady_clock::now();
-    SyntheticCapture capture(scene, options_.frames, options_.seed);
-    std::vector<cv::Mat> frames;
-    for (const Frame& f : capture.RenderFrames(0, options_.frames, 0))
-      frames.push_back(FrameToGray(f));
+    // A calibration capture: frames spread over the light path, so shadows and highlights move.
+    constexpr int kStride = 60;  // frames of the path between two calibration frames (2 s)
+    SyntheticCapture capture(scene, options_.frames * kStride, options_.seed);
+    std::vector<cv::Mat> frames(options_.frames);
+    ParallelFor(options_.frames, 0,
+                [&](int i) { frames[i] = FrameToGray(capture.RenderFrame(i * kStride)); });
     const SceneTruth truth = ComputeSceneTruth(capture.renderer());
     j["render_s"] = Seconds(t0);
+    j["light_in_table"] = Json::array();
+    for (int i = 0; i < options_.frames; ++i) {
+      const Eigen::Vector3d l = capture.FrameTruthOf(i * kStride).light_in_table;
+      j["light_in_table"].push_back({l.x(), l.y(), l.z()});
+    }
     const Camera true_cam = FromModel(truth.camera);
 
     // Detection and sphere calibration with the true camera.
@@ -229,6 +238,10 @@ class BenchCalibrationCommand : public Command {
         CalibrateSpheres(true_cam, frames, guesses, SphereCalibrationOptions(), std::nullopt, &cal);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit failed: " + st.message());
     j["sphere_fit_s"] = Seconds(t0);
+    if (!options_.review.empty()) {
+      st = WritePng(options_.review, DrawSphereReview(PixelMedian(frames), true_cam, cal.spheres));
+      if (!st.ok()) return st;
+    }
     Errors e = Measure(truth, match, cal);
     j["spheres"] = Json::array();
     for (size_t k = 0; k < cal.spheres.size(); ++k) {

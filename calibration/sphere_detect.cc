@@ -212,8 +212,21 @@ Status DetectSpheres(const std::vector<cv::Mat>& frames, const cv::Mat& mask,
     return Status::InvalidInput(
         "no sphere found; check the frames show the spheres, or give --mask around each");
   }
-  std::sort(found.begin(), found.end(),
-            [](const auto& a, const auto& b) { return a.edge_fraction > b.edge_fraction; });
+  // Best first; a candidate whose centre lies inside a better one's outline is the same object
+  // (e.g. a sphere with and without its shadow) and drops.
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) {
+    return a.edge_fraction - a.fit_rms_px > b.edge_fraction - b.fit_rms_px;
+  });
+  std::vector<DetectedSphere> distinct;
+  for (const DetectedSphere& d : found) {
+    bool same = false;
+    for (const DetectedSphere& k : distinct) {
+      same |= (d.outline_px.center_px - k.outline_px.center_px).norm() <
+              std::max(d.outline_px.semi_major_px, k.outline_px.semi_major_px);
+    }
+    if (!same) distinct.push_back(d);
+  }
+  found = std::move(distinct);
   if (static_cast<int>(found.size()) > options.max_spheres) found.resize(options.max_spheres);
   std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) {
     return a.outline_px.center_px.x() < b.outline_px.center_px.x();

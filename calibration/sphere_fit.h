@@ -57,7 +57,7 @@ enum class PlaneMode {
 
 // Options of RefineSpheres.
 struct SphereRefineOptions {
-  double huber_px = 0.5;          // robust loss scale of the silhouette residuals, pixels
+  double huber_px = 0.25;         // robust loss scale of the silhouette residuals, pixels
   double contact_sigma_m = 1e-4;  // how exactly a sphere touches the table, metres
   int max_iterations = 100;       // Levenberg–Marquardt iterations
   PlaneMode plane_mode = PlaneMode::kEstimate;

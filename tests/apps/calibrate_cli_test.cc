@@ -1,0 +1,135 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "analytic_images.h"
+#include "apps/command.h"
+#include "calibration/image_io.h"
+#include "calibration/rig.h"
+#include "pif/io/atomic_file.h"
+
+namespace pif {
+namespace {
+
+struct Result {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+Result RunCli(std::vector<std::string> args) {
+  args.insert(args.begin(), "pif");
+  std::ostringstream out, err;
+  const int code = RunPif(args, out, err);
+  return {code, out.str(), err.str()};
+}
+
+int Lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+std::string TempDir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "/calibrate_cli_" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// A 16-bit PNG of three spheres on a grey table seen by `camera`, with noise.
+std::string WriteSphereImage(const Camera& camera, const std::string& path, uint64_t seed) {
+  cv::Mat img(camera.height_px, camera.width_px, CV_32FC1, cv::Scalar(0.35));
+  testing::PaintSphere(camera, {-0.12, 0.0, 0.6}, 0.025, 0.85f, 6, &img);
+  testing::PaintSphere(camera, {0.0, 0.06, 0.62}, 0.025, 0.06f, 6, &img);
+  testing::PaintSphere(camera, {0.12, -0.02, 0.58}, 0.025, 0.7f, 6, &img);
+  Rng rng(seed);
+  testing::AddNoise(0.005, &rng, &img);
+  cv::Mat u16;
+  img.convertTo(u16, CV_16UC1, 65535.0);
+  std::vector<uint8_t> buf;
+  cv::imencode(".png", u16, buf);
+  EXPECT_TRUE(WriteFileAtomically(path, std::string(buf.begin(), buf.end())).ok());
+  return path;
+}
+
+TEST(CalibrateCli, NeedsASubcommand) {
+  const Result r = RunCli({"calibrate"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+}
+
+TEST(CalibrateCli, CameraFromFocalLengthAndResponseCurve) {
+  const std::string rig = TempDir("focal") + "/rig.json";
+  Result r = RunCli({"calibrate", "camera", "--rig", rig, "--focal-mm", "35", "--sensor-mm",
+                     "36x24", "--size", "600x400"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = RunCli({"calibrate", "response", "--rig", rig, "--curve", "srgb", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  Rig back;
+  ASSERT_TRUE(ReadRig(rig, &back).ok());
+  EXPECT_NEAR(back.camera.fx_px, 35.0 * 600 / 36, 1e-9);
+  EXPECT_EQ(back.response.kind, ResponseKind::kSrgb);
+}
+
+TEST(CalibrateCli, BadInputIsOneLine) {
+  const std::string dir = TempDir("bad");
+  const std::string blank = dir + "/blank.png", black = dir + "/black.png";
+  ASSERT_TRUE(WritePng(blank, cv::Mat(480, 640, CV_8UC1, cv::Scalar(128))).ok());
+  ASSERT_TRUE(WritePng(black, cv::Mat(480, 640, CV_8UC1, cv::Scalar(0))).ok());
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {{"calibrate", "camera", "--rig", dir + "/r.json", "--board-images", blank}, "no 9x6"},
+      {{"calibrate", "camera", "--rig", dir + "/r.json", "--focal-mm", "35"}, "--size"},
+      {{"calibrate", "spheres", "--rig", dir + "/none.json", "--images", blank, "--radius-mm",
+        "25"},
+       "not found"},
+      {{"calibrate", "response", "--rig", dir + "/r.json", "--curve", "log"}, "--curve"},
+  };
+  for (const Case& c : cases) {
+    const Result r = RunCli(c.args);
+    EXPECT_EQ(r.code, 2) << c.says;
+    EXPECT_EQ(Lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+  }
+  // With a rig: the wrong image size and a black frame.
+  const std::string rig = dir + "/rig.json";
+  ASSERT_EQ(RunCli({"calibrate", "camera", "--rig", rig, "--focal-mm", "35", "--sensor-mm", "36x24",
+                    "--size", "1280x960"})
+                .code,
+            0);
+  Result r = RunCli({"calibrate", "spheres", "--rig", rig, "--images", blank, "--radius-mm", "25"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("rig's camera is 1280x960"), std::string::npos) << r.err;
+  r = RunCli({"calibrate", "spheres", "--rig", rig, "--images", black, "--radius-mm", "25"});
+  EXPECT_NE(r.err.find("is black"), std::string::npos) << r.err;
+}
+
+TEST(CalibrateCli, SpheresEndToEnd) {
+  const std::string dir = TempDir("spheres");
+  Rig rig;
+  rig.camera = testing::TestCamera();
+  ASSERT_TRUE(WriteRig(dir + "/rig.json", rig).ok());
+  const std::string a = WriteSphereImage(rig.camera, dir + "/a.png", 1);
+  const std::string b = WriteSphereImage(rig.camera, dir + "/b.png", 2);
+  const Result r = RunCli({"calibrate", "spheres", "--rig", dir + "/rig.json", "--images", a, b,
+                           "--radius-mm", "25", "--review", dir + "/review.png"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("3 spheres"), std::string::npos) << r.out;
+  Rig back;
+  ASSERT_TRUE(ReadRig(dir + "/rig.json", &back).ok());
+  ASSERT_EQ(back.spheres.size(), 3u);
+  constexpr double kCentreTolM = 1e-3;  // 1 mm at 0.6 m; the bench measures the real figure
+  EXPECT_LT((back.spheres[0].center_in_cam - Eigen::Vector3d(-0.12, 0.0, 0.6)).norm(), kCentreTolM);
+  EXPECT_LT((back.spheres[2].center_in_cam - Eigen::Vector3d(0.12, -0.02, 0.58)).norm(),
+            kCentreTolM);
+  EXPECT_EQ(back.spheres[1].kind, RigSphereKind::kGlossyBlack);
+  EXPECT_EQ(back.spheres[0].kind, RigSphereKind::kMatteWhite);
+  ASSERT_TRUE(back.table);  // three known radii: the plane under them is estimated
+  EXPECT_TRUE(std::filesystem::exists(dir + "/review.png"));
+}
+
+}  // namespace
+}  // namespace pif
