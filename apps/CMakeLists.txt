@@ -12,6 +12,7 @@ pif_add_library(pif_commands
     bench_relight.cc
     bench_tracker.cc
     tracker_eval.cc
+    cmd_track.cc
     cmd_bench.cc
     cmd_render.cc
     cmd_bench_codec.cc

@@ -5,6 +5,7 @@
 namespace pif {
 
 std::unique_ptr<Command> MakeBenchCommand();
+std::unique_ptr<Command> MakeTrackCommand();
 std::unique_ptr<Command> MakeRenderCommand();
 std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakeBuildCommand();
@@ -23,6 +24,8 @@ const std::vector<CommandInfo>& CommandTable() {
        MakeBuildCommand},
       {"relight", "a .pif dataset under coloured directional lights, to PNG or EXR",
        MakeRelightCommand},
+      {"track", "light directions from sphere highlights in an image folder, to a .lp file",
+       MakeTrackCommand},
       {"bench", "measured speed and error figures (--json for scripts)", MakeBenchCommand},
       {"version", "version, git hash and dependency versions", MakeVersionCommand},
   };
