@@ -9,7 +9,10 @@ pif_add_library(pif_commands
   SRCS
     run_pif.cc
     commands.cc
+    bench_calibration.cc
     bench_relight.cc
+    bench_render.cc
+    cmd_calibrate.cc
     bench_tracker.cc
     tracker_eval.cc
     cmd_track.cc

@@ -6,13 +6,17 @@
 
 namespace pif {
 
+std::unique_ptr<Command> MakeBenchCalibrationCommand();
 std::unique_ptr<Command> MakeBenchRelightCommand();
 std::unique_ptr<Command> MakeBenchTrackerCommand();
 std::unique_ptr<Command> MakeBenchCodecCommand();
 std::unique_ptr<Command> MakeBenchRtiCommand();
+std::unique_ptr<Command> MakeBenchRenderCommand();
 
 const std::vector<CommandInfo>& BenchTable() {
   static const std::vector<CommandInfo> table = {
+      {"calibration", "rig calibration accuracy on the synthetic tabletop (spheres, camera, table)",
+       MakeBenchCalibrationCommand},
       {"relight", "directional relighting vs the memory-streaming limit; SH fit throughput",
        MakeBenchRelightCommand},
       {"tracker", "light tracking error vs time on the synthetic rig (centroid/fit/Ceres, spheres)",
@@ -21,6 +25,7 @@ const std::vector<CommandInfo>& BenchTable() {
        MakeBenchCodecCommand},
       {"rti", "leave-one-out PSNR, bytes and build time on an RTI capture (photos + .lp)",
        MakeBenchRtiCommand},
+      {"render", "synthetic camera: ms per frame, one core and a batch", MakeBenchRenderCommand},
   };
   return table;
 }

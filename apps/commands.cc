@@ -5,6 +5,7 @@
 namespace pif {
 
 std::unique_ptr<Command> MakeBenchCommand();
+std::unique_ptr<Command> MakeCalibrateCommand();
 std::unique_ptr<Command> MakeTrackCommand();
 std::unique_ptr<Command> MakeRenderCommand();
 std::unique_ptr<Command> MakeInfoCommand();
@@ -24,6 +25,8 @@ const std::vector<CommandInfo>& CommandTable() {
        MakeBuildCommand},
       {"relight", "a .pif dataset under coloured directional lights, to PNG or EXR",
        MakeRelightCommand},
+      {"calibrate", "calibrate the rig: camera, spheres and table, response (writes rig.json)",
+       MakeCalibrateCommand},
       {"track", "light directions from sphere highlights in an image folder, to a .lp file",
        MakeTrackCommand},
       {"bench", "measured speed and error figures (--json for scripts)", MakeBenchCommand},
