@@ -23,7 +23,8 @@ constexpr int kDomainLights = 400;  // encoder test lights: dense enough for a K
 struct BenchCodecOptions {
   CodecSceneOptions scene;
   std::vector<double> qualities = {30, 40, 50, 60, 70};  // one table row each
-  double target_psnr_db = 40.0;    // a rate-controlled row (dB at the encoder's test lights); 0 = none
+  double target_psnr_db =
+      40.0;  // a rate-controlled row (dB at the encoder's test lights); 0 = none
   int64_t target_bytes = 2000000;  // a rate-controlled row (bytes); 0 = none
   bool compare_rules = true;       // rows for the per-map step rules at the bytes of the PSNR row
   int zstd_level = 6;              // zstd level of the .pif chunks
@@ -31,7 +32,7 @@ struct BenchCodecOptions {
   // polar angle <= this: the relighting domain (90 = the whole upper hemisphere, beyond the
   // capture's 80, so grazing lights are protected too).
   double encoder_max_theta_deg = 90.0;
-  bool json = false;               // print JSON
+  bool json = false;  // print JSON
 
   bool Check(std::string* why) const {
     if (scene.width < 8 || scene.height < 8 || scene.width > 8192 || scene.height > 8192)
