@@ -200,7 +200,7 @@ class TrackCommand : public Command {
       setup->camera = rig.camera;
       for (size_t i = 0; i < rig.spheres.size(); ++i) {
         const RigSphere& rs = rig.spheres[i];
-        if (rs.kind != SphereKind::kChrome && rs.kind != SphereKind::kGlossyBlack) continue;
+        if (rs.kind != RigSphereKind::kMirror && rs.kind != RigSphereKind::kGlossyBlack) continue;
         setup->spheres.push_back({"sphere" + std::to_string(i), {rs.center_in_cam, rs.radius}});
       }
       if (setup->spheres.empty())

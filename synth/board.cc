@@ -4,9 +4,9 @@
 
 namespace pif {
 
-BoardView RenderBoard(const CameraModel& camera, const Chessboard& board,
+RenderedBoard RenderBoard(const CameraModel& camera, const Chessboard& board,
                       const Eigen::Isometry3d& cam_from_board) {
-  BoardView view;
+  RenderedBoard view;
   view.radiance = PlanarImage(camera.width, camera.height, 1);
   const Eigen::Isometry3d board_from_cam = cam_from_board.inverse();
   const Eigen::Vector3d eye = board_from_cam.translation();

@@ -25,7 +25,7 @@ struct Chessboard {
 };
 
 // A rendered board view.
-struct BoardView {
+struct RenderedBoard {
   PlanarImage radiance;                     // 1 plane: radiance (white square = `white`)
   std::vector<Eigen::Vector2d> corners_px;  // inner corners row by row, through the distortion;
                                             // empty entries never happen: off-image corners are
@@ -34,7 +34,7 @@ struct BoardView {
 };
 
 // Renders `board` seen by `camera` at pose cam_from_board.
-BoardView RenderBoard(const CameraModel& camera, const Chessboard& board,
+RenderedBoard RenderBoard(const CameraModel& camera, const Chessboard& board,
                       const Eigen::Isometry3d& cam_from_board);
 
 // A pose of the board centre at `distance_m` in front of the camera, tilted by (tilt_x_rad,

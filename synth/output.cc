@@ -164,7 +164,7 @@ Status WriteBoardViews(const CameraModel& camera, int views, uint64_t seed,
     const Eigen::Isometry3d pose =
         BoardPose(board, distance, rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5),
                   rng.Uniform(-0.08, 0.08) * distance, rng.Uniform(-0.06, 0.06) * distance);
-    const BoardView view = RenderBoard(camera, board, pose);
+    const RenderedBoard view = RenderBoard(camera, board, pose);
     Frame f;
     f.width = camera.width;
     f.height = camera.height;

@@ -85,7 +85,9 @@ TEST(Cli, RunStagesAreRealCommandsOfThisBuild) {
     EXPECT_EQ(stage.available, in_table) << stage.name;
     // Every path a stage writes is inside the session folder.
     for (size_t i = 1; i < stage.args.size(); ++i) {
-      if (stage.args[i - 1] == "--out") EXPECT_EQ(stage.args[i].rfind("/tmp/session/", 0), 0u);
+      if (stage.args[i - 1] == "--out") {
+        EXPECT_EQ(stage.args[i].rfind("/tmp/session/", 0), 0u) << stage.args[i];
+      }
     }
   }
 }

@@ -90,7 +90,7 @@ TEST(Board, CornersMatchOpenCvDetection) {
   cam.cx = 159.5;
   cam.cy = 119.5;
   Chessboard board;
-  const BoardView view = RenderBoard(cam, board, BoardPose(board, 0.35, 0.3, -0.2, 0.01, 0.0));
+  const RenderedBoard view = RenderBoard(cam, board, BoardPose(board, 0.35, 0.3, -0.2, 0.01, 0.0));
   cv::Mat image(cam.height, cam.width, CV_8UC1);
   for (int y = 0; y < cam.height; ++y)
     for (int x = 0; x < cam.width; ++x)
