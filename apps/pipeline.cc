@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
+#include <tuple>
 
 #include "synth/scene.h"
 
@@ -51,19 +52,27 @@ Status LinkFrames(const PipelineOptions& o) {
   return Status::Ok();
 }
 
-// The sphere radii in millimetres, left to right in the image, as the user of the rig knows them.
-std::string SphereRadiiMm() {
+// The spheres' radii in millimetres and kinds, left to right in the image, as the person who set up
+// the rig knows them (`pif calibrate spheres --radius-mm ... --kinds ...`).
+std::pair<std::string, std::string> SphereRadiiAndKinds() {
   const Scene scene = DefaultScene();
   const CameraModel camera = scene.EffectiveCamera();
-  std::vector<std::pair<double, double>> x_and_r;
+  std::vector<std::tuple<double, double, std::string>> spheres;  // image x, radius mm, kind
   for (const auto& s : scene.spheres) {
     const Eigen::Vector3d c = scene.cam_from_table * s.center_in_table;
-    x_and_r.push_back({camera.Project(c).x(), s.radius * 1e3});
+    const char* kind = s.kind == SphereKind::kMirror        ? "mirror"
+                       : s.kind == SphereKind::kGlossyBlack ? "glossy_black"
+                       : s.kind == SphereKind::kMatteWhite  ? "matte_white"
+                                                            : "unknown";
+    spheres.emplace_back(camera.Project(c).x(), s.radius * 1e3, kind);
   }
-  std::sort(x_and_r.begin(), x_and_r.end());
-  std::string out;
-  for (const auto& [x, r] : x_and_r) out += (out.empty() ? "" : ",") + std::to_string(r);
-  return out;
+  std::sort(spheres.begin(), spheres.end());
+  std::string radii, kinds;
+  for (const auto& [x, r, kind] : spheres) {
+    radii += (radii.empty() ? "" : ",") + std::to_string(r);
+    kinds += (kinds.empty() ? "" : ",") + kind;
+  }
+  return {radii, kinds};
 }
 
 }  // namespace
@@ -78,6 +87,7 @@ bool PipelineOptions::Check(std::string* why) const {
 
 std::vector<PipelineStage> PipelineStages(const PipelineOptions& o) {
   const std::string rig = Path(o, "rig.json");
+  const auto [radii_mm, kinds] = SphereRadiiAndKinds();
   std::vector<PipelineStage> stages = {
       {"render",
        "synthetic tabletop capture with a handheld light (frames + truth.json)",
@@ -89,7 +99,7 @@ std::vector<PipelineStage> PipelineStages(const PipelineOptions& o) {
         "--board-images"}},
       {"calibrate spheres",
        "sphere detection, 3-D centres, table plane",
-       {"calibrate", "spheres", "--rig", rig, "--radius-mm", SphereRadiiMm(), "--review",
+       {"calibrate", "spheres", "--rig", rig, "--radius-mm", radii_mm, "--kinds", kinds, "--review",
         Path(o, "spheres_review.png"), "--images"}},
       {"track",
        "light direction and position per frame (lights.lp, track.json)",
