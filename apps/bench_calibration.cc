@@ -14,6 +14,7 @@
 #include "calibration/sphere_detect.h"
 #include "calibration/table_plane.h"
 #include "pif/util/random.h"
+#include "synth/board.h"
 #include "synth/synthetic_source.h"
 #include "synth/truth.h"
 
@@ -57,62 +58,18 @@ Camera FromModel(const CameraModel& m) {
   return c;
 }
 
-// Chessboard views through a distorted camera: each output pixel averages ss x ss sub-pixel rays,
-// each ray intersected with the board plane and looked up in the board's squares (one square of
-// white margin, grey table outside), then Gaussian noise and 8-bit quantisation.
-class BoardRenderer {
- public:
-  BoardRenderer(const Camera& camera, int ss) : camera_(camera), ss_(ss) {
-    rays_.resize(static_cast<size_t>(camera.width_px) * camera.height_px * ss * ss);
-    size_t k = 0;
-    for (int y = 0; y < camera.height_px; ++y) {
-      for (int x = 0; x < camera.width_px; ++x) {
-        for (int j = 0; j < ss; ++j) {
-          for (int i = 0; i < ss; ++i) {
-            const Eigen::Vector2d p(x - 0.5 + (i + 0.5) / ss, y - 0.5 + (j + 0.5) / ss);
-            rays_[k++] = PixelToNormalized(camera, p).cast<float>();
-          }
-        }
-      }
+// A synth board view as an 8-bit camera image: radiance scaled so white is 85 % of full scale,
+// Gaussian noise of `noise` (fraction of full scale), quantised.
+cv::Mat BoardImage(const PlanarImage& radiance, double white, double noise, Rng* rng) {
+  cv::Mat out(radiance.height(), radiance.width(), CV_8UC1);
+  for (int y = 0; y < radiance.height(); ++y) {
+    for (int x = 0; x < radiance.width(); ++x) {
+      const double v = 0.85 * radiance.at(x, y, 0) / white + rng->Normal(0, noise);
+      out.at<uint8_t>(y, x) = static_cast<uint8_t>(std::clamp(std::lround(v * 255), 0L, 255L));
     }
   }
-
-  cv::Mat Render(const BoardSpec& b, const Eigen::Isometry3d& cam_from_board, double noise,
-                 Rng* rng) const {
-    constexpr float kBlack = 0.06f, kWhite = 0.85f, kTable = 0.4f;
-    const Eigen::Matrix3d r = cam_from_board.linear();
-    const Eigen::Vector3d t = cam_from_board.translation(), n = r.col(2);
-    const double sq = b.square_m;
-    cv::Mat out(camera_.height_px, camera_.width_px, CV_8UC1);
-    size_t k = 0;
-    for (int y = 0; y < camera_.height_px; ++y) {
-      for (int x = 0; x < camera_.width_px; ++x) {
-        double sum = 0;
-        for (int s = 0; s < ss_ * ss_; ++s, ++k) {
-          const Eigen::Vector3d d(rays_[k].x(), rays_[k].y(), 1.0);
-          const double depth = n.dot(t) / n.dot(d);
-          const Eigen::Vector3d q = r.transpose() * (depth * d - t);
-          const double u = q.x() / sq, v = q.y() / sq;
-          float value = kTable;
-          if (depth > 0 && u >= -2 && v >= -2 && u < b.cols + 1 && v < b.rows + 1) {
-            const int iu = static_cast<int>(std::floor(u)), iv = static_cast<int>(std::floor(v));
-            const bool square = iu >= -1 && iv >= -1 && iu < b.cols && iv < b.rows;
-            value = square && ((iu + iv) & 1) == 0 ? kBlack : kWhite;
-          }
-          sum += value;
-        }
-        const double v = sum / (ss_ * ss_) + rng->Normal(0, noise);
-        out.at<uint8_t>(y, x) = static_cast<uint8_t>(std::clamp(std::lround(v * 255), 0L, 255L));
-      }
-    }
-    return out;
-  }
-
- private:
-  Camera camera_;
-  int ss_;
-  std::vector<Eigen::Vector2f> rays_;
-};
+  return out;
+}
 
 // A random board pose 0.4-0.7 m in front of the camera, tilted up to ~40 degrees, fully in view.
 Eigen::Isometry3d BoardPoseInView(const Camera& cam, const BoardSpec& b, Rng* rng) {
@@ -191,8 +148,8 @@ class BenchCalibrationCommand : public Command {
     Json j;
     j["data"] = "synth DefaultScene (all nuisances on) at " + std::to_string(m.width) + "x" +
                 std::to_string(m.height) +
-                "; board views: exact ray-plane chessboard, 2x2 "
-                "supersampled, through the same distorted camera";
+                "; board views: synth RenderBoard (same distorted camera, 4x4 "
+                "supersampled) with 1 % noise, 8-bit";
     auto t0 = std::chrono::steady_clock::now();
     // A calibration capture: frames spread over the light path, so shadows and highlights move.
     constexpr int kStride = 60;  // frames of the path between two calibration frames (2 s)
@@ -269,15 +226,25 @@ class BenchCalibrationCommand : public Command {
 
     // Camera from board views, then the spheres again with the calibrated camera.
     t0 = std::chrono::steady_clock::now();
-    const BoardSpec board;
-    BoardRenderer renderer(true_cam, 2);
+    Chessboard chess;  // synth's board: 9 x 7 squares of 25 mm
+    BoardSpec board;
+    board.cols = chess.squares_x - 1;
+    board.rows = chess.squares_y - 1;
+    board.square_m = chess.square_m;
     Rng rng(options_.seed * 7919 + 1);
-    std::vector<BoardView> views;
+    std::vector<BoardObservation> views;
+    double corner_err = 0;
     for (int v = 0; v < options_.views; ++v) {
-      const cv::Mat img = renderer.Render(board, BoardPoseInView(true_cam, board, &rng),
-                                          options_.board_noise, &rng);
-      if (const auto c = DetectChessboard(img, board)) views.push_back({v, *c});
+      const BoardView bv = RenderBoard(truth.camera, chess, BoardPoseInView(true_cam, board, &rng));
+      const cv::Mat img = BoardImage(bv.radiance, chess.white, options_.board_noise, &rng);
+      if (const auto c = DetectChessboard(img, board)) {
+        views.push_back({v, *c});
+        for (size_t k = 0; k < c->size(); ++k) {
+          corner_err = std::max(corner_err, ((*c)[k] - bv.corners_px[k]).norm());
+        }
+      }
     }
+    j["board_corner_max_err_px"] = corner_err;
     j["board_views_found"] = views.size();
     CameraCalibrationResult cam_cal;
     st =

@@ -8,6 +8,10 @@ namespace pif {
 
 std::unique_ptr<Command> MakeBenchCalibrationCommand();
 std::unique_ptr<Command> MakeBenchRelightCommand();
+std::unique_ptr<Command> MakeBenchTrackerCommand();
+std::unique_ptr<Command> MakeBenchCodecCommand();
+std::unique_ptr<Command> MakeBenchRtiCommand();
+std::unique_ptr<Command> MakeBenchRenderCommand();
 
 const std::vector<CommandInfo>& BenchTable() {
   static const std::vector<CommandInfo> table = {
@@ -15,6 +19,13 @@ const std::vector<CommandInfo>& BenchTable() {
        MakeBenchCalibrationCommand},
       {"relight", "directional relighting vs the memory-streaming limit; SH fit throughput",
        MakeBenchRelightCommand},
+      {"tracker", "light tracking error vs time on the synthetic rig (centroid/fit/Ceres, spheres)",
+       MakeBenchTrackerCommand},
+      {"codec", "SH-map codec: bytes, held-out relit PSNR, encode/decode time per quality",
+       MakeBenchCodecCommand},
+      {"rti", "leave-one-out PSNR, bytes and build time on an RTI capture (photos + .lp)",
+       MakeBenchRtiCommand},
+      {"render", "synthetic camera: ms per frame, one core and a batch", MakeBenchRenderCommand},
   };
   return table;
 }

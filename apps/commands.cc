@@ -7,6 +7,9 @@ namespace pif {
 std::unique_ptr<Command> MakeBenchCommand();
 std::unique_ptr<Command> MakeCalibrateCommand();
 std::unique_ptr<Command> MakeRenderCommand();
+std::unique_ptr<Command> MakeInfoCommand();
+std::unique_ptr<Command> MakeBuildCommand();
+std::unique_ptr<Command> MakeRelightCommand();
 std::unique_ptr<Command> MakeRunCommand();
 std::unique_ptr<Command> MakeVersionCommand();
 
@@ -16,6 +19,11 @@ const std::vector<CommandInfo>& CommandTable() {
        MakeRunCommand},
       {"render", "render a synthetic tabletop capture with ground truth (frames, truth.json)",
        MakeRenderCommand},
+      {"info", "what a .pif dataset holds: header, chunk sizes, encoder PSNR", MakeInfoCommand},
+      {"build", "an RTI capture (photos + .lp) fitted and coded into a .pif dataset",
+       MakeBuildCommand},
+      {"relight", "a .pif dataset under coloured directional lights, to PNG or EXR",
+       MakeRelightCommand},
       {"calibrate", "calibrate the rig: camera, spheres and table, response (writes rig.json)",
        MakeCalibrateCommand},
       {"bench", "measured speed and error figures (--json for scripts)", MakeBenchCommand},

@@ -55,14 +55,14 @@ std::string CameraCalibrationResult::BriefReport() const {
 namespace {
 
 // One calibrateCamera run over `views`; fills everything but the frame lists.
-void RunCalibration(const std::vector<BoardView>& views, const BoardSpec& board, int width_px,
-                    int height_px, const CameraCalibrationOptions& options,
+void RunCalibration(const std::vector<BoardObservation>& views, const BoardSpec& board,
+                    int width_px, int height_px, const CameraCalibrationOptions& options,
                     CameraCalibrationResult* result) {
   std::vector<cv::Point3f> obj;
   for (const auto& p : board.ObjectPoints()) obj.emplace_back(p.x(), p.y(), p.z());
   std::vector<std::vector<cv::Point3f>> object_points(views.size(), obj);
   std::vector<std::vector<cv::Point2f>> image_points;
-  for (const BoardView& v : views) {
+  for (const BoardObservation& v : views) {
     std::vector<cv::Point2f> pts;
     for (const auto& p : v.corners_px) pts.emplace_back(p.x(), p.y());
     image_points.push_back(std::move(pts));
@@ -104,7 +104,7 @@ void RunCalibration(const std::vector<BoardView>& views, const BoardSpec& board,
 
 }  // namespace
 
-Status CalibrateCameraFromBoard(const std::vector<BoardView>& views, const BoardSpec& board,
+Status CalibrateCameraFromBoard(const std::vector<BoardObservation>& views, const BoardSpec& board,
                                 int width_px, int height_px,
                                 const CameraCalibrationOptions& options,
                                 CameraCalibrationResult* result) {
@@ -114,7 +114,7 @@ Status CalibrateCameraFromBoard(const std::vector<BoardView>& views, const Board
                                 " usable board views (need " + std::to_string(options.min_views) +
                                 "); capture more frames showing the whole board");
   };
-  std::vector<BoardView> kept = views;
+  std::vector<BoardObservation> kept = views;
   *result = CameraCalibrationResult();
   for (int round = 0; round < kMaxRounds; ++round) {
     if (static_cast<int>(kept.size()) < options.min_views) return too_few(kept.size());
@@ -123,7 +123,7 @@ Status CalibrateCameraFromBoard(const std::vector<BoardView>& views, const Board
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double limit =
         std::max(options.max_view_rms_px, options.reject_factor * sorted[sorted.size() / 2]);
-    std::vector<BoardView> next;
+    std::vector<BoardObservation> next;
     for (size_t i = 0; i < kept.size(); ++i) {
       if (result->view_rms_px[i] > limit) {
         result->rejected_frames.push_back(kept[i].frame);
@@ -139,7 +139,7 @@ Status CalibrateCameraFromBoard(const std::vector<BoardView>& views, const Board
     }
   }
   result->used_frames.clear();
-  for (const BoardView& v : kept) result->used_frames.push_back(v.frame);
+  for (const BoardObservation& v : kept) result->used_frames.push_back(v.frame);
   std::sort(result->rejected_frames.begin(), result->rejected_frames.end());
   return Status::Ok();
 }

@@ -30,7 +30,7 @@ std::optional<std::vector<Eigen::Vector2d>> DetectChessboard(const cv::Mat& gray
                                                              const BoardSpec& board);
 
 // One view of the board: which frame it came from and its corners in pixels.
-struct BoardView {
+struct BoardObservation {
   int frame = 0;
   std::vector<Eigen::Vector2d> corners_px;
 };
@@ -59,7 +59,7 @@ struct CameraCalibrationResult {
 
 // Calibrates intrinsics and distortion from board views of a width x height camera. Fails
 // (InvalidInput) when fewer than options.min_views views remain.
-Status CalibrateCameraFromBoard(const std::vector<BoardView>& views, const BoardSpec& board,
+Status CalibrateCameraFromBoard(const std::vector<BoardObservation>& views, const BoardSpec& board,
                                 int width_px, int height_px,
                                 const CameraCalibrationOptions& options,
                                 CameraCalibrationResult* result);

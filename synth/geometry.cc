@@ -5,6 +5,10 @@
 #include <limits>
 
 namespace pif {
+namespace {
+// Bumps end at 5 sigma (exp(-12.5) = 4e-6 of their height): saves most exp() calls.
+constexpr double kBumpCutoff = 12.5;
+}  // namespace
 
 bool IntersectSphere(const Ray& ray, const Eigen::Vector3d& c, double r, double t_min, double t_max,
                      PrimHit* hit) {
@@ -73,7 +77,8 @@ double ReliefHeight(const ReliefObject& r, const Eigen::Vector2d& xy) {
   if (std::abs(q.x()) > r.half_size.x() || std::abs(q.y()) > r.half_size.y()) return 0.0;
   double h = r.base_height;
   for (const ReliefBump& b : r.bumps) {
-    h += b.height * std::exp(-(q - b.center).squaredNorm() / (2 * b.sigma * b.sigma));
+    const double u = (q - b.center).squaredNorm() / (2 * b.sigma * b.sigma);
+    if (u < kBumpCutoff) h += b.height * std::exp(-u);
   }
   return std::max(h, 0.0);
 }
@@ -92,7 +97,9 @@ Eigen::Vector3d ReliefNormal(const ReliefObject& r, const Eigen::Vector2d& xy) {
   Eigen::Vector2d grad(0.0, 0.0);
   for (const ReliefBump& b : r.bumps) {
     const Eigen::Vector2d e = q - b.center;
-    const double g = b.height * std::exp(-e.squaredNorm() / (2 * b.sigma * b.sigma));
+    const double u = e.squaredNorm() / (2 * b.sigma * b.sigma);
+    if (u >= kBumpCutoff) continue;
+    const double g = b.height * std::exp(-u);
     grad += -g / (b.sigma * b.sigma) * e;
   }
   return Eigen::Vector3d(-grad.x(), -grad.y(), 1.0).normalized();
@@ -125,23 +132,21 @@ bool IntersectRelief(const Ray& ray, const ReliefObject& r, double t_min, double
     hit->n[a0] = ray.d[a0] > 0 ? -1.0 : 1.0;
     return true;
   }
-  constexpr int kSteps = 48;  // march step: a sixth of the narrowest default bump
-  double a = t0;
-  for (int i = 1; i <= kSteps; ++i) {
-    const double b = t0 + (t1 - t0) * i / kSteps;
-    const double fb = f(b);
-    if (fb <= 0.0) {
-      double lo_t = a, hi_t = b;
-      for (int k = 0; k < 40; ++k) {
-        const double m = 0.5 * (lo_t + hi_t);
-        (f(m) > 0.0 ? lo_t : hi_t) = m;
-      }
-      hit->t = hi_t;
-      hit->n = ReliefNormal(r, (ray.o + hi_t * ray.d).head<2>());
+  // Sphere tracing: |grad h| <= K, so f(t) / (|d_z| + K |d_xy|) never steps through the surface.
+  double slope = 0.0;
+  for (const ReliefBump& b : r.bumps) slope += std::abs(b.height) / b.sigma * std::exp(-0.5);
+  const double rate = std::abs(ray.d.z()) + slope * ray.d.head<2>().norm();
+  constexpr double kHitTol = 1e-7;  // metres: a hit is this close above the surface
+  double t = t0;
+  for (int i = 0; i < 256; ++i) {
+    const double ft = i == 0 ? fa : f(t);
+    if (ft <= kHitTol) {
+      hit->t = t;
+      hit->n = ReliefNormal(r, (ray.o + t * ray.d).head<2>());
       return true;
     }
-    a = b;
-    fa = fb;
+    t += ft / rate;
+    if (t >= t1) return false;
   }
   return false;
 }
@@ -184,6 +189,28 @@ bool IntersectTable(const Ray& ray, const Table& table, double t_min, double t_m
   hit->t = t;
   hit->n = Eigen::Vector3d(0.0, 0.0, ray.o.z() > 0 ? 1.0 : -1.0);
   return true;
+}
+
+Eigen::Vector3d MirrorPoint(const Eigen::Vector3d& c, double r, const Eigen::Vector3d& eye,
+                            const Eigen::Vector3d& light) {
+  const Eigen::Vector3d u = (eye - c).normalized();
+  const Eigen::Vector3d to_light = light - c;
+  Eigen::Vector3d w = to_light - to_light.dot(u) * u;
+  if (w.norm() < 1e-15) return c + r * u;  // light behind the eye: the point facing the eye
+  w.normalize();
+  const double theta_light = std::atan2(to_light.dot(w), to_light.dot(u));
+  auto normal = [&](double th) { return Eigen::Vector3d(std::cos(th) * u + std::sin(th) * w); };
+  auto angle = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::atan2(a.cross(b).norm(), a.dot(b));
+  };
+  double lo = 0.0, hi = theta_light;  // g(lo) < 0 < g(hi)
+  for (int i = 0; i < 200 && hi - lo > 1e-16; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    const Eigen::Vector3d n = normal(mid), p = c + r * n;
+    const double g = angle(n, eye - p) - angle(n, light - p);
+    (g < 0.0 ? lo : hi) = mid;
+  }
+  return c + r * normal(0.5 * (lo + hi));
 }
 
 Bound BoundOf(const SphereObject& s) { return {s.center_in_table, s.radius}; }
