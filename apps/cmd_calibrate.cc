@@ -160,7 +160,7 @@ class CalibrateCameraCommand : public Command {
 
  private:
   Status FromBoard(const BoardSpec& board, Camera* camera, Json* report) {
-    std::vector<BoardView> views;
+    std::vector<BoardObservation> views;
     cv::Size size;
     Json missing = Json::array();
     for (size_t i = 0; i < options_.board_images.size(); ++i) {

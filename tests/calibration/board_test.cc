@@ -42,7 +42,7 @@ TEST(Board, CalibrationRecoversIntrinsicsAndRejectsABadView) {
   const Camera truth = testing::TestCamera();
   const BoardSpec board;
   Rng rng(11);
-  std::vector<BoardView> views;
+  std::vector<BoardObservation> views;
   for (int i = 0; i < 15; ++i) {
     views.push_back({i, Project(truth, board, RandomPose(&rng, board), kCornerNoisePx, &rng)});
   }
@@ -66,7 +66,8 @@ TEST(Board, TooFewViews) {
   const Camera truth = testing::TestCamera();
   const BoardSpec board;
   Rng rng(12);
-  std::vector<BoardView> views = {{0, Project(truth, board, RandomPose(&rng, board), 0.1, &rng)}};
+  std::vector<BoardObservation> views = {
+      {0, Project(truth, board, RandomPose(&rng, board), 0.1, &rng)}};
   CameraCalibrationResult r;
   const Status st = CalibrateCameraFromBoard(views, board, 1280, 960, {}, &r);
   EXPECT_EQ(st.code(), StatusCode::kInvalidInput);
