@@ -29,6 +29,9 @@ ShFitOptions RtiFitOptions(const RtiBuildOptions& options, const RtiCapture& cap
   // Hemisphere-orthonormal coefficients: bounded, so one common quantiser step is MSE-optimal.
   fit.basis = options.hemisphere_basis ? ShFitBasis::kHemisphereSh : ShFitBasis::kSh;
   fit.lambda = options.lambda;
+  // With a Tikhonov term the system stays well posed when the lights span fewer coefficients
+  // (lmax 6 from 48 lights); the summary still reports the rank.
+  fit.allow_rank_deficient = options.lambda > 0.0;
   fit.threads = options.threads;
   if (options.mask_saturated) {
     fit.saturation_level = SaturationLevel(capture.fit_space, capture.bit_depth);

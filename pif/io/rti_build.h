@@ -24,7 +24,7 @@ struct RtiBuildOptions {
   bool mask_black = false;
   // Colour space of the fit: sRGB code values (default, by measurement) or linear light.
   ColorEncoding fit_space = ColorEncoding::kSrgb;
-  double quality = 50.0;        // codec quality 1..100 (pif/codec.h)
+  double quality = 30.0;        // codec quality 1..100 (pif/codec.h); 30 fits the dome in 453 kB
   double target_psnr_db = 0.0;  // > 0: rate control to this relit PSNR instead (dB)
   int threads = 2;              // worker threads of fit and codec
 
