@@ -22,7 +22,7 @@ struct BenchRtiOptions {
   std::string data_dir = "../shared/data/rti-dome-synthetic";  // folder with dirs.lp and photos
   std::string lp_name = "dirs.lp";                             // light file inside data_dir
   std::vector<int> lmax = {2, 3, 4, 5, 6};                     // bands to measure
-  std::vector<double> lambda = {1e-3};                         // Tikhonov weights to measure
+  std::vector<double> lambda = {3e-4};                         // Tikhonov weights to measure
   std::vector<std::string> fit_space = {"srgb"};               // "srgb" and/or "linear"
   RtiBuildOptions build;                                       // the rest of the build settings
   bool json = false;                                           // print JSON

@@ -15,7 +15,7 @@ namespace pif {
 // Defaults chosen by leave-one-out on rti-dome-synthetic (`pif bench rti`, see the issue note).
 struct RtiBuildOptions {
   int lmax = 4;          // highest SH band
-  double lambda = 1e-3;  // Tikhonov weight on l(l+1) (sample weights sum to the covered sr)
+  double lambda = 3e-4;  // Tikhonov weight on l(l+1) (sample weights sum to the covered sr)
   // Store coefficients in the hemisphere-orthonormal SH basis (else the paper's SH).
   bool hemisphere_basis = true;
   // Leave out, per pixel, samples at/above the second-highest code (saturated).
@@ -24,7 +24,7 @@ struct RtiBuildOptions {
   bool mask_black = false;
   // Colour space of the fit: sRGB code values (default, by measurement) or linear light.
   ColorEncoding fit_space = ColorEncoding::kSrgb;
-  double quality = 30.0;        // codec quality 1..100 (pif/codec.h); 30 fits the dome in 453 kB
+  double quality = 40.0;        // codec quality 1..100 (pif/codec.h); 40 codes the dome in 477 kB
   double target_psnr_db = 0.0;  // > 0: rate control to this relit PSNR instead (dB)
   int threads = 2;              // worker threads of fit and codec
 
