@@ -1,8 +1,7 @@
 #pragma once
-// The tracker benchmark split in two translation units: bench_tracker.cc renders the synthetic
-// capture (synth headers) and tracker_eval.cc runs the tracker variants (calibration/tracker
-// headers), because synth/geometry.h and calibration/camera.h both define pif::Ray (and
-// synth/scene.h and calibration/rig.h both pif::SphereKind). This header uses neither.
+// The tracker benchmark in two translation units: bench_tracker.cc renders the synthetic capture
+// (synth headers) and tracker_eval.cc runs the tracker variants (calibration/tracker headers); this
+// header uses neither, so the two sides stay independent.
 
 #include <Eigen/Core>
 #include <array>

@@ -152,7 +152,9 @@ class TrackCommand : public Command {
     int w = 0, h = 0;
     for (const fs::path& p : files) {
       LoadedImage im;
-      if (Status s = ReadImage(p.string(), &im, true); !s.ok()) return s;
+      // 8-bit files are sRGB photographs: decode to linear light; 16-bit files are taken as linear.
+      if (Status s = ReadImage(p.string(), &im); !s.ok()) return s;
+      if (im.bit_depth == 8) SrgbToLinear(&im.pixels);
       if (greys.empty()) w = im.pixels.width(), h = im.pixels.height();
       if (im.pixels.width() != w || im.pixels.height() != h)
         return Status::InvalidInput(p.string() + " differs in size from " + files[0].string());
@@ -162,8 +164,8 @@ class TrackCommand : public Command {
     std::string camera_note;
     if (Status s = MakeSetup(greys, w, h, &setup, &camera_note); !s.ok()) return s;
     TrackerOptions to;
-    to.temporal = false;            // an image set is in no particular order
-    to.occlusion_fraction = 1.0;    // every image is lit differently: no reference to compare
+    to.temporal = false;          // an image set is in no particular order
+    to.occlusion_fraction = 1.0;  // every image is lit differently: no reference to compare
     Tracker tracker(setup, to);
     std::vector<LpLight> lights;
     nlohmann::ordered_json report;
@@ -183,8 +185,8 @@ class TrackCommand : public Command {
     if (Status s = WriteFileAtomically(o_.out, FormatLp(lights)); !s.ok()) return s;
     if (!o_.report.empty())
       if (Status s = WriteFileAtomically(o_.report, report.dump(2) + "\n"); !s.ok()) return s;
-    ctx.out << "tracked " << lights.size() << " of " << files.size() << " images; wrote "
-            << o_.out << "\n";
+    ctx.out << "tracked " << lights.size() << " of " << files.size() << " images; wrote " << o_.out
+            << "\n";
     ctx.out << "camera: " << camera_note << "\n";
     for (const std::string& r : rejected) ctx.err << "rejected: " << r << "\n";
     return Status::Ok();
@@ -200,7 +202,7 @@ class TrackCommand : public Command {
       setup->camera = rig.camera;
       for (size_t i = 0; i < rig.spheres.size(); ++i) {
         const RigSphere& rs = rig.spheres[i];
-        if (rs.kind != SphereKind::kChrome && rs.kind != SphereKind::kGlossyBlack) continue;
+        if (rs.kind != RigSphereKind::kMirror && rs.kind != RigSphereKind::kGlossyBlack) continue;
         setup->spheres.push_back({"sphere" + std::to_string(i), {rs.center_in_cam, rs.radius}});
       }
       if (setup->spheres.empty())

@@ -228,8 +228,8 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
       const int wx1 = std::min(d.x1, static_cast<int>(p.x() + options_.window_px));
       const int wy1 = std::min(d.y1, static_cast<int>(p.y() + options_.window_px));
       if (wx1 - wx0 >= 4 && wy1 - wy0 >= 4) {
-        det[i] = DetectHighlight(extract(wx0, wy0, wx1, wy1), d.center, d.radius,
-                                 options_.highlight);
+        det[i] =
+            DetectHighlight(extract(wx0, wy0, wx1, wy1), d.center, d.radius, options_.highlight);
         if (det[i].status == HighlightStatus::kFound) {
           st.windowed = true;
           continue;
@@ -282,7 +282,8 @@ void Tracker::Select(std::vector<HighlightDetection>& det, FrameTrack* out) {
   }
   // The prediction alone when every sphere with a candidate has its first one where predicted.
   bool search = hyps.empty();
-  for (size_t i = 0; i < n && !search; ++i) search |= !out->spheres[i].windowed && !det[i].candidates.empty();
+  for (size_t i = 0; i < n && !search; ++i)
+    search |= !out->spheres[i].windowed && !det[i].candidates.empty();
   if (search) {
     for (size_t i = 0; i < n; ++i)
       for (size_t j = i + 1; j < n; ++j)

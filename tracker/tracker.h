@@ -32,17 +32,17 @@ struct TrackerSetup {
 struct TrackerOptions {
   HighlightOptions highlight;
   LightSolveOptions solve;
-  double black_level = 0;           // normalised code of black (0..1 of the full range)
-  double highlight_sigma_px = 0.15; // highlight standard deviation given to the solver, pixels
-  double max_residual_px = 2.5;     // a highlight farther from the joint solution is spurious
-  double max_normal_deg = 78;       // highlights closer to the limb are not used, degrees
-  bool temporal = true;             // predict the highlight from the previous frames
-  double window_px = 20;            // half size of the predicted search window, pixels
-  double max_jump_deg = 20;         // direction change from the previous frame that rejects
-  double occlusion_delta = 0.08;    // normalised change from the sphere's reference image
-  double occlusion_fraction = 0.2;  // fraction of changed disc pixels that marks occlusion
-  double blur_elongation = 2.5;     // highlight elongation above which a frame is flagged blurred
-  double max_dir_std_deg = 2.0;     // frames with a larger direction uncertainty are rejected
+  double black_level = 0;            // normalised code of black (0..1 of the full range)
+  double highlight_sigma_px = 0.15;  // highlight standard deviation given to the solver, pixels
+  double max_residual_px = 2.5;      // a highlight farther from the joint solution is spurious
+  double max_normal_deg = 78;        // highlights closer to the limb are not used, degrees
+  bool temporal = true;              // predict the highlight from the previous frames
+  double window_px = 20;             // half size of the predicted search window, pixels
+  double max_jump_deg = 20;          // direction change from the previous frame that rejects
+  double occlusion_delta = 0.08;     // normalised change from the sphere's reference image
+  double occlusion_fraction = 0.2;   // fraction of changed disc pixels that marks occlusion
+  double blur_elongation = 2.5;      // highlight elongation above which a frame is flagged blurred
+  double max_dir_std_deg = 2.0;      // frames with a larger direction uncertainty are rejected
 
   // Names the violated rule in `why`.
   bool Check(std::string* why) const;
