@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 
 #include "apps/bench_tracker.h"
@@ -25,7 +26,7 @@ struct Variant {
   bool refine = true;
   bool orthographic = false;  // classic shortcut: per-sphere 2-D offset, directions averaged
   std::vector<double> err_deg, pos_rel;
-  int accepted = 0, wrong = 0, frames = 0, blurred = 0;
+  int accepted = 0, wrong = 0, frames = 0, blurred = 0, directional = 0, wrong_directional = 0;
   std::map<std::string, int> reasons;  // rejection reasons
   double ms = 0;
   std::unique_ptr<Tracker> tracker;
@@ -59,6 +60,8 @@ nlohmann::ordered_json Row(const Variant& v) {
   r["accepted_frac"] = static_cast<double>(v.accepted) / std::max(1, v.frames);
   r["wrong_accepted_frac"] = static_cast<double>(v.wrong) / std::max(1, v.frames);
   r["blurred_frac"] = static_cast<double>(v.blurred) / std::max(1, v.frames);
+  r["directional_frac"] = static_cast<double>(v.directional) / std::max(1, v.frames);
+  r["wrong_directional_frac"] = static_cast<double>(v.wrong_directional) / std::max(1, v.frames);
   return r;
 }
 
@@ -116,6 +119,12 @@ void TrackerBenchEval::Add(const Frame& frame, const Eigen::Vector3d& light_in_c
     const double err = std::atan2(dir.cross(truth_dir).norm(), dir.dot(truth_dir)) / kDeg;
     v.err_deg.push_back(err);
     v.wrong += err > kWrongDeg;
+    v.directional += f.light.model == LightModel::kDirectional;
+    v.wrong_directional += err > kWrongDeg && f.light.model == LightModel::kDirectional;
+    if (std::getenv("PIF_TRACKER_BENCH_DEBUG") && err > kWrongDeg)
+      std::fprintf(stderr, "%s frame %lld err %.2f model %s note '%s'\n", v.name.c_str(),
+                   static_cast<long long>(frame.index), err, LightModelName(f.light.model),
+                   f.light.note.c_str());
     int used = 0;
     for (const SphereTrack& s : f.spheres) used += s.used;
     if (f.light.model == LightModel::kPoint && used >= 3) {
