@@ -230,7 +230,10 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
       if (wx1 - wx0 >= 4 && wy1 - wy0 >= 4) {
         det[i] =
             DetectHighlight(extract(wx0, wy0, wx1, wy1), d.center, d.radius, options_.highlight);
-        if (det[i].status == HighlightStatus::kFound) {
+        // A static reflection (a ceiling lamp) can sit in the window when the light moved fast:
+        // the window's blob must be about as strong as the sphere's last accepted highlight.
+        if (det[i].status == HighlightStatus::kFound &&
+            det[i].candidates[0].contrast >= 0.5 * d.last_contrast) {
           st.windowed = true;
           continue;
         }
@@ -243,6 +246,8 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
   Select(det, &out);
   last_index_ = index;
   if (out.accepted) {
+    for (size_t i = 0; i < n; ++i)
+      if (out.spheres[i].used) discs_[i].last_contrast = out.spheres[i].contrast;
     history_.push_back(out.light);
     if (history_.size() > 2) history_.erase(history_.begin());
   }
@@ -299,11 +304,11 @@ void Tracker::Select(std::vector<HighlightDetection>& det, FrameTrack* out) {
   // Score: spheres whose candidate agrees with the hypothesis' predicted highlight.
   std::vector<int> choice(n, -1);
   int best_in = -1;
-  double best_err = 1e30;
+  double best_err = 1e30, best_contrast = 0;
   for (const Hypothesis& h : hyps) {
     std::vector<int> ch(n, -1);
     int in = 0;
-    double err = 0;
+    double err = 0, contrast = 0;
     for (size_t i = 0; i < n; ++i) {
       if (det[i].candidates.empty()) continue;
       const std::optional<Eigen::Vector2d> xy =
@@ -317,10 +322,13 @@ void Tracker::Select(std::vector<HighlightDetection>& det, FrameTrack* out) {
         const double e = (det[i].candidates[k].center_px - pred).norm();
         if (e < best) best = e, ch[i] = static_cast<int>(k);
       }
-      if (ch[i] >= 0) ++in, err += best;
+      if (ch[i] >= 0) ++in, err += best, contrast += det[i].candidates[ch[i]].contrast;
     }
-    if (in > best_in || (in == best_in && err < best_err))
-      best_in = in, best_err = err, choice = ch;
+    // More agreeing spheres first; then the brighter set (a real highlight outshines reflections
+    // of the room); then the smaller disagreement.
+    if (in > best_in || (in == best_in && contrast > 1.5 * best_contrast) ||
+        (in == best_in && contrast >= best_contrast / 1.5 && err < best_err))
+      best_in = in, best_err = err, best_contrast = contrast, choice = ch;
   }
   // Without any agreeing hypothesis (one sphere, first frame), take the brightest candidates.
   if (best_in <= 0) {
@@ -339,6 +347,7 @@ void Tracker::Select(std::vector<HighlightDetection>& det, FrameTrack* out) {
     st.highlight_px = c.center_px;
     st.snr = c.snr;
     st.elongation = c.elongation;
+    st.contrast = c.contrast;
   }
   while (!used.empty()) {
     std::vector<HighlightObservation> obs;

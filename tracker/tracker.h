@@ -55,6 +55,7 @@ struct SphereTrack {
   Eigen::Vector2d highlight_px = Eigen::Vector2d::Zero();  // distorted pixel
   double snr = 0;
   double elongation = 1;
+  double contrast = 0;     // peak over the disc background (normalised)
   double residual_px = 0;  // against the joint solution (used spheres)
   bool used = false;       // in the light solution
   bool windowed = false;   // found in the predicted window
@@ -97,6 +98,7 @@ class Tracker {
     int x0 = 0, y0 = 0, x1 = -1, y1 = -1;  // bounding box, inclusive
     std::vector<float> reference;          // running median of every second inner-disc pixel
     std::vector<float> scratch;            // this frame's samples
+    double last_contrast = 0;              // contrast of the last accepted highlight
   };
   // True if the disc differs from its reference (a hand); updates the reference otherwise.
   template <typename Getter>
