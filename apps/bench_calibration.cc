@@ -235,7 +235,8 @@ class BenchCalibrationCommand : public Command {
     std::vector<BoardObservation> views;
     double corner_err = 0;
     for (int v = 0; v < options_.views; ++v) {
-      const RenderedBoard bv = RenderBoard(truth.camera, chess, BoardPoseInView(true_cam, board, &rng));
+      const RenderedBoard bv =
+          RenderBoard(truth.camera, chess, BoardPoseInView(true_cam, board, &rng));
       const cv::Mat img = BoardImage(bv.radiance, chess.white, options_.board_noise, &rng);
       if (const auto c = DetectChessboard(img, board)) {
         views.push_back({v, *c});

@@ -5,7 +5,7 @@
 namespace pif {
 
 RenderedBoard RenderBoard(const CameraModel& camera, const Chessboard& board,
-                      const Eigen::Isometry3d& cam_from_board) {
+                          const Eigen::Isometry3d& cam_from_board) {
   RenderedBoard view;
   view.radiance = PlanarImage(camera.width, camera.height, 1);
   const Eigen::Isometry3d board_from_cam = cam_from_board.inverse();

@@ -35,7 +35,7 @@ struct RenderedBoard {
 
 // Renders `board` seen by `camera` at pose cam_from_board.
 RenderedBoard RenderBoard(const CameraModel& camera, const Chessboard& board,
-                      const Eigen::Isometry3d& cam_from_board);
+                          const Eigen::Isometry3d& cam_from_board);
 
 // A pose of the board centre at `distance_m` in front of the camera, tilted by (tilt_x_rad,
 // tilt_y_rad) and offset laterally by (dx_m, dy_m): a helper to sweep many calibration views.
