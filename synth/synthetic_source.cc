@@ -1,5 +1,7 @@
 #include "synth/synthetic_source.h"
 
+#include "pif/util/parallel_for.h"
+
 #include <atomic>
 #include <functional>
 #include <stdexcept>
@@ -28,33 +30,6 @@ Frame SyntheticCapture::RenderFrame(int frame) const {
   f.metadata["source"] = "synthetic";
   f.metadata["scene"] = scene().name;
   return f;
-}
-
-void ParallelFor(int count, int threads, const std::function<void(int)>& fn) {
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min(threads, count);
-  if (threads <= 1) {
-    for (int i = 0; i < count; ++i) fn(i);
-    return;
-  }
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) {
-    pool.emplace_back([&] {
-      for (int i = next++; i < count; i = next++) {
-        try {
-          fn(i);
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(error_mutex);
-          if (!error) error = std::current_exception();
-        }
-      }
-    });
-  }
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
 }
 
 std::vector<Frame> SyntheticCapture::RenderFrames(int first, int count, int threads) const {

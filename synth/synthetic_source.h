@@ -11,6 +11,7 @@
 
 #include "pif/image.h"
 #include "pif/io/frame_source.h"
+#include "pif/util/parallel_for.h"
 #include "synth/light_path.h"
 #include "synth/renderer.h"
 #include "synth/scene.h"
@@ -65,8 +66,5 @@ class SyntheticSource : public FrameSource {
   std::shared_ptr<const SyntheticCapture> capture_;
   int next_ = 0;
 };
-
-// Runs fn(i) for i in [0, count) on `threads` threads (0: hardware concurrency), each index once.
-void ParallelFor(int count, int threads, const std::function<void(int)>& fn);
 
 }  // namespace pif

@@ -11,9 +11,11 @@
 
 namespace pif {
 
-// Calls fn(i) for i in [0, count) on up to `threads` threads (the caller's thread is one of them).
+// Calls fn(i) for i in [0, count) on up to `threads` threads (0 or less: one per hardware thread;
+// the caller's thread is one of them).
 template <typename Fn>
 void ParallelFor(int count, int threads, Fn&& fn) {
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int n_threads = std::max(1, std::min(threads, count));
   std::atomic<int> next{0};
   std::exception_ptr error;
