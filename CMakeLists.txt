@@ -19,6 +19,13 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PifHelpers)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(PIF_SANITIZE OR PIF_FUZZ)
+  # Eigen turns its malloc-is-aligned assumption off under ASan (__SANITIZE_ADDRESS__) and then frees
+  # with its own offset scheme; Debian's libceres.a was built without ASan, so Eigen objects
+  # allocated in Ceres and freed here (ceres::GradientChecker results) would be freed wrongly.
+  # glibc's and ASan's malloc both return 16-byte aligned memory on x86-64, so keep the assumption.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
 if(PIF_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
