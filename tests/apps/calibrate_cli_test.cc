@@ -10,24 +10,10 @@
 #include "calibration/image_io.h"
 #include "calibration/rig.h"
 #include "pif/io/atomic_file.h"
+#include "tests/apps/cli_runner.h"
 
 namespace pif {
 namespace {
-
-struct Result {
-  int code;
-  std::string out;
-  std::string err;
-};
-
-Result RunCli(std::vector<std::string> args) {
-  args.insert(args.begin(), "pif");
-  std::ostringstream out, err;
-  const int code = RunPif(args, out, err);
-  return {code, out.str(), err.str()};
-}
-
-int Lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 
 std::string TempDir(const std::string& name) {
   const std::string dir = ::testing::TempDir() + "/calibrate_cli_" + name;

@@ -4,25 +4,10 @@
 
 #include "apps/command.h"
 #include "apps/pipeline.h"
+#include "tests/apps/cli_runner.h"
 
 namespace pif {
 namespace {
-
-struct Result {
-  int code;
-  std::string out;
-  std::string err;
-};
-
-Result RunCli(std::vector<std::string> args) {
-  args.insert(args.begin(), "pif");
-  std::ostringstream out, err;
-  const int code = RunPif(args, out, err);
-  return {code, out.str(), err.str()};
-}
-
-// Counts lines; every error must be exactly one line.
-int Lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 
 TEST(Cli, HelpListsEveryCommand) {
   const Result r = RunCli({"--help"});

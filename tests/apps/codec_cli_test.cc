@@ -9,22 +9,11 @@
 #include "pif/io/atomic_file.h"
 #include "pif/io/exr_maps.h"
 #include "pif/io/pif_file.h"
+#include "tests/apps/cli_runner.h"
 #include "tests/pif/codec_test_util.h"
 
 namespace pif {
 namespace {
-
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result RunCli(std::vector<std::string> args) {
-  args.insert(args.begin(), "pif");
-  std::ostringstream out, err;
-  const int code = RunPif(args, out, err);
-  return {code, out.str(), err.str()};
-}
 
 std::string WriteSample(const std::string& name) {
   const std::string path = (std::filesystem::temp_directory_path() / name).string();

@@ -12,6 +12,7 @@
 #include "pif/io/image_file.h"
 #include "pif/io/lp_file.h"
 #include "pif/util/random.h"
+#include "tests/apps/cli_runner.h"
 
 namespace pif {
 namespace {
@@ -30,20 +31,6 @@ double TrueCode(int x, int y, int c, const Eigen::Vector3d& d) {
   const double a = 0.15 + 0.02 * c + 0.004 * x, b = 0.3 + 0.006 * y;
   return a + b * d.z() + 0.1 * d.x() * (x % 3 - 1) + 0.08 * d.y() * d.z() + 0.05 * d.x() * d.x();
 }
-
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result RunCli(std::vector<std::string> args) {
-  args.insert(args.begin(), "pif");
-  std::ostringstream out, err;
-  const int code = RunPif(args, out, err);
-  return {code, out.str(), err.str()};
-}
-
-int Lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 
 class RtiCliTest : public ::testing::Test {
  protected:
