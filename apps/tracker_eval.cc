@@ -125,6 +125,26 @@ void TrackerBenchEval::Add(const Frame& frame, const Eigen::Vector3d& light_in_c
       std::fprintf(stderr, "%s frame %lld err %.2f model %s note '%s'\n", v.name.c_str(),
                    static_cast<long long>(frame.index), err, LightModelName(f.light.model),
                    f.light.note.c_str());
+    if (std::getenv("PIF_TRACKER_BENCH_DEBUG") && err > kWrongDeg && v.name == "full") {
+      const TrackerSetup& su = v.tracker->setup();
+      for (size_t i = 0; i < f.spheres.size(); ++i) {
+        const MirrorPointSolution mp =
+            SolveMirrorPoint(su.spheres[i].sphere, RayEnd::Point(Eigen::Vector3d::Zero()),
+                             RayEnd::Point(light_in_cam));
+        const Eigen::Vector2d t = ProjectToPixel(su.camera, mp.point_in_cam);
+        std::fprintf(stderr,
+                     "  sphere %zu %s used %d win %d snr %.1f el %.2f px (%.2f %.2f) truth (%.2f "
+                     "%.2f) st %d res %.2f\n",
+                     i, f.spheres[i].status.c_str(), f.spheres[i].used, f.spheres[i].windowed,
+                     f.spheres[i].snr, f.spheres[i].elongation, f.spheres[i].highlight_px.x(),
+                     f.spheres[i].highlight_px.y(), t.x(), t.y(), static_cast<int>(mp.status),
+                     f.spheres[i].residual_px);
+      }
+      std::fprintf(stderr, "  light est (%.3f %.3f %.3f) truth (%.3f %.3f %.3f)\n",
+                   f.light.position_in_cam.x(), f.light.position_in_cam.y(),
+                   f.light.position_in_cam.z(), light_in_cam.x(), light_in_cam.y(),
+                   light_in_cam.z());
+    }
     int used = 0;
     for (const SphereTrack& s : f.spheres) used += s.used;
     if (f.light.model == LightModel::kPoint && used >= 3) {

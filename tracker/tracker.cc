@@ -200,6 +200,14 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
   out.spheres.resize(n);
   std::vector<std::optional<Eigen::Vector2d>> predicted(n);
   if (options_.temporal && index == last_index_ + 1) Predict(&predicted);
+  auto extract = [&](int x0, int y0, int x1, int y1) {
+    GreyRoi roi;
+    roi.x0 = x0, roi.y0 = y0, roi.width = x1 - x0 + 1, roi.height = y1 - y0 + 1;
+    roi.v.resize(static_cast<size_t>(roi.width) * roi.height);
+    for (int y = 0; y < roi.height; ++y)
+      for (int x = 0; x < roi.width; ++x) roi.v[y * roi.width + x] = get(x0 + x, y0 + y);
+    return roi;
+  };
   std::vector<HighlightDetection> det(n);
   for (size_t i = 0; i < n; ++i) {
     Disc& d = discs_[i];
@@ -212,14 +220,6 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
       st.status = "occluded";
       continue;
     }
-    auto extract = [&](int x0, int y0, int x1, int y1) {
-      GreyRoi roi;
-      roi.x0 = x0, roi.y0 = y0, roi.width = x1 - x0 + 1, roi.height = y1 - y0 + 1;
-      roi.v.resize(static_cast<size_t>(roi.width) * roi.height);
-      for (int y = 0; y < roi.height; ++y)
-        for (int x = 0; x < roi.width; ++x) roi.v[y * roi.width + x] = get(x0 + x, y0 + y);
-      return roi;
-    };
     if (predicted[i]) {
       // Search the predicted window first.
       const Eigen::Vector2d& p = *predicted[i];
@@ -239,11 +239,33 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
         }
       }
     }
-    const GreyRoi roi = extract(d.x0, d.y0, d.x1, d.y1);
-    det[i] = DetectHighlight(roi, d.center, d.radius, options_.highlight);
+    det[i] =
+        DetectHighlight(extract(d.x0, d.y0, d.x1, d.y1), d.center, d.radius, options_.highlight);
     if (det[i].status != HighlightStatus::kFound) st.status = HighlightStatusName(det[i].status);
   }
+  const FrameTrack before_select = out;
+  const std::vector<HighlightDetection> det_before = det;
   Select(det, &out);
+  // A windowed detection the solution did not use may be a weaker blob that sat in a wrong window
+  // (the light moved faster than predicted): search those discs whole and select again.
+  bool again = false;
+  for (size_t i = 0; i < n; ++i) again |= out.spheres[i].windowed && !out.spheres[i].used;
+  if (again) {
+    FrameTrack retry = before_select;
+    det = det_before;
+    for (size_t i = 0; i < n; ++i) {
+      if (!out.spheres[i].windowed || out.spheres[i].used) continue;
+      const Disc& d = discs_[i];
+      det[i] =
+          DetectHighlight(extract(d.x0, d.y0, d.x1, d.y1), d.center, d.radius, options_.highlight);
+      retry.spheres[i].windowed = false;
+      retry.spheres[i].status = det[i].status == HighlightStatus::kFound
+                                    ? "no_highlight"
+                                    : HighlightStatusName(det[i].status);
+    }
+    Select(det, &retry);
+    out = std::move(retry);
+  }
   last_index_ = index;
   if (out.accepted) {
     for (size_t i = 0; i < n; ++i)
@@ -285,10 +307,38 @@ void Tracker::Select(std::vector<HighlightDetection>& det, FrameTrack* out) {
       rays[i].push_back({r->point_in_cam, r->light_dir_in_cam});
     }
   }
-  // The prediction alone when every sphere with a candidate has its first one where predicted.
+  // Score: spheres whose candidate agrees with the hypothesis' predicted highlight.
+  auto score = [&](const Hypothesis& h, std::vector<int>* ch, double* err, double* contrast) {
+    ch->assign(n, -1);
+    int in = 0;
+    *err = 0, *contrast = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (det[i].candidates.empty()) continue;
+      const std::optional<Eigen::Vector2d> xy =
+          PredictHighlight(setup_.spheres[i].sphere, vm, h.light, h.at_infinity);
+      if (!xy) continue;
+      const Eigen::Vector3d p = vm.orthographic ? Eigen::Vector3d(xy->x(), xy->y(), 0)
+                                                : Eigen::Vector3d(xy->x(), xy->y(), 1);
+      const Eigen::Vector2d pred = ProjectToPixel(setup_.camera, p);
+      double best = h.at_infinity ? 4 * kGatePx : kGatePx;
+      for (size_t k = 0; k < det[i].candidates.size(); ++k) {
+        const double e = (det[i].candidates[k].center_px - pred).norm();
+        if (e < best) best = e, (*ch)[i] = static_cast<int>(k);
+      }
+      if ((*ch)[i] >= 0) ++in, *err += best, *contrast += det[i].candidates[(*ch)[i]].contrast;
+    }
+    return in;
+  };
+  // The prediction alone when it explains every sphere that has a candidate; otherwise every
+  // hypothesis competes (a wrong prediction must not lock the tracker onto reflections).
+  int with_candidates = 0;
+  for (size_t i = 0; i < n; ++i) with_candidates += !det[i].candidates.empty();
   bool search = hyps.empty();
-  for (size_t i = 0; i < n && !search; ++i)
-    search |= !out->spheres[i].windowed && !det[i].candidates.empty();
+  if (!search) {
+    std::vector<int> ch;
+    double err = 0, contrast = 0;
+    search = score(hyps[0], &ch, &err, &contrast) < with_candidates;
+  }
   if (search) {
     for (size_t i = 0; i < n; ++i)
       for (size_t j = i + 1; j < n; ++j)
@@ -301,29 +351,13 @@ void Tracker::Select(std::vector<HighlightDetection>& det, FrameTrack* out) {
     for (size_t i = 0; i < n; ++i)
       for (const Ray3& a : rays[i]) hyps.push_back({a.dir, true});
   }
-  // Score: spheres whose candidate agrees with the hypothesis' predicted highlight.
   std::vector<int> choice(n, -1);
   int best_in = -1;
   double best_err = 1e30, best_contrast = 0;
   for (const Hypothesis& h : hyps) {
-    std::vector<int> ch(n, -1);
-    int in = 0;
+    std::vector<int> ch;
     double err = 0, contrast = 0;
-    for (size_t i = 0; i < n; ++i) {
-      if (det[i].candidates.empty()) continue;
-      const std::optional<Eigen::Vector2d> xy =
-          PredictHighlight(setup_.spheres[i].sphere, vm, h.light, h.at_infinity);
-      if (!xy) continue;
-      const Eigen::Vector3d p = vm.orthographic ? Eigen::Vector3d(xy->x(), xy->y(), 0)
-                                                : Eigen::Vector3d(xy->x(), xy->y(), 1);
-      const Eigen::Vector2d pred = ProjectToPixel(setup_.camera, p);
-      double best = h.at_infinity ? 4 * kGatePx : kGatePx;
-      for (size_t k = 0; k < det[i].candidates.size(); ++k) {
-        const double e = (det[i].candidates[k].center_px - pred).norm();
-        if (e < best) best = e, ch[i] = static_cast<int>(k);
-      }
-      if (ch[i] >= 0) ++in, err += best, contrast += det[i].candidates[ch[i]].contrast;
-    }
+    const int in = score(h, &ch, &err, &contrast);
     // More agreeing spheres first; then the brighter set (a real highlight outshines reflections
     // of the room); then the smaller disagreement.
     if (in > best_in || (in == best_in && contrast > 1.5 * best_contrast) ||
