@@ -72,7 +72,8 @@ struct TrackerBenchEval::Impl {
 };
 
 TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& rig) : impl_(std::make_unique<Impl>()) {
-  auto add = [&](std::string name, int spheres, HighlightMethod m, bool refine, bool ortho) {
+  auto add = [&](std::string name, int spheres, HighlightMethod m, bool refine, bool ortho,
+                 bool on_sphere = true) {
     Variant v;
     v.name = std::move(name);
     v.spheres = spheres, v.method = m, v.refine = refine, v.orthographic = ortho;
@@ -87,6 +88,7 @@ TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& rig) : impl_(std::make
     to.black_level = rig.black_level;
     to.highlight.method = m;
     to.solve.refine = refine;
+    to.fit_on_sphere = on_sphere;
     to.solve.covariance = refine;
     v.tracker = std::make_unique<Tracker>(setup, to);
     impl_->variants.push_back(std::move(v));
@@ -95,6 +97,7 @@ TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& rig) : impl_(std::make
   add("full", n, HighlightMethod::kFit, true, false);
   add("centroid_only", n, HighlightMethod::kCentroid, false, false);
   add("subpixel_fit", n, HighlightMethod::kFit, false, false);
+  add("image_plane_fit", n, HighlightMethod::kFit, true, false, false);
   for (int k = 1; k < n; ++k)
     add("spheres_" + std::to_string(k), k, HighlightMethod::kFit, true, false);
   add("orthographic", n, HighlightMethod::kFit, true, true);
@@ -121,11 +124,13 @@ void TrackerBenchEval::Add(const Frame& frame, const Eigen::Vector3d& light_in_c
     v.wrong += err > kWrongDeg;
     v.directional += f.light.model == LightModel::kDirectional;
     v.wrong_directional += err > kWrongDeg && f.light.model == LightModel::kDirectional;
-    if (std::getenv("PIF_TRACKER_BENCH_DEBUG") && err > kWrongDeg)
+    if (std::getenv("PIF_TRACKER_BENCH_DEBUG") &&
+        (err > kWrongDeg || (std::getenv("PIF_TRACKER_BENCH_ALL") && v.name == "full")))
       std::fprintf(stderr, "%s frame %lld err %.2f model %s note '%s'\n", v.name.c_str(),
                    static_cast<long long>(frame.index), err, LightModelName(f.light.model),
                    f.light.note.c_str());
-    if (std::getenv("PIF_TRACKER_BENCH_DEBUG") && err > kWrongDeg && v.name == "full") {
+    if (std::getenv("PIF_TRACKER_BENCH_DEBUG") &&
+        (err > kWrongDeg || std::getenv("PIF_TRACKER_BENCH_ALL")) && v.name == (std::getenv("PIF_TRACKER_BENCH_VARIANT") ? std::getenv("PIF_TRACKER_BENCH_VARIANT") : "full")) {
       const TrackerSetup& su = v.tracker->setup();
       for (size_t i = 0; i < f.spheres.size(); ++i) {
         const MirrorPointSolution mp =
@@ -133,12 +138,34 @@ void TrackerBenchEval::Add(const Frame& frame, const Eigen::Vector3d& light_in_c
                              RayEnd::Point(light_in_cam));
         const Eigen::Vector2d t = ProjectToPixel(su.camera, mp.point_in_cam);
         std::fprintf(stderr,
-                     "  sphere %zu %s used %d win %d snr %.1f el %.2f px (%.2f %.2f) truth (%.2f "
+                     "  sphere %zu disc (%.1f %.1f r %.1f) %s used %d win %d snr %.1f el %.2f px (%.2f %.2f) truth (%.2f "
                      "%.2f) st %d res %.2f\n",
-                     i, f.spheres[i].status.c_str(), f.spheres[i].used, f.spheres[i].windowed,
+                     i, v.tracker->disc_center_px(i).x(), v.tracker->disc_center_px(i).y(),
+                     v.tracker->disc_radius_px(i), f.spheres[i].status.c_str(), f.spheres[i].used, f.spheres[i].windowed,
                      f.spheres[i].snr, f.spheres[i].elongation, f.spheres[i].highlight_px.x(),
                      f.spheres[i].highlight_px.y(), t.x(), t.y(), static_cast<int>(mp.status),
                      f.spheres[i].residual_px);
+      }
+      {
+        std::vector<HighlightObservation> obs_true, obs_det;
+        for (size_t i = 0; i < f.spheres.size(); ++i) {
+          if (!f.spheres[i].used) continue;
+          const MirrorPointSolution mp =
+              SolveMirrorPoint(su.spheres[i].sphere, RayEnd::Point(Eigen::Vector3d::Zero()),
+                               RayEnd::Point(light_in_cam));
+          HighlightObservation o;
+          o.sphere = su.spheres[i].sphere;
+          o.image_xy = mp.point_in_cam.head<2>() / mp.point_in_cam.z();
+          o.sigma_px = 0.15;
+          obs_true.push_back(o);
+        }
+        const ViewModel vm{false, su.camera.fx_px, su.camera.fy_px};
+        const LightEstimate lt = SolveLight(obs_true, vm, v.tracker->options().solve);
+        const Eigen::Vector3d td = (light_in_cam - lt.reference_in_cam).normalized();
+        std::fprintf(stderr, "  truth-px solve err %.3f deg pos err %.4f\n",
+                     std::atan2(lt.dir_in_cam.cross(td).norm(), lt.dir_in_cam.dot(td)) / kDeg,
+                     (lt.position_in_cam - light_in_cam).norm() /
+                         (light_in_cam - lt.reference_in_cam).norm());
       }
       std::fprintf(stderr, "  light est (%.3f %.3f %.3f) truth (%.3f %.3f %.3f)\n",
                    f.light.position_in_cam.x(), f.light.position_in_cam.y(),

@@ -2,6 +2,7 @@
 pif_add_library(pif_tracker
   SRCS
     highlight.cc
+    highlight_cap.cc
     light_solver.cc
     mirror_geometry.cc
     tracker.cc

@@ -8,6 +8,7 @@ namespace pif {
 namespace {
 
 constexpr double kMadToSigma = 1.4826;  // MAD of a normal variate times this is its sigma
+constexpr int kMinContourBlobPx = 12;   // smaller unclipped blobs keep no contour (too few points)
 
 // Median of every second disc pixel (a quarter of the disc: enough samples), and the noise sigma
 // from the MAD of horizontal neighbour differences (blind to smooth shading across the disc).
@@ -208,19 +209,28 @@ bool MeasureBlob(const GreyRoi& roi, const Eigen::Vector2i& seed, double bg,
   out->blob_px = static_cast<int>(blob->size());
   out->clipped_px = 0;
   for (int i : *blob) out->clipped_px += roi.v[i] >= options.clip_level;
+  out->touches_border = x_lo == 0 || y_lo == 0 || x_hi == w - 1 || y_hi == h - 1;
   out->center_px = Centroid(roi, *blob, bg, &out->elongation);
   out->fitted = false;
   if (options.method == HighlightMethod::kCentroid) return true;
   Eigen::Vector2d c;
+  const int x0 = std::max(0, x_lo - 2), x1 = std::min(w - 1, x_hi + 2);
+  const int y0 = std::max(0, y_lo - 2), y1 = std::min(h - 1, y_hi + 2);
+  out->contour_px.clear();
   if (out->clipped_px == 0) {
     if (GaussianFit(roi, seed, bg, out->contrast, &c)) out->center_px = c, out->fitted = true;
+    // The half-maximum contour, for the tracker's fit on the sphere (a blob this size has one).
+    if (out->blob_px >= kMinContourBlobPx) {
+      out->contour_px = LevelCrossings(roi, level, x0, y0, x1, y1);
+      for (Eigen::Vector2d& p : out->contour_px) p += Eigen::Vector2d(roi.x0, roi.y0);
+    }
     return true;
   }
   // Clipped core: the half level between the background and the clip level on the unclipped rim.
   const double rim_level = bg + 0.5 * (std::min(blob_peak, 1.0) - bg);
-  const int x0 = std::max(0, x_lo - 2), x1 = std::min(w - 1, x_hi + 2);
-  const int y0 = std::max(0, y_lo - 2), y1 = std::min(h - 1, y_hi + 2);
   std::vector<Eigen::Vector2d> pts = LevelCrossings(roi, rim_level, x0, y0, x1, y1);
+  out->contour_px = pts;
+  for (Eigen::Vector2d& p : out->contour_px) p += Eigen::Vector2d(roi.x0, roi.y0);
   if (ContourCenter(pts, &c)) {
     c += Eigen::Vector2d(roi.x0, roi.y0);
     // Accept only a centre inside the blob's box (a bad conic can fly away).

@@ -52,8 +52,11 @@ struct HighlightCandidate {
   double snr = 0;                                       // contrast over the disc noise
   int blob_px = 0;                                      // pixels above the half level
   int clipped_px = 0;                                   // pixels at the clip level
-  double elongation = 1;  // ratio of the blob's principal second moments (>= 1; motion blur)
-  bool fitted = false;    // true: the sub-pixel fit converged (false: centroid)
+  double elongation = 1;        // ratio of the blob's principal second moments (>= 1; motion blur)
+  bool fitted = false;          // true: the sub-pixel fit converged (false: centroid)
+  bool touches_border = false;  // the blob reaches the search rectangle's edge (may be cut)
+  std::vector<Eigen::Vector2d> contour_px;  // sub-pixel level contour of the blob (full-image px;
+                                            // empty for the centroid method and tiny blobs)
 };
 
 // Why a disc has no highlight.

@@ -192,8 +192,13 @@ LightEstimate SolveLight(const std::vector<HighlightObservation>& obs, const Vie
       return est;
     }
   }
-  // Directional model on the unit sphere.
+  // Directional model on the unit sphere. Its reference is the mean highlight point, where the
+  // reflected rays start: for a near light seen on one sphere the direction is exact there, while
+  // from the sphere's centre it is off by up to radius / distance.
   double d[3] = {cf.mean_dir.x(), cf.mean_dir.y(), cf.mean_dir.z()};
+  est.reference_in_cam.setZero();
+  for (const Ray3& r : cf.rays) est.reference_in_cam += r.origin;
+  est.reference_in_cam /= static_cast<double>(cf.rays.size());
   est.model = LightModel::kDirectional;
   est.ok = true;
   SolveAndMeasure(obs, view, true, options, d, &est);

@@ -39,7 +39,9 @@ struct LightEstimate {
   LightModel model = LightModel::kDirectional;
   Eigen::Vector3d position_in_cam = Eigen::Vector3d::Zero();   // metres (point model)
   Eigen::Vector3d dir_in_cam = Eigen::Vector3d::UnitZ();       // unit, from reference_in_cam
-  Eigen::Vector3d reference_in_cam = Eigen::Vector3d::Zero();  // centroid of the spheres used
+  Eigen::Vector3d reference_in_cam = Eigen::Vector3d::Zero();  // point model: centroid of the
+                                                               // spheres used; directional: of
+                                                               // their highlight points
   Eigen::Matrix3d position_cov = Eigen::Matrix3d::Zero();      // m^2 (point model)
   double position_std_mm = -1;                                 // sqrt(trace(cov)) in mm; -1 unknown
   double dir_std_deg = -1;          // direction standard deviation at the reference; -1 unknown

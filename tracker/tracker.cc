@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "tracker/highlight_cap.h"
 #include "tracker/triangulate.h"
 
 namespace pif {
@@ -208,6 +209,20 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
       for (int x = 0; x < roi.width; ++x) roi.v[y * roi.width + x] = get(x0 + x, y0 + y);
     return roi;
   };
+  // Detects in `roi` of disc i; with the fit method, centres move to the cap fitted on the sphere.
+  auto detect = [&](size_t i, const GreyRoi& roi) {
+    HighlightDetection hd =
+        DetectHighlight(roi, discs_[i].center, discs_[i].radius, options_.highlight);
+    if (options_.fit_on_sphere && options_.highlight.method == HighlightMethod::kFit) {
+      for (HighlightCandidate& c : hd.candidates) {
+        if (c.contour_px.empty()) continue;
+        const std::optional<HighlightCap> cap =
+            FitHighlightCap(setup_.camera, setup_.spheres[i].sphere, c.contour_px);
+        if (cap) c.center_px = cap->center_px, c.fitted = true;
+      }
+    }
+    return hd;
+  };
   std::vector<HighlightDetection> det(n);
   for (size_t i = 0; i < n; ++i) {
     Disc& d = discs_[i];
@@ -228,24 +243,25 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
       const int wx1 = std::min(d.x1, static_cast<int>(p.x() + options_.window_px));
       const int wy1 = std::min(d.y1, static_cast<int>(p.y() + options_.window_px));
       if (wx1 - wx0 >= 4 && wy1 - wy0 >= 4) {
-        det[i] =
-            DetectHighlight(extract(wx0, wy0, wx1, wy1), d.center, d.radius, options_.highlight);
+        det[i] = detect(i, extract(wx0, wy0, wx1, wy1));
         // A static reflection (a ceiling lamp) can sit in the window when the light moved fast:
         // the window's blob must be about as strong as the sphere's last accepted highlight.
-        if (det[i].status == HighlightStatus::kFound &&
+        // A blob cut by the window's edge may be the rim of a highlight outside it.
+        bool cut = false;
+        for (const HighlightCandidate& c : det[i].candidates) cut |= c.touches_border;
+        if (det[i].status == HighlightStatus::kFound && !cut &&
             det[i].candidates[0].contrast >= 0.5 * d.last_contrast) {
           st.windowed = true;
           continue;
         }
       }
     }
-    det[i] =
-        DetectHighlight(extract(d.x0, d.y0, d.x1, d.y1), d.center, d.radius, options_.highlight);
+    det[i] = detect(i, extract(d.x0, d.y0, d.x1, d.y1));
     if (det[i].status != HighlightStatus::kFound) st.status = HighlightStatusName(det[i].status);
   }
   const FrameTrack before_select = out;
   const std::vector<HighlightDetection> det_before = det;
-  Select(det, &out);
+  Select(det, predicted, &out);
   // A windowed detection the solution did not use may be a weaker blob that sat in a wrong window
   // (the light moved faster than predicted): search those discs whole and select again.
   bool again = false;
@@ -256,14 +272,13 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
     for (size_t i = 0; i < n; ++i) {
       if (!out.spheres[i].windowed || out.spheres[i].used) continue;
       const Disc& d = discs_[i];
-      det[i] =
-          DetectHighlight(extract(d.x0, d.y0, d.x1, d.y1), d.center, d.radius, options_.highlight);
+      det[i] = detect(i, extract(d.x0, d.y0, d.x1, d.y1));
       retry.spheres[i].windowed = false;
       retry.spheres[i].status = det[i].status == HighlightStatus::kFound
                                     ? "no_highlight"
                                     : HighlightStatusName(det[i].status);
     }
-    Select(det, &retry);
+    Select(det, predicted, &retry);
     out = std::move(retry);
   }
   last_index_ = index;
@@ -276,7 +291,9 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
   return out;
 }
 
-void Tracker::Select(std::vector<HighlightDetection>& det, FrameTrack* out) {
+void Tracker::Select(std::vector<HighlightDetection>& det,
+                     const std::vector<std::optional<Eigen::Vector2d>>& predicted,
+                     FrameTrack* out) {
   const size_t n = det.size();
   const ViewModel vm = view();
   // Drop candidates whose normal is too close to the limb.
@@ -352,17 +369,31 @@ void Tracker::Select(std::vector<HighlightDetection>& det, FrameTrack* out) {
       for (const Ray3& a : rays[i]) hyps.push_back({a.dir, true});
   }
   std::vector<int> choice(n, -1);
-  int best_in = -1;
+  // Chosen candidates within the search window of their predicted highlight (temporal support).
+  auto near_prediction = [&](const std::vector<int>& ch) {
+    int near = 0;
+    for (size_t i = 0; i < n; ++i)
+      near += ch[i] >= 0 && predicted[i] &&
+              (det[i].candidates[ch[i]].center_px - *predicted[i]).norm() <= options_.window_px;
+    return near;
+  };
+  int best_in = -1, best_near = -1;
   double best_err = 1e30, best_contrast = 0;
   for (const Hypothesis& h : hyps) {
     std::vector<int> ch;
     double err = 0, contrast = 0;
     const int in = score(h, &ch, &err, &contrast);
-    // More agreeing spheres first; then the brighter set (a real highlight outshines reflections
-    // of the room); then the smaller disagreement.
-    if (in > best_in || (in == best_in && contrast > 1.5 * best_contrast) ||
-        (in == best_in && contrast >= best_contrast / 1.5 && err < best_err))
-      best_in = in, best_err = err, best_contrast = contrast, choice = ch;
+    // More agreeing spheres; then more of them where the last frames predict; then the brighter
+    // set (a real highlight outshines reflections of the room); then the smaller disagreement.
+    const int near = near_prediction(ch);
+    const bool better =
+        in > best_in ||
+        (in == best_in &&
+         (near > best_near ||
+          (near == best_near && (contrast > 1.5 * best_contrast ||
+                                 (contrast >= best_contrast / 1.5 && err < best_err)))));
+    if (better)
+      best_in = in, best_near = near, best_err = err, best_contrast = contrast, choice = ch;
   }
   // Without any agreeing hypothesis (one sphere, first frame), take the brightest candidates.
   if (best_in <= 0) {

@@ -33,6 +33,8 @@ struct TrackerOptions {
   HighlightOptions highlight;
   LightSolveOptions solve;
   double black_level = 0;            // normalised code of black (0..1 of the full range)
+  bool fit_on_sphere = true;         // fit method: centre from the cap on the sphere (no
+                                     // foreshortening bias; tracker/highlight_cap.h)
   double highlight_sigma_px = 0.15;  // highlight standard deviation given to the solver, pixels
   double max_residual_px = 2.5;      // a highlight farther from the joint solution is spurious
   double max_normal_deg = 78;        // highlights closer to the limb are not used, degrees
@@ -105,7 +107,8 @@ class Tracker {
   bool Occluded(const Getter& get, Disc* d) const;
   template <typename Getter>
   FrameTrack TrackImpl(const Getter& get, int width, int height, int64_t index);
-  void Select(std::vector<HighlightDetection>& det, FrameTrack* out);
+  void Select(std::vector<HighlightDetection>& det,
+              const std::vector<std::optional<Eigen::Vector2d>>& predicted, FrameTrack* out);
   void Predict(std::vector<std::optional<Eigen::Vector2d>>* predicted) const;
   HighlightObservation ObservationOf(int sphere, const Eigen::Vector2d& px) const;
   ViewModel view() const;
