@@ -8,7 +8,9 @@ namespace pif {
 namespace {
 
 constexpr double kMadToSigma = 1.4826;  // MAD of a normal variate times this is its sigma
-constexpr int kMinContourBlobPx = 12;   // smaller unclipped blobs keep no contour (too few points)
+constexpr int kMinContourBlobPx = 12;
+constexpr double kGlowFraction = 0.1;  // a blob's glow: down to this fraction of its contrast   //
+                                       // smaller unclipped blobs keep no contour (too few points)
 
 // Median of every second disc pixel (a quarter of the disc: enough samples), and the noise sigma
 // from the MAD of horizontal neighbour differences (blind to smooth shading across the disc).
@@ -34,6 +36,32 @@ void DiscStats(const GreyRoi& roi, const std::vector<uint8_t>& allowed, double* 
   auto dmid = diff.begin() + diff.size() / 2;
   std::nth_element(diff.begin(), dmid, diff.end());
   *sigma = kMadToSigma * *dmid / std::sqrt(2.0);
+}
+
+// Appends to `pixels` the 4-connected pixels from `seed` at or above `level`, up to `limit` of
+// them.
+void GlowPixels(const GreyRoi& roi, const Eigen::Vector2i& seed, double level, int limit,
+                std::vector<int>* pixels) {
+  const int w = roi.width, h = roi.height;
+  std::vector<uint8_t> seen(roi.v.size(), 0);
+  std::vector<int> stack = {seed.y() * w + seed.x()};
+  seen[stack[0]] = 1;
+  int count = 0;
+  while (!stack.empty() && count < limit) {
+    const int i = stack.back();
+    stack.pop_back();
+    pixels->push_back(i);
+    ++count;
+    const int x = i % w, y = i / w;
+    const int nx[4] = {x - 1, x + 1, x, x}, ny[4] = {y, y, y - 1, y + 1};
+    for (int k = 0; k < 4; ++k) {
+      if (nx[k] < 0 || ny[k] < 0 || nx[k] >= w || ny[k] >= h) continue;
+      const int j = ny[k] * w + nx[k];
+      if (seen[j] || roi.v[j] < level) continue;
+      seen[j] = 1;
+      stack.push_back(j);
+    }
+  }
 }
 
 // The weighted centroid of the blob, with its second moments' elongation.
@@ -295,7 +323,10 @@ HighlightDetection DetectHighlight(const GreyRoi& roi, const Eigen::Vector2d& di
     HighlightCandidate c;
     if (!MeasureBlob(roi, s, d.background, options, &allowed, &c, &blob)) break;
     c.snr = d.noise > 0 ? c.contrast / d.noise : 1e9;
-    // Mask the blob and its 2-pixel surroundings for the next candidate.
+    // Mask the blob, its glow down to a tenth of its contrast and 2 pixels around both for the
+    // next candidate (else the lobe's tail would give ghost candidates beside it).
+    GlowPixels(roi, s, d.background + kGlowFraction * (c.peak - d.background),
+               4 * options.max_blob_px, &blob);
     for (int i : blob) {
       const int bx = i % w, by = i / w;
       for (int dy = -2; dy <= 2; ++dy)
