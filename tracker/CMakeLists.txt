@@ -5,6 +5,7 @@ pif_add_library(pif_tracker
     highlight_cap.cc
     light_solver.cc
     mirror_geometry.cc
+    near_light.cc
     tracker.cc
     triangulate.cc
   DEPS pif_calibration pif_core pif_io Ceres::ceres)
