@@ -23,6 +23,7 @@ pif_add_library(pif_commands
     cmd_info.cc
     codec_bench_scene.cc
     cmd_build.cc
+    near_light_build.cc
     cmd_relight.cc
     bench_rti.cc
     cmd_run.cc

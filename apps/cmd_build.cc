@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "apps/command.h"
+#include "apps/near_light_build.h"
 #include "pif/io/rti_build.h"
 
 namespace pif {
@@ -19,6 +20,7 @@ struct BuildCommandOptions {
   std::string out_path;            // output .pif
   std::string fit_space = "srgb";  // "srgb" or "linear"
   RtiBuildOptions build;           // fit and codec settings
+  NearLightBuildOptions near;      // --near-light: per-pixel 1/r^2 and cone normalisation
   bool json = false;               // print the result as JSON
 
   bool Check(std::string* why) const {
@@ -29,6 +31,8 @@ struct BuildCommandOptions {
     if (fit_space != "srgb" && fit_space != "linear") {
       return *why = "--fit-space must be srgb or linear", false;
     }
+    if (near.track_json.empty() != near.rig_path.empty())
+      return *why = "--near-light TRACK.json needs --rig RIG.json (and the reverse)", false;
     return build.Check(why);
   }
 };
@@ -54,6 +58,14 @@ class BuildCommand : public Command {
     app->add_option("--threads", o_.build.threads, "worker threads")->capture_default_str();
     app->add_flag("--plain-sh{false}", o_.build.hemisphere_basis,
                   "store the paper's SH instead of the hemisphere-orthonormal basis");
+    app->add_option("--near-light", o_.near.track_json,
+                    "track.json of pif track: divide samples by the near light's per-pixel "
+                    "1/r^2 (and cone) on the table (needs --rig, --fit-space linear)");
+    app->add_option("--rig", o_.near.rig_path, "rig.json with the table plane (for --near-light)");
+    app->add_option("--cone-inner-deg", o_.near.cone_inner_deg,
+                    "spot cone: full intensity within this angle of its aim (degrees)");
+    app->add_option("--cone-outer-deg", o_.near.cone_outer_deg,
+                    "spot cone: zero intensity beyond this angle (degrees)");
     app->add_flag("--json", o_.json, "print the result as JSON");
   }
 
@@ -69,11 +81,17 @@ class BuildCommand : public Command {
     RtiCapture capture;
     Status s = LoadRtiCapture(load, &capture);
     if (!s.ok()) return s;
+    nlohmann::ordered_json near;
+    if (!o_.near.track_json.empty()) {
+      s = NormaliseNearLight(o_.near, &capture, &near);
+      if (!s.ok()) return s;
+    }
     nlohmann::ordered_json prov;
     prov["source"] = "rti_images";
     prov["images_dir"] = std::filesystem::absolute(o_.images_dir).string();
     prov["lp_file"] = std::filesystem::absolute(o_.lp_path).string();
     prov["images"] = static_cast<int>(capture.files.size());
+    if (!near.is_null()) prov["near_light"] = near;
     const RtiBuildResult r = BuildRtiDataset(capture, o_.build, prov.dump());
     s = WritePifFile(o_.out_path, r.dataset);
     if (!s.ok()) return s;
@@ -93,6 +111,7 @@ class BuildCommand : public Command {
     j["encode_s"] = r.encode_s;
     j["build_s"] = build_s;
     j["fit"] = r.fit.BriefReport();
+    if (!near.is_null()) j["near_light"] = near;
     if (o_.json) {
       ctx.out << j.dump(2) << "\n";
     } else {
@@ -100,6 +119,7 @@ class BuildCommand : public Command {
               << j["lights"] << " lights, lmax " << o_.build.lmax << ", " << bytes
               << " bytes, codec " << r.codec.psnr_db << " dB, " << build_s
               << " s\n  fit: " << r.fit.BriefReport() << "\n";
+      if (!near.is_null()) ctx.out << "  near light: " << near.dump() << "\n";
     }
     return Status::Ok();
   }

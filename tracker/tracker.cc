@@ -13,7 +13,11 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kGatePx = 4.0;  // a candidate this close to a hypothesis' prediction agrees
-constexpr float kReferenceStep = 0.01f;  // running-median step of the occlusion reference
+constexpr float kReferenceStep = 0.01f;
+constexpr double kBrighterFactor = 1.1;
+constexpr double kStrongFraction =
+    0.3;  // of a sphere's brightest contrast: a strong candidate  // a pixel this much above the
+          // window's peak: search all // running-median step of the occlusion reference
 
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
@@ -194,6 +198,24 @@ bool Tracker::Occluded(const Getter& get, Disc* d) const {
 }
 
 template <typename Getter>
+bool Tracker::BrighterOutside(const Getter& get, const Disc& d, int wx0, int wy0, int wx1, int wy1,
+                              double peak) const {
+  // Every second pixel of the inner disc outside the window (a highlight is wider than 2 px).
+  const double r2 =
+      d.radius * d.radius * options_.highlight.disc_margin * options_.highlight.disc_margin;
+  const float above = static_cast<float>(std::min(peak * kBrighterFactor, 1.0 - 1e-6));
+  for (int y = d.y0; y <= d.y1; y += 2) {
+    const double dy = y - d.center.y();
+    for (int x = d.x0; x <= d.x1; x += 2) {
+      if (x >= wx0 && x <= wx1 && y >= wy0 && y <= wy1) continue;
+      const double dx = x - d.center.x();
+      if (dx * dx + dy * dy <= r2 && get(x, y) > above) return true;
+    }
+  }
+  return false;
+}
+
+template <typename Getter>
 FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t index) {
   FrameTrack out;
   out.index = index;
@@ -250,7 +272,8 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
         bool cut = false;
         for (const HighlightCandidate& c : det[i].candidates) cut |= c.touches_border;
         if (det[i].status == HighlightStatus::kFound && !cut &&
-            det[i].candidates[0].contrast >= 0.5 * d.last_contrast) {
+            det[i].candidates[0].contrast >= 0.5 * d.last_contrast &&
+            !BrighterOutside(get, d, wx0, wy0, wx1, wy1, det[i].candidates[0].peak)) {
           st.windowed = true;
           continue;
         }
@@ -346,6 +369,15 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
     }
     return in;
   };
+  // Agreeing spheres whose chosen candidate is not much dimmer than that sphere's brightest (a
+  // lamp's reflection, seen consistently on every sphere, is a tenth of the highlight).
+  auto strong = [&](const std::vector<int>& ch) {
+    int k = 0;
+    for (size_t i = 0; i < n; ++i)
+      k += ch[i] >= 0 &&
+           det[i].candidates[ch[i]].contrast >= kStrongFraction * det[i].candidates[0].contrast;
+    return k;
+  };
   // The prediction alone when it explains every sphere that has a candidate; otherwise every
   // hypothesis competes (a wrong prediction must not lock the tracker onto reflections).
   int with_candidates = 0;
@@ -377,23 +409,25 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
               (det[i].candidates[ch[i]].center_px - *predicted[i]).norm() <= options_.window_px;
     return near;
   };
-  int best_in = -1, best_near = -1;
+  int best_in = -1, best_near = -1, best_strong = -1;
   double best_err = 1e30, best_contrast = 0;
   for (const Hypothesis& h : hyps) {
     std::vector<int> ch;
     double err = 0, contrast = 0;
     const int in = score(h, &ch, &err, &contrast);
-    // More agreeing spheres; then more of them where the last frames predict; then the brighter
-    // set (a real highlight outshines reflections of the room); then the smaller disagreement.
-    const int near = near_prediction(ch);
+    // More strong agreeing spheres; then more agreeing spheres; then more of them where the last
+    // frames predict; then the brighter set (a real highlight outshines reflections of the room);
+    // then the smaller disagreement.
+    const int near = near_prediction(ch), str = strong(ch);
+    const bool tie_in = str == best_strong && in == best_in;
     const bool better =
-        in > best_in ||
-        (in == best_in &&
-         (near > best_near ||
-          (near == best_near && (contrast > 1.5 * best_contrast ||
-                                 (contrast >= best_contrast / 1.5 && err < best_err)))));
+        str > best_strong || (str == best_strong && in > best_in) ||
+        (tie_in && (near > best_near ||
+                    (near == best_near && (contrast > 1.5 * best_contrast ||
+                                           (contrast >= best_contrast / 1.5 && err < best_err)))));
     if (better)
-      best_in = in, best_near = near, best_err = err, best_contrast = contrast, choice = ch;
+      best_in = in, best_strong = str, best_near = near, best_err = err, best_contrast = contrast,
+      choice = ch;
   }
   // Without any agreeing hypothesis (one sphere, first frame), take the brightest candidates.
   if (best_in <= 0) {

@@ -105,6 +105,11 @@ class Tracker {
   // True if the disc differs from its reference (a hand); updates the reference otherwise.
   template <typename Getter>
   bool Occluded(const Getter& get, Disc* d) const;
+  // True if a pixel of disc d outside the window [wx0, wx1] x [wy0, wy1] is brighter than the
+  // window's peak (the window may hold a reflection while the highlight moved elsewhere).
+  template <typename Getter>
+  bool BrighterOutside(const Getter& get, const Disc& d, int wx0, int wy0, int wx1, int wy1,
+                       double peak) const;
   template <typename Getter>
   FrameTrack TrackImpl(const Getter& get, int width, int height, int64_t index);
   void Select(std::vector<HighlightDetection>& det,
