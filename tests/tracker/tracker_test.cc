@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "synth/synthetic_source.h"
+#include "tracker/light_solver.h"
 #include "tracker/tracker.h"
 
 namespace pif {
@@ -132,6 +133,90 @@ TEST(Tracker, SpuriousBlobOnOneSphereIsNotUsed) {
   ASSERT_TRUE(f.accepted) << f.reason;
   EXPECT_LT((f.spheres[0].highlight_px - real).norm(), 2.0);
   EXPECT_LT(AngleDeg(f.light.dir_in_cam, t.light_in_cam - f.light.reference_in_cam), 3.0);
+}
+
+// Analytic frames: three spheres, a point light's saturated highlight and a dim lamp reflection
+// (a far light, so it agrees on every sphere) drawn as Gaussian blobs on a dark disc.
+class AnalyticRig {
+ public:
+  AnalyticRig() {
+    setup_.camera.width_px = 480, setup_.camera.height_px = 360;
+    setup_.camera.fx_px = setup_.camera.fy_px = 420;
+    setup_.camera.cx_px = 239.5, setup_.camera.cy_px = 179.5;
+    const Eigen::Vector3d at[3] = {{-0.15, -0.05, 0.6}, {0.15, -0.05, 0.6}, {0.0, 0.1, 0.55}};
+    for (int i = 0; i < 3; ++i) setup_.spheres.push_back({"s" + std::to_string(i), {at[i], 0.03}});
+  }
+  const TrackerSetup& setup() const { return setup_; }
+
+  // The image with the light at `light_in_cam`; the highlight on sphere `hidden` is left out.
+  std::vector<float> Image(const Eigen::Vector3d& light_in_cam, int hidden = -1) const {
+    const Camera& c = setup_.camera;
+    std::vector<float> img(c.width_px * c.height_px, 0.f);
+    const ViewModel vm{false, c.fx_px, c.fy_px};
+    for (size_t i = 0; i < setup_.spheres.size(); ++i) {
+      const MirrorSphere& s = setup_.spheres[i].sphere;
+      const Eigen::Vector2d ctr = ProjectToPixel(c, s.center_in_cam);
+      const double r = c.fx_px * s.radius / s.center_in_cam.z();
+      auto blob = [&](const Eigen::Vector3d& l, bool far, double amp, double sigma) {
+        const std::optional<Eigen::Vector2d> xy = PredictHighlight(s, vm, l, far);
+        if (!xy) return;
+        const Eigen::Vector2d px = ProjectToPixel(c, Eigen::Vector3d(xy->x(), xy->y(), 1));
+        for (int y = 0; y < c.height_px; ++y)
+          for (int x = 0; x < c.width_px; ++x) {
+            const double d2 = (Eigen::Vector2d(x, y) - px).squaredNorm();
+            if (d2 < 100)
+              img[y * c.width_px + x] +=
+                  static_cast<float>(amp * std::exp(-d2 / (2 * sigma * sigma)));
+          }
+      };
+      for (int y = 0; y < c.height_px; ++y)
+        for (int x = 0; x < c.width_px; ++x)
+          if ((Eigen::Vector2d(x, y) - ctr).norm() < r) img[y * c.width_px + x] += 0.02f;
+      blob(kLampDir, true, 0.12, 1.2);
+      if (static_cast<int>(i) != hidden && hidden != kAllHidden)
+        blob(light_in_cam, false, 3.0, 1.5);
+    }
+    for (float& v : img) v = std::min(v, 1.0f);
+    return img;
+  }
+
+  static constexpr int kAllHidden = -2;
+  inline static const Eigen::Vector3d kLampDir = Eigen::Vector3d(0.5, -0.6, -0.6).normalized();
+
+ private:
+  TrackerSetup setup_;
+};
+
+TEST(Tracker, ALampSeenOnEverySphereDoesNotBeatTheHighlightOnTwo) {
+  // One sphere's highlight is hidden (a hand's shadow): the lamp's reflection then agrees on three
+  // spheres, the real highlight on two; the real one is ten times as strong and must win.
+  // A first frame: no prediction from earlier frames helps.
+  const AnalyticRig rig;
+  Tracker tracker(rig.setup(), TrackerOptions{});
+  const Eigen::Vector3d light(-0.3, -0.4, 0.1);
+  const FrameTrack lamp_only =
+      tracker.Track(rig.Image(light, AnalyticRig::kAllHidden).data(), 480, 360, 0);
+  ASSERT_TRUE(lamp_only.accepted) << "the lamp alone is a consistent light: " << lamp_only.reason;
+  tracker.Reset();
+  const FrameTrack f = tracker.Track(rig.Image(light, 2).data(), 480, 360, 0);
+  ASSERT_TRUE(f.accepted) << f.reason;
+  EXPECT_TRUE(f.spheres[0].used && f.spheres[1].used);
+  EXPECT_FALSE(f.spheres[2].used);
+  EXPECT_LT(AngleDeg(f.light.dir_in_cam, light - f.light.reference_in_cam), 1.0);
+}
+
+TEST(Tracker, AWrongPredictionDoesNotLockTheTrackerOntoTheLamp) {
+  // The light jumps far between frames (a fast sweep): the prediction windows then miss it, and
+  // the tracker must find it again on the whole discs instead of following the lamp.
+  const AnalyticRig rig;
+  Tracker tracker(rig.setup(), TrackerOptions{});
+  const Eigen::Vector3d a(-0.3, -0.4, 0.1), b(0.35, -0.45, 0.15);
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(tracker.Track(rig.Image(a).data(), 480, 360, k).accepted);
+  for (int k = 3; k < 6; ++k) {
+    const FrameTrack f = tracker.Track(rig.Image(b).data(), 480, 360, k);
+    ASSERT_TRUE(f.accepted) << f.reason;
+    EXPECT_LT(AngleDeg(f.light.dir_in_cam, b - f.light.reference_in_cam), 1.0) << k;
+  }
 }
 
 }  // namespace
