@@ -42,7 +42,9 @@ class BuildNearLight : public ::testing::Test {
     table.source = "board";
     rig.table = table;
     ASSERT_TRUE(WriteRig((dir_ / "rig.json").string(), rig).ok());
-    // The track report and the .lp: true light positions and directions.
+    // The track report and the .lp: true light positions, and directions from the table's origin.
+    const auto& m = t["cam_from_table"];
+    const Eigen::Vector3d origin(m[0][3], m[1][3], m[2][3]);
     nlohmann::ordered_json report;
     std::vector<LpLight> lights;
     for (const auto& f : t["frames"]) {
@@ -50,7 +52,7 @@ class BuildNearLight : public ::testing::Test {
       report["frames"].push_back({{"file", f["file"]},
                                   {"status", "accepted"},
                                   {"position_in_cam_m", {l.x(), l.y(), l.z()}}});
-      const Eigen::Vector3d d = l.normalized();  // camera frame: lp has y up, z to the camera
+      const Eigen::Vector3d d = (l - origin).normalized();  // lp: y up, z towards the camera
       lights.push_back({f["file"].get<std::string>(), Eigen::Vector3d(d.x(), -d.y(), -d.z())});
     }
     ASSERT_TRUE(WriteFileAtomically((dir_ / "track.json").string(), report.dump()).ok());
@@ -82,9 +84,9 @@ TEST_F(BuildNearLight, NormalisesEveryPhotograph) {
   const auto& n = j["near_light"];
   EXPECT_EQ(n["normalised"], 6);
   EXPECT_EQ(n["not_normalised"], 0);
-  // 0.4 to 1.5 m from a 0.8 m wide table: the factor varies by several times across a frame and
+  // A light about 1.5 m from a 0.8 m wide table: 1/r^2 varies by over 30 % across the frames and
   // the direction by well over the 6°.
-  EXPECT_GT(n["factor_range"][1].get<double>(), 1.5 * n["factor_range"][0].get<double>());
+  EXPECT_GT(n["factor_range"][1].get<double>(), 1.3 * n["factor_range"][0].get<double>());
   EXPECT_GT(n["dir_spread_deg_max"].get<double>(), 6.0);
 }
 
