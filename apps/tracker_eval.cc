@@ -26,6 +26,7 @@ struct Variant {
   bool refine = true;
   bool orthographic = false;  // classic shortcut: per-sphere 2-D offset, directions averaged
   std::vector<double> err_deg, pos_rel;
+  int within_2sigma = 0, with_sigma = 0;  // accepted frames whose error is within 2 dir_std_deg
   int accepted = 0, wrong = 0, frames = 0, blurred = 0, directional = 0, wrong_directional = 0;
   std::map<std::string, int> reasons;  // rejection reasons
   double ms = 0;
@@ -62,6 +63,8 @@ nlohmann::ordered_json Row(const Variant& v) {
   r["blurred_frac"] = static_cast<double>(v.blurred) / std::max(1, v.frames);
   r["directional_frac"] = static_cast<double>(v.directional) / std::max(1, v.frames);
   r["wrong_directional_frac"] = static_cast<double>(v.wrong_directional) / std::max(1, v.frames);
+  // How honest the per-frame uncertainty is: ~0.95 for a calibrated Gaussian error.
+  r["within_2sigma_frac"] = v.with_sigma ? static_cast<double>(v.within_2sigma) / v.with_sigma : NAN;
   return r;
 }
 
@@ -122,6 +125,7 @@ void TrackerBenchEval::Add(const Frame& frame, const Eigen::Vector3d& light_in_c
     const double err = std::atan2(dir.cross(truth_dir).norm(), dir.dot(truth_dir)) / kDeg;
     v.err_deg.push_back(err);
     v.wrong += err > kWrongDeg;
+    if (f.light.dir_std_deg > 0) ++v.with_sigma, v.within_2sigma += err <= 2 * f.light.dir_std_deg;
     v.directional += f.light.model == LightModel::kDirectional;
     v.wrong_directional += err > kWrongDeg && f.light.model == LightModel::kDirectional;
     if (std::getenv("PIF_TRACKER_BENCH_DEBUG") &&

@@ -55,6 +55,7 @@ struct HighlightCandidate {
   double elongation = 1;        // ratio of the blob's principal second moments (>= 1; motion blur)
   bool fitted = false;          // true: the sub-pixel fit converged (false: centroid)
   bool touches_border = false;  // the blob reaches the search rectangle's edge (may be cut)
+  bool is_static = false;  // set by the tracker: at this pixel in many frames (a room reflection)
   std::vector<Eigen::Vector2d> contour_px;  // sub-pixel level contour of the blob (full-image px;
                                             // empty for the centroid method and tiny blobs)
 };

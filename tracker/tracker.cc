@@ -13,11 +13,12 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kGatePx = 4.0;  // a candidate this close to a hypothesis' prediction agrees
-constexpr float kReferenceStep = 0.01f;
-constexpr double kBrighterFactor = 1.1;
-constexpr double kStrongFraction =
-    0.3;  // of a sphere's brightest contrast: a strong candidate  // a pixel this much above the
-          // window's peak: search all // running-median step of the occlusion reference
+constexpr float kReferenceStep = 0.01f;  // running-median step of the occlusion reference
+constexpr double kBrighterFactor = 1.1;  // a pixel this much above the window's peak: search all
+constexpr double kStrongFraction = 0.3;  // of a sphere's brightest contrast: a strong candidate
+constexpr double kStaticPx = 0.75;       // a blob this close to an earlier one is at its spot
+constexpr int kStaticHits = 6;           // seen at one spot in this many searches: static
+constexpr int64_t kStaticForget = 90;    // frames after which an unseen spot is forgotten
 
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
@@ -95,10 +96,32 @@ Tracker::Tracker(TrackerSetup setup, TrackerOptions options)
   }
 }
 
+void Tracker::MarkStatic(size_t i, bool whole_disc, int64_t index, HighlightDetection* det) {
+  std::vector<Disc::Spot>& spots = discs_[i].spots;
+  for (HighlightCandidate& c : det->candidates) {
+    Disc::Spot* match = nullptr;
+    for (Disc::Spot& sp : spots)
+      if ((sp.px - c.center_px).norm() <= kStaticPx) match = &sp;
+    if (whole_disc) {
+      if (match && match->last != index) {
+        match->px += (c.center_px - match->px) / (match->hits + 1.0);
+        ++match->hits, match->last = index;
+      } else if (!match) {
+        spots.push_back({c.center_px, 1, index});
+        match = &spots.back();
+      }
+    }
+    c.is_static = match && match->hits >= kStaticHits;
+  }
+  if (whole_disc) {
+    std::erase_if(spots, [&](const Disc::Spot& sp) { return index - sp.last > kStaticForget; });
+  }
+}
+
 void Tracker::Reset() {
   history_.clear();
   last_index_ = -1;
-  for (Disc& d : discs_) d.reference.clear();
+  for (Disc& d : discs_) d.reference.clear(), d.spots.clear();
 }
 
 ViewModel Tracker::view() const {
@@ -275,11 +298,13 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
             det[i].candidates[0].contrast >= 0.5 * d.last_contrast &&
             !BrighterOutside(get, d, wx0, wy0, wx1, wy1, det[i].candidates[0].peak)) {
           st.windowed = true;
+          MarkStatic(i, false, index, &det[i]);
           continue;
         }
       }
     }
     det[i] = detect(i, extract(d.x0, d.y0, d.x1, d.y1));
+    MarkStatic(i, true, index, &det[i]);
     if (det[i].status != HighlightStatus::kFound) st.status = HighlightStatusName(det[i].status);
   }
   const FrameTrack before_select = out;
@@ -296,6 +321,7 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
       if (!out.spheres[i].windowed || out.spheres[i].used) continue;
       const Disc& d = discs_[i];
       det[i] = detect(i, extract(d.x0, d.y0, d.x1, d.y1));
+      MarkStatic(i, true, index, &det[i]);
       retry.spheres[i].windowed = false;
       retry.spheres[i].status = det[i].status == HighlightStatus::kFound
                                     ? "no_highlight"
@@ -371,14 +397,19 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
   };
   // Agreeing spheres whose chosen candidate is not much dimmer than that sphere's brightest (a
   // lamp's reflection, seen consistently on every sphere, is a tenth of the highlight).
+  // Static candidates (room reflections) are never strong, and are left out of the comparison.
+  std::vector<double> brightest(n, 0);
+  for (size_t i = 0; i < n; ++i)
+    for (const HighlightCandidate& c : det[i].candidates)
+      if (!c.is_static) brightest[i] = std::max(brightest[i], c.contrast);
   auto strong = [&](const std::vector<int>& ch) {
     int k = 0;
     for (size_t i = 0; i < n; ++i)
-      k += ch[i] >= 0 &&
-           det[i].candidates[ch[i]].contrast >= kStrongFraction * det[i].candidates[0].contrast;
+      k += ch[i] >= 0 && !det[i].candidates[ch[i]].is_static &&
+           det[i].candidates[ch[i]].contrast >= kStrongFraction * brightest[i];
     return k;
   };
-  // The prediction alone when it explains every sphere that has a candidate; otherwise every
+  // The prediction alone when it explains every sphere that has a candidate ...; otherwise every
   // hypothesis competes (a wrong prediction must not lock the tracker onto reflections).
   int with_candidates = 0;
   for (size_t i = 0; i < n; ++i) with_candidates += !det[i].candidates.empty();
@@ -386,7 +417,9 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
   if (!search) {
     std::vector<int> ch;
     double err = 0, contrast = 0;
-    search = score(hyps[0], &ch, &err, &contrast) < with_candidates;
+    // ... and is a point light (a directional prediction, from frames with one sphere, has a loose
+    // gate and the parallax of the other spheres: a reflection near it could stand in).
+    search = hyps[0].at_infinity || score(hyps[0], &ch, &err, &contrast) < with_candidates;
   }
   if (search) {
     for (size_t i = 0; i < n; ++i)

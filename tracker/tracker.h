@@ -101,7 +101,17 @@ class Tracker {
     std::vector<float> reference;          // running median of every second inner-disc pixel
     std::vector<float> scratch;            // this frame's samples
     double last_contrast = 0;              // contrast of the last accepted highlight
+    // A blob position seen in whole-disc searches: `hits` times, last in frame `last`.
+    struct Spot {
+      Eigen::Vector2d px = Eigen::Vector2d::Zero();
+      int hits = 0;
+      int64_t last = 0;
+    };
+    std::vector<Spot> spots;  // candidates that may be static reflections of the room
   };
+  // Marks the candidates of disc i that sit where blobs sat in many earlier frames (a lamp's or a
+  // window's reflection does not move with the light); a whole-disc search also updates the spots.
+  void MarkStatic(size_t i, bool whole_disc, int64_t index, HighlightDetection* det);
   // True if the disc differs from its reference (a hand); updates the reference otherwise.
   template <typename Getter>
   bool Occluded(const Getter& get, Disc* d) const;
