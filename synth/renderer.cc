@@ -301,6 +301,7 @@ void Renderer::TraceStaticScene() {
       }
     }
   }
+  TraceEdgePixels();
   tiles_x_ = (w + kTile - 1) / kTile;
   tiles_y_ = (h + kTile - 1) / kTile;
   tile_bounds_.assign(static_cast<size_t>(tiles_x_) * tiles_y_,
@@ -310,14 +311,85 @@ void Renderer::TraceStaticScene() {
       Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = -lo;
       for (int y = ty * kTile; y < std::min(h, (ty + 1) * kTile); ++y) {
         for (int x = tx * kTile; x < std::min(w, (tx + 1) * kTile); ++x) {
-          const SurfaceHit& hit = primary_[static_cast<size_t>(y) * w + x];
+          const size_t i = static_cast<size_t>(y) * w + x;
+          const SurfaceHit& hit = primary_[i];
           if (hit.valid) lo = lo.cwiseMin(hit.p), hi = hi.cwiseMax(hit.p);
+          for (int k = 0; edge_of_pixel_[i] >= 0 && k < kEdgeSamples; ++k) {
+            const SurfaceHit& sub = edge_hits_[edge_of_pixel_[i] + k];
+            if (sub.valid) lo = lo.cwiseMin(sub.p), hi = hi.cwiseMax(sub.p);
+          }
         }
       }
       if (lo.x() > hi.x()) continue;
       tile_bounds_[ty * tiles_x_ + tx] = {0.5 * (lo + hi), 0.5 * (hi - lo).norm() + 2 * kOffset};
     }
   }
+}
+
+Eigen::Vector2d Renderer::EdgeSampleOffset(int k) {
+  // Hammersley: x stratified in k, y the bit reversal of k, so every edge direction sees
+  // kEdgeSamples distinct coverage levels.
+  static_assert((kEdgeSamples & (kEdgeSamples - 1)) == 0, "kEdgeSamples must be a power of 2");
+  int reversed = 0;
+  for (int bit = 1, r = kEdgeSamples >> 1; bit < kEdgeSamples; bit <<= 1, r >>= 1) {
+    if (k & bit) reversed |= r;
+  }
+  return {(k + 0.5) / kEdgeSamples - 0.5, (reversed + 0.5) / kEdgeSamples - 0.5};
+}
+
+bool Renderer::IsEdgePixel(int x, int y) const {
+  return edge_of_pixel_[static_cast<size_t>(y) * camera_.width + x] >= 0;
+}
+
+void Renderer::TraceEdgePixels() {
+  const int w = camera_.width, h = camera_.height;
+  const HandState none;
+  auto object = [&](int x, int y) {
+    const SurfaceHit& hit = primary_[static_cast<size_t>(y) * w + x];
+    return hit.valid ? hit.material : -1;
+  };
+  edge_of_pixel_.assign(static_cast<size_t>(w) * h, -1);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const int id = object(x, y);
+      bool edge = false;
+      for (int dy = -1; dy <= 1 && !edge; ++dy) {
+        for (int dx = -1; dx <= 1 && !edge; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          edge = nx >= 0 && ny >= 0 && nx < w && ny < h && object(nx, ny) != id;
+        }
+      }
+      if (!edge) continue;
+      edge_of_pixel_[static_cast<size_t>(y) * w + x] = static_cast<int32_t>(edge_hits_.size());
+      for (int k = 0; k < kEdgeSamples; ++k) {
+        const Ray ray = PixelRay(Eigen::Vector2d(x, y) + EdgeSampleOffset(k));
+        const SurfaceHit hit = Intersect(ray, 0.0, kInf, none);
+        edge_dirs_.push_back(ray.d);
+        edge_hits_.push_back(hit);
+        edge_secondary_.push_back(-1);
+        if (hit.valid && materials_[hit.material].mirror > 0.0) {
+          Secondary s;
+          s.ray = Ray{hit.p + kOffset * hit.n, Reflect(ray.d, hit.n)};
+          s.hit = Intersect(s.ray, 0.0, kInf, none);
+          edge_secondary_.back() = static_cast<int32_t>(secondary_.size());
+          secondary_.push_back(s);
+        }
+      }
+    }
+  }
+}
+
+Eigen::Vector3d Renderer::ShadePrimary(const Ray& ray, const SurfaceHit& hit, int32_t secondary,
+                                       const Lighting& lighting, const uint64_t* masks) const {
+  const HandState& hand = lighting.hand;
+  PrimHit ph;
+  if (!lighting.directional && hand.active &&
+      IntersectCapsule(ray, hand.a_in_table, hand.b_in_table, hand.radius, 0.0,
+                       hit.valid ? hit.t : kInf, &ph)) {
+    return Radiance(ray, lighting, 0);
+  }
+  return Compose(ray, hit, lighting, 0, hit.valid ? masks : nullptr,
+                 secondary >= 0 ? &secondary_[secondary] : nullptr);
 }
 
 void Renderer::TileMasks(const Lighting& lighting, int tile, std::vector<uint64_t>* masks) const {
@@ -340,7 +412,6 @@ void Renderer::TileMasks(const Lighting& lighting, int tile, std::vector<uint64_
 PlanarImage Renderer::Render(const Lighting& lighting) const {
   const int w = camera_.width, h = camera_.height;
   PlanarImage image(w, h, 3);
-  const HandState& hand = lighting.hand;
   std::vector<uint64_t> masks;
   for (int ty = 0; ty < tiles_y_; ++ty) {
     for (int tx = 0; tx < tiles_x_; ++tx) {
@@ -349,18 +420,16 @@ PlanarImage Renderer::Render(const Lighting& lighting) const {
       for (int y = ty * kTile; y < std::min(h, (ty + 1) * kTile); ++y) {
         for (int x = tx * kTile; x < std::min(w, (tx + 1) * kTile); ++x) {
           const size_t i = static_cast<size_t>(y) * w + x;
-          const Ray ray{eye_, ray_dirs_[i]};
-          const SurfaceHit& hit = primary_[i];
-          PrimHit ph;
-          Eigen::Vector3d value;
-          if (!lighting.directional && hand.active &&
-              IntersectCapsule(ray, hand.a_in_table, hand.b_in_table, hand.radius, 0.0,
-                               hit.valid ? hit.t : kInf, &ph)) {
-            value = Radiance(ray, lighting, 0);
+          Eigen::Vector3d value = Eigen::Vector3d::Zero();
+          if (const int32_t e = edge_of_pixel_[i]; e >= 0) {
+            for (int k = e; k < e + kEdgeSamples; ++k) {
+              value += ShadePrimary(Ray{eye_, edge_dirs_[k]}, edge_hits_[k], edge_secondary_[k],
+                                    lighting, masks.data());
+            }
+            value /= kEdgeSamples;
           } else {
-            const int32_t s = secondary_of_pixel_[i];
-            value = Compose(ray, hit, lighting, 0, hit.valid ? masks.data() : nullptr,
-                            s >= 0 ? &secondary_[s] : nullptr);
+            value = ShadePrimary(Ray{eye_, ray_dirs_[i]}, primary_[i], secondary_of_pixel_[i],
+                                 lighting, masks.data());
           }
           for (int c = 0; c < 3; ++c) image.at(x, y, c) = static_cast<float>(value[c]);
         }
@@ -427,6 +496,14 @@ PlanarImage Renderer::RenderDirectional(const Eigen::Vector3d& dir_in_table) con
 Eigen::Vector3d Renderer::TraceSample(const Eigen::Vector2d& pixel,
                                       const Lighting& lighting) const {
   return Radiance(PixelRay(pixel), lighting, 0);
+}
+
+Eigen::Vector3d Renderer::TracePixel(int x, int y, const Lighting& lighting) const {
+  const Eigen::Vector2d centre(x, y);
+  if (!IsEdgePixel(x, y)) return TraceSample(centre, lighting);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int k = 0; k < kEdgeSamples; ++k) sum += TraceSample(centre + EdgeSampleOffset(k), lighting);
+  return sum / kEdgeSamples;
 }
 
 Lighting Renderer::FrameLighting(const LightPath& path, int frame) const {

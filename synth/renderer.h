@@ -63,7 +63,9 @@ class Renderer {
   // The lighting of frame i of a path: blur samples over [t_i, t_i + exposure] (or the midpoint).
   Lighting FrameLighting(const LightPath& path, int frame) const;
   // Linear radiance of every pixel (3 planes) under `lighting`: the traced image (equal to
-  // TraceSample() at each pixel centre) plus AddEmitterReflections().
+  // TracePixel() at each pixel) plus AddEmitterReflections(). Pixels where the primary rays of the
+  // 3x3 neighbourhood hit different objects (silhouettes) are supersampled (kEdgeSamples rays),
+  // so object outlines are anti-aliased; every other pixel is its centre ray.
   PlanarImage Render(const Lighting& lighting) const;
   // Radiance under an ideal directional light of unit irradiance towards `dir_in_table`: the true
   // plenoptic function sample for that direction (no ambient, environment, emitter or hand).
@@ -72,6 +74,15 @@ class Renderer {
   void AddEmitterReflections(const Lighting& lighting, PlanarImage* image) const;
   // Slow reference: radiance of the ray through a sub-pixel position, traced from scratch.
   Eigen::Vector3d TraceSample(const Eigen::Vector2d& pixel, const Lighting& lighting) const;
+  // Slow reference of one traced pixel: TraceSample() at its centre, or for a silhouette pixel
+  // the mean of TraceSample() over EdgeSampleOffset(0..kEdgeSamples-1).
+  Eigen::Vector3d TracePixel(int x, int y, const Lighting& lighting) const;
+  // True if pixel (x, y) is supersampled (a silhouette pixel).
+  bool IsEdgePixel(int x, int y) const;
+  // Silhouette pixels are supersampled with this many rays (a 2-D Hammersley point set).
+  static constexpr int kEdgeSamples = 64;
+  // Offset of edge sample k from the pixel centre, in [-0.5, 0.5)^2 pixels.
+  static Eigen::Vector2d EdgeSampleOffset(int k);
 
   // Depth of the static scene: z in the camera frame, metres (0 where the ray escapes).
   const PlanarImage& depth() const { return depth_; }
@@ -101,6 +112,9 @@ class Renderer {
   bool Occluded(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const HandState& hand,
                 uint64_t mask) const;
   void TraceStaticScene();
+  void TraceEdgePixels();
+  Eigen::Vector3d ShadePrimary(const Ray& ray, const SurfaceHit& hit, int32_t secondary,
+                               const Lighting& lighting, const uint64_t* masks) const;
   void TileMasks(const Lighting& lighting, int tile, std::vector<uint64_t>* masks) const;
 
   Scene scene_;
@@ -119,6 +133,12 @@ class Renderer {
   };
   std::vector<Secondary> secondary_;         // mirror bounces
   std::vector<int32_t> secondary_of_pixel_;  // -1 or index into secondary_
+  // Silhouette pixels: edge_of_pixel_[i] is -1 or the first of kEdgeSamples consecutive entries
+  // of the edge_* arrays (sub-sample ray, hit and -1 or index into secondary_).
+  std::vector<int32_t> edge_of_pixel_;
+  std::vector<Eigen::Vector3d> edge_dirs_;
+  std::vector<SurfaceHit> edge_hits_;
+  std::vector<int32_t> edge_secondary_;
   static constexpr int kTile = 16;
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<Bound> tile_bounds_;  // bound of each tile's primary hit points (radius < 0: empty)

@@ -109,6 +109,7 @@ TEST(Render, ShadowsFallWhereGeometrySays) {
       const Ray ray = renderer.PixelRay(Eigen::Vector2d(x, y));
       const SurfaceHit hit = renderer.Intersect(ray, 0.0, 1e9, HandState());
       if (!hit.valid || hit.material != 0) continue;  // table pixels only
+      if (renderer.IsEdgePixel(x, y)) continue;       // anti-aliased: not one ray
       // Independent test: does the ray towards the light pass within a radius of a sphere
       // centre, or through a box or relief (analytic primitives)?
       bool blocked = false;
@@ -165,6 +166,7 @@ TEST(Render, DirectionalLambertianIsAlbedoCosOverPi) {
         const Ray ray = renderer.PixelRay(Eigen::Vector2d(x, y));
         const SurfaceHit hit = renderer.Intersect(ray, 0.0, 1e9, HandState());
         if (!hit.valid || hit.material != white + 1) continue;
+        if (renderer.IsEdgePixel(x, y)) continue;  // anti-aliased: not one ray
         PrimHit h;
         ASSERT_TRUE(IntersectSphere(ray, s.center_in_table, s.radius, 0.0, 1e9, &h));
         const double expected = 0.85 * std::max(0.0, h.n.dot(omega)) / M_PI;
@@ -190,7 +192,7 @@ TEST(Render, ImageMatchesSlowReferenceTrace) {
     for (size_t i = 0; i < image.data().size(); ++i) image.data()[i] -= splat.data()[i];
     for (int y = 0; y < 120; y += 7) {
       for (int x = 0; x < 160; x += 5) {
-        const Eigen::Vector3d ref = capture.renderer().TraceSample(Eigen::Vector2d(x, y), lighting);
+        const Eigen::Vector3d ref = capture.renderer().TracePixel(x, y, lighting);
         for (int c = 0; c < 3; ++c) {
           if (splat.at(x, y, c) == 0.0f) {
             EXPECT_FLOAT_EQ(image.at(x, y, c), static_cast<float>(ref[c]));
@@ -200,6 +202,57 @@ TEST(Render, ImageMatchesSlowReferenceTrace) {
     }
   }
   EXPECT_GT(hand_frames, 0);
+}
+
+// Silhouette pixels are anti-aliased: under uniform ambient light on a black table (no
+// environment), a matte sphere's edge pixel is its albedo x ambient times the fraction of the pixel
+// the sphere covers, which a dense 32x32 sampling of the pixel gives independently.
+TEST(Render, SilhouettePixelsAreAreaCoverage) {
+  constexpr int kDense = 32;              // reference samples per pixel side
+  constexpr double kMaxCoverage = 0.1;    // worst pixel: 16 stratified rays vs the true area
+  constexpr double kMeanCoverage = 0.02;  // mean over the outline
+  Scene scene = SmallScene();
+  scene.table.albedo_a.setZero();
+  scene.table.albedo_b.setZero();
+  scene.nuisances.environment = false;
+  scene.nuisances.emitter_visible = false;
+  const Renderer renderer(scene);
+  const int matte = SphereIndex(scene, SphereKind::kMatteWhite);
+  const SphereObject& sphere = scene.spheres[matte];
+  const Lighting ambient_only;  // no light samples: only the ambient term remains
+  const PlanarImage image = renderer.Render(ambient_only);
+  const double full = sphere.material.albedo.x() * scene.environment.ambient.x();
+  const Eigen::Vector3d c_cam = scene.cam_from_table * sphere.center_in_table;
+  const Eigen::Vector2d c_px = renderer.camera().Project(c_cam);
+  const int reach = static_cast<int>(renderer.camera().fx * sphere.radius / c_cam.z()) + 3;
+  double sum_err = 0, aliased_err = 0;
+  int edges = 0;
+  for (int y = int(c_px.y()) - reach; y <= int(c_px.y()) + reach; ++y) {
+    for (int x = int(c_px.x()) - reach; x <= int(c_px.x()) + reach; ++x) {
+      int inside = 0, other = 0;
+      for (int j = 0; j < kDense; ++j) {
+        for (int i = 0; i < kDense; ++i) {
+          const Eigen::Vector2d sub(x + (i + 0.5) / kDense - 0.5, y + (j + 0.5) / kDense - 0.5);
+          const SurfaceHit hit = renderer.Intersect(renderer.PixelRay(sub), 0, 1e9, HandState());
+          inside += hit.valid && hit.material == matte + 1;
+          other += !hit.valid || (hit.material != 0 && hit.material != matte + 1);
+        }
+      }
+      const double truth = inside / double(kDense * kDense);
+      if (other > 0 || truth <= 0.02 || truth >= 0.98) continue;
+      EXPECT_TRUE(renderer.IsEdgePixel(x, y)) << x << "," << y;
+      const double coverage = image.at(x, y, 0) / full;
+      EXPECT_NEAR(coverage, truth, kMaxCoverage) << x << "," << y;
+      sum_err += std::abs(coverage - truth);
+      const SurfaceHit centre =
+          renderer.Intersect(renderer.PixelRay(Eigen::Vector2d(x, y)), 0, 1e9, HandState());
+      aliased_err += std::abs((centre.material == matte + 1 ? 1.0 : 0.0) - truth);
+      ++edges;
+    }
+  }
+  ASSERT_GT(edges, 20);
+  EXPECT_LT(sum_err / edges, kMeanCoverage) << aliased_err / edges;
+  EXPECT_LT(sum_err, 0.25 * aliased_err);  // far better than one ray per pixel
 }
 
 TEST(Render, SameSeedSameFramesAnyThreads) {
