@@ -6,6 +6,7 @@ pif_add_library(pif_calibration
     image_io.cc
     radiometry.cc
     rig.cc
+    robust_outline.cc
     sphere_calibration.cc
     sphere_detect.cc
     sphere_fit.cc

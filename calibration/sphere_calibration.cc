@@ -21,12 +21,36 @@ bool SphereCalibrationOptions::Check(std::string* why) const {
 
 std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& frames,
                                                 const SphereCalibrationOptions& options,
-                                                Ellipse* guess) {
+                                                Ellipse* guess, RigSphereKind kind) {
   EdgeOptions edge = options.edge;
+  if (kind == RigSphereKind::kMirror) {
+    edge.search_px = std::max(edge.search_px, options.mirror_search_rel * guess->semi_major_px);
+  }
   std::vector<Eigen::Vector2d> points;
   for (int round = 0; round < options.outline_iterations; ++round) {
-    points.clear();
-    points = FindSilhouetteEdges(frames, *guess, edge);
+    const std::vector<EdgeCandidate> candidates =
+        FindEdgeCandidates(frames, *guess, edge, options.candidate_relative_peak);
+    if (round == 0) {
+      RobustOutlineOptions robust = options.robust;
+      if (kind == RigSphereKind::kMirror)
+        robust.prefer_outer_support = options.mirror_outer_support;
+      const std::optional<RobustOutlineResult> r = RobustOutline(candidates, *guess, robust);
+      if (!r) return {};
+      points = r->points_px;
+    } else {
+      // On each line the candidate nearest to the current outline.
+      points.clear();
+      for (size_t i = 0; i < candidates.size();) {
+        size_t best = i, j = i;
+        for (; j < candidates.size() && candidates[j].line == candidates[i].line; ++j) {
+          if (std::abs(candidates[j].offset_px) < std::abs(candidates[best].offset_px)) best = j;
+        }
+        if (std::abs(candidates[best].offset_px) <= options.outlier_sampson_px) {
+          points.push_back(candidates[best].point_px);
+        }
+        i = j;
+      }
+    }
     const std::optional<Ellipse> fit = FitEllipseDirect(points);
     if (!fit) return {};
     std::vector<Eigen::Vector2d> kept;
@@ -119,7 +143,7 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
   std::vector<Ellipse> outlines;
   for (size_t i = 0; i < guesses.size(); ++i) {
     Ellipse e = guesses[i].outline_px;
-    edges.push_back(CollectSphereEdges(frames, options, &e));
+    edges.push_back(CollectSphereEdges(frames, options, &e, guesses[i].kind));
     const double needed = options.min_edge_fraction * options.edge.rays;
     if (edges.back().size() < needed) {
       return Status::InvalidInput(Name(i) + ": silhouette edge found on only " +

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "calibration/rig.h"
+#include "calibration/robust_outline.h"
 #include "calibration/sphere_fit.h"
 
 namespace pif {
@@ -23,10 +24,16 @@ struct SphereGuess {
 
 // Options of CalibrateSpheres.
 struct SphereCalibrationOptions {
-  EdgeOptions edge;                 // first edge search around the guesses
-  SphereRefineOptions refine;       // the joint Ceres refinement
-  int outline_iterations = 2;       // edge search / ellipse fit rounds before the 3-D fit
-  double final_search_px = 2.0;     // half-length of the search lines after the first round
+  EdgeOptions edge;                   // first edge search around the guesses
+  RobustOutlineOptions robust;        // the outline chosen among the first search's candidates
+  double mirror_outer_support = 0.6;  // a mirror's outline: the largest hypothesis explaining
+                                      // this fraction of the best one's lines (prefer_outer)
+  double mirror_search_rel = 0.3;     // a mirror's first search half-length, fraction of its radius
+                                      // (its reflections often lure the guess inside)
+  double candidate_relative_peak = 0.2;  // edge candidates reach this fraction of a line's peak
+  SphereRefineOptions refine;            // the joint Ceres refinement
+  int outline_iterations = 2;            // edge search / ellipse fit rounds before the 3-D fit
+  double final_search_px = 2.0;          // half-length of the search lines after the first round
   double outlier_sampson_px = 1.0;  // edge points farther than this from the fitted ellipse drop
   double min_edge_fraction = 0.5;   // of the search lines that must find the edge, per frame
   double min_gap_px = 2.0;          // two outlines closer than this are "touching"
@@ -51,11 +58,14 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
                         const SphereCalibrationOptions& options,
                         const std::optional<Plane>& known_plane, SphereCalibration* out);
 
-// Collects the silhouette edges of one sphere over all frames, starting from `guess` and re-fitting
-// the outline each round; returns the edge points and updates `guess` to the final ellipse fitted
-// to them (distorted pixels). The points left after the outlier cut, possibly few.
+// Collects the silhouette edges of one sphere over all frames, starting from `guess`: the first
+// round picks the outline among all edge candidates (RobustOutline; for a mirror the outermost
+// well-supported one), later rounds take on each line the candidate nearest to the outline and
+// re-fit it. Returns the edge points and updates `guess` to the final ellipse fitted to them
+// (distorted pixels). The points left after the outlier cut, possibly few.
 std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& frames,
                                                 const SphereCalibrationOptions& options,
-                                                Ellipse* guess);
+                                                Ellipse* guess,
+                                                RigSphereKind kind = RigSphereKind::kUnknown);
 
 }  // namespace pif

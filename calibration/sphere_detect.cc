@@ -92,7 +92,8 @@ std::pair<double, double> RingStats(const cv::Mat& img, const Eigen::Vector2d& c
 }
 
 // The kind a sphere's appearance in the median image suggests: a matte white sphere is brighter
-// than the table around it and smooth, a glossy black one dark and smooth, a mirror textured.
+// than the table around it and smooth, a glossy black one dark and smooth, a mirror textured;
+// anything else (a coloured diffuse ball) is unknown.
 RigSphereKind Classify(const cv::Mat& median, const Ellipse& e) {
   const double r = 0.5 * (e.semi_major_px + e.semi_minor_px);
   const auto [in_mean, in_std] = RingStats(median, e.center_px, 0, 0.85 * r);
@@ -100,14 +101,20 @@ RigSphereKind Classify(const cv::Mat& median, const Ellipse& e) {
   (void)ring_std;
   if (in_mean > 1.2 * ring_mean && in_std < 0.5 * in_mean) return RigSphereKind::kMatteWhite;
   if (in_mean < 0.5 * ring_mean && in_std < 0.15 * ring_mean) return RigSphereKind::kGlossyBlack;
-  return RigSphereKind::kMirror;
+  // A mirror shows the room's edges compressed: a busy interior; a diffuse ball shades smoothly.
+  cv::Mat gx, gy, grad;
+  cv::Sobel(median, gx, CV_32F, 1, 0);
+  cv::Sobel(median, gy, CV_32F, 0, 1);
+  cv::magnitude(gx, gy, grad);
+  const double grad_mean = RingStats(grad, e.center_px, 0, 0.85 * r).first;
+  return grad_mean > 0.6 * ring_mean ? RigSphereKind::kMirror : RigSphereKind::kUnknown;
 }
 
 // Verifies a circle candidate on `images`: the best outline found by CollectSphereEdges.
 bool Verify(const std::vector<std::vector<cv::Mat>>& images, const Eigen::Vector3f& circle,
             const SphereDetectOptions& options, DetectedSphere* out) {
   SphereCalibrationOptions cal;
-  cal.edge.search_px = std::max(4.0, 0.12 * circle[2]);
+  cal.edge.search_px = std::max(4.0, 0.5 * circle[2]);  // Hough circles can be far off
   cal.edge.step_px = 0.25;
   cal.outline_iterations = 3;
   cal.final_search_px = std::max(2.0, 0.06 * circle[2]);
@@ -212,8 +219,9 @@ Status DetectSpheres(const std::vector<cv::Mat>& frames, const cv::Mat& mask,
     return Status::InvalidInput(
         "no sphere found; check the frames show the spheres, or give --mask around each");
   }
-  // Best first; a candidate whose centre lies inside a better one's outline is the same object
-  // (e.g. a sphere with and without its shadow) and drops.
+  // Best first; a candidate whose centre lies inside a better one's outline, or that overlaps it
+  // by more than a quarter of its radius, is the same object (e.g. a sphere with and without its
+  // shadow, or a reflection in a mirror) and drops; touching spheres overlap far less.
   std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) {
     return a.edge_fraction - a.fit_rms_px > b.edge_fraction - b.fit_rms_px;
   });
@@ -221,8 +229,10 @@ Status DetectSpheres(const std::vector<cv::Mat>& frames, const cv::Mat& mask,
   for (const DetectedSphere& d : found) {
     bool same = false;
     for (const DetectedSphere& k : distinct) {
-      same |= (d.outline_px.center_px - k.outline_px.center_px).norm() <
-              std::max(d.outline_px.semi_major_px, k.outline_px.semi_major_px);
+      const double dist = (d.outline_px.center_px - k.outline_px.center_px).norm();
+      const double gap = dist - d.outline_px.semi_major_px - k.outline_px.semi_major_px;
+      same |= dist < std::max(d.outline_px.semi_major_px, k.outline_px.semi_major_px) ||
+              gap < -0.25 * std::min(d.outline_px.semi_minor_px, k.outline_px.semi_minor_px);
     }
     if (!same) distinct.push_back(d);
   }

@@ -18,7 +18,7 @@ struct SphereDetectOptions {
   double min_radius_px = 10;       // smallest sphere radius searched, pixels
   double max_radius_px = 0;        // largest; 0: a quarter of the shorter image side
   int max_spheres = 8;             // at most this many spheres are returned
-  double min_edge_fraction = 0.6;  // a candidate needs its edge on this fraction of search lines
+  double min_edge_fraction = 0.7;  // a candidate needs its edge on this fraction of search lines
   double max_fit_rms_px = 0.6;     // ...and its edge points within this RMS of an ellipse
   int hough_votes = 20;            // accumulator threshold of the Hough transform
 

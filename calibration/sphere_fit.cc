@@ -93,58 +93,119 @@ double PeakOf(const std::vector<double>& d, int first, int last) {
 
 }  // namespace
 
+namespace {
+
+// The summed derivative profiles of FindSilhouetteEdges, one search line at a time.
+class EdgeProfiles {
+ public:
+  EdgeProfiles(const std::vector<cv::Mat>& frames, const Ellipse& guess, const EdgeOptions& options)
+      : frames_(frames), guess_(guess), options_(options), conic_(guess.Conic()) {
+    for (const cv::Mat& f : frames) {
+      if (f.type() != CV_32FC1) throw std::invalid_argument("FindSilhouetteEdges: need CV_32FC1");
+      double lo, hi;
+      cv::minMaxLoc(f, &lo, &hi);
+      min_step_.push_back(options.min_contrast * (hi - lo));
+    }
+    kernel_ = DerivativeKernel(options.smooth_px / options.step_px);
+    const int half_kernel = static_cast<int>(kernel_.size()) / 2;
+    const int search = static_cast<int>(std::round(options.search_px / options.step_px));
+    const int margin = half_kernel + 2;  // samples beyond the search range the kernel needs
+    samples_ = 2 * (search + margin) + 1;
+    start_px_ = -(search + margin) * options.step_px;
+    tail_ = margin;  // samples averaged at each end for the contrast
+    first_ = margin - 1, last_ = margin + 2 * search + 1;  // peak range plus one each side
+    profile_.resize(samples_);
+    acc_.resize(samples_);
+  }
+
+  // Sums line k's derivative magnitudes over the frames; false if no frame has enough contrast
+  // (or the line leaves the image).
+  bool Line(int k) {
+    p0_ = guess_.PointAt(2 * std::numbers::pi * k / options_.rays);
+    normal_ = (conic_ * Eigen::Vector3d(p0_.x(), p0_.y(), 1)).head<2>().normalized();
+    std::fill(acc_.begin(), acc_.end(), 0.0);
+    int used = 0;
+    for (size_t f = 0; f < frames_.size(); ++f) {
+      bool inside = true;
+      for (int j = 0; j < samples_ && inside; ++j) {
+        const Eigen::Vector2d q = p0_ + normal_ * (start_px_ + j * options_.step_px);
+        inside = Sample(frames_[f], q.x(), q.y(), &profile_[j]);
+      }
+      if (!inside) return false;
+      double in = 0, out = 0;
+      for (int j = 0; j < tail_; ++j) {
+        in += profile_[j];
+        out += profile_[samples_ - 1 - j];
+      }
+      const double step = std::abs(out - in) / tail_;
+      if (step <= min_step_[f]) continue;
+      // Frames where the silhouette is a clear step weigh more than those where a shadow or a
+      // shading terminator meets it.
+      AccumulateDerivative(profile_, kernel_, first_, last_, step, &acc_);
+      ++used;
+    }
+    return used > 0;
+  }
+
+  // The strongest peak of the current line (offset from the outline along the normal, pixels).
+  double Peak() const { return Offset(PeakOf(acc_, first_ + 1, last_ - 1)); }
+
+  // All local maxima of the current line reaching `relative` of its strongest.
+  void Candidates(int k, double relative, std::vector<EdgeCandidate>* out) const {
+    const int lo = first_ + 1, hi = last_ - 1;
+    const double top = *std::max_element(acc_.begin() + lo, acc_.begin() + hi + 1);
+    for (int i = lo; i <= hi; ++i) {
+      if (!(acc_[i] >= acc_[i - 1] && acc_[i] > acc_[i + 1] && acc_[i] >= relative * top)) continue;
+      const double denom = acc_[i - 1] - 2 * acc_[i] + acc_[i + 1];
+      const double delta = denom < 0 ? 0.5 * (acc_[i - 1] - acc_[i + 1]) / denom : 0.0;
+      EdgeCandidate c;
+      c.offset_px = Offset(i + std::clamp(delta, -0.5, 0.5));
+      c.point_px = Point(c.offset_px);
+      c.strength = acc_[i];
+      c.line = k;
+      out->push_back(c);
+    }
+  }
+
+  Eigen::Vector2d Point(double offset_px) const { return p0_ + normal_ * offset_px; }
+
+ private:
+  double Offset(double at) const { return start_px_ + at * options_.step_px; }
+
+  const std::vector<cv::Mat>& frames_;
+  const Ellipse& guess_;
+  const EdgeOptions& options_;
+  Eigen::Matrix3d conic_;
+  std::vector<double> min_step_, kernel_, profile_, acc_;
+  int samples_ = 0, tail_ = 0, first_ = 0, last_ = 0;
+  double start_px_ = 0;
+  Eigen::Vector2d p0_, normal_;
+};
+
+}  // namespace
+
 std::vector<Eigen::Vector2d> FindSilhouetteEdges(const std::vector<cv::Mat>& frames,
                                                  const Ellipse& guess, const EdgeOptions& options,
                                                  std::vector<int>* lines) {
-  std::vector<double> min_step;
-  for (const cv::Mat& f : frames) {
-    if (f.type() != CV_32FC1) throw std::invalid_argument("FindSilhouetteEdges: need CV_32FC1");
-    double lo, hi;
-    cv::minMaxLoc(f, &lo, &hi);
-    min_step.push_back(options.min_contrast * (hi - lo));
-  }
-  const std::vector<double> kernel = DerivativeKernel(options.smooth_px / options.step_px);
-  const int half_kernel = static_cast<int>(kernel.size()) / 2;
-  const int search = static_cast<int>(std::round(options.search_px / options.step_px));
-  const int margin = half_kernel + 2;  // samples beyond the search range the kernel needs
-  const int samples = 2 * (search + margin) + 1;
-  const double start_px = -(search + margin) * options.step_px;
-  const int tail = margin;  // samples averaged at each end for the contrast
-  const int first = margin - 1, last = margin + 2 * search + 1;  // peak range plus one each side
-  const Eigen::Matrix3d conic = guess.Conic();
+  EdgeProfiles profiles(frames, guess, options);
   std::vector<Eigen::Vector2d> points;
-  std::vector<double> profile(samples), acc(samples);
   for (int k = 0; k < options.rays; ++k) {
-    const Eigen::Vector2d p0 = guess.PointAt(2 * std::numbers::pi * k / options.rays);
-    const Eigen::Vector2d normal =
-        (conic * Eigen::Vector3d(p0.x(), p0.y(), 1)).head<2>().normalized();
-    std::fill(acc.begin(), acc.end(), 0.0);
-    int used = 0;
-    for (size_t f = 0; f < frames.size(); ++f) {
-      bool inside = true;
-      for (int j = 0; j < samples && inside; ++j) {
-        const Eigen::Vector2d q = p0 + normal * (start_px + j * options.step_px);
-        inside = Sample(frames[f], q.x(), q.y(), &profile[j]);
-      }
-      if (!inside) break;
-      double in = 0, out = 0;
-      for (int j = 0; j < tail; ++j) {
-        in += profile[j];
-        out += profile[samples - 1 - j];
-      }
-      const double step = std::abs(out - in) / tail;
-      if (step <= min_step[f]) continue;
-      // Frames where the silhouette is a clear step weigh more than those where a shadow or a
-      // shading terminator meets it.
-      AccumulateDerivative(profile, kernel, first, last, step, &acc);
-      ++used;
-    }
-    if (used == 0) continue;
-    const double at = PeakOf(acc, first + 1, last - 1);
-    points.push_back(p0 + normal * (start_px + at * options.step_px));
+    if (!profiles.Line(k)) continue;
+    points.push_back(profiles.Point(profiles.Peak()));
     if (lines) lines->push_back(k);
   }
   return points;
+}
+
+std::vector<EdgeCandidate> FindEdgeCandidates(const std::vector<cv::Mat>& frames,
+                                              const Ellipse& guess, const EdgeOptions& options,
+                                              double min_relative_peak) {
+  EdgeProfiles profiles(frames, guess, options);
+  std::vector<EdgeCandidate> out;
+  for (int k = 0; k < options.rays; ++k) {
+    if (profiles.Line(k)) profiles.Candidates(k, min_relative_peak, &out);
+  }
+  return out;
 }
 
 std::vector<Eigen::Vector2d> FindSilhouetteEdges(const cv::Mat& gray, const Ellipse& guess,

@@ -38,6 +38,20 @@ std::vector<Eigen::Vector2d> FindSilhouetteEdges(const cv::Mat& gray, const Elli
                                                  const EdgeOptions& options,
                                                  std::vector<int>* lines = nullptr);
 
+// One edge candidate: a local maximum of the summed derivative on a search line.
+struct EdgeCandidate {
+  Eigen::Vector2d point_px = Eigen::Vector2d::Zero();  // distorted pixels
+  double offset_px = 0;  // along the outward normal from the guessed outline, pixels
+  double strength = 0;   // summed derivative magnitude (frame-contrast weighted)
+  int line = 0;          // search line index, 0..rays-1
+};
+
+// Every local maximum of the summed derivative on each search line of FindSilhouetteEdges that
+// reaches `min_relative_peak` of the line's strongest one (the same profiles and contrast test).
+std::vector<EdgeCandidate> FindEdgeCandidates(const std::vector<cv::Mat>& frames,
+                                              const Ellipse& guess, const EdgeOptions& options,
+                                              double min_relative_peak = 0.2);
+
 // A sphere while it is being refined: centre and radius in metres, camera frame.
 struct SphereState {
   Eigen::Vector3d center_in_cam = Eigen::Vector3d::Zero();
