@@ -172,9 +172,21 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     if (!s) return Status::InvalidInput(Name(i) + ": the outline is not the image of a sphere");
     states[i] = *s;
     states[i].on_plane = guesses[i].on_plane;
-    if (guesses[i].on_plane) {
+    if (guesses[i].on_plane && guesses[i].kind != RigSphereKind::kMirror) {
       known_centres.push_back(s->center_in_cam);
       known_radii.push_back(s->radius);
+    }
+  }
+  // A mirror's outline is eroded (see ErodedSilhouetteResidual): with the plane known, or fixed
+  // by >= 3 other resting spheres of known radius, its depth comes from the plane instead.
+  const bool plane_without_mirrors = known_plane || known_centres.size() >= 3;
+  for (size_t i = 0; i < guesses.size(); ++i) {
+    if (!guesses[i].radius || !guesses[i].on_plane) continue;
+    if (guesses[i].kind != RigSphereKind::kMirror) continue;
+    states[i].erosion_free = plane_without_mirrors && options.solve_mirror_erosion;
+    if (!plane_without_mirrors) {  // the plane needs the mirror too
+      known_centres.push_back(states[i].center_in_cam);
+      known_radii.push_back(states[i].radius);
     }
   }
   std::optional<Plane> plane = known_plane;

@@ -30,6 +30,8 @@ struct SphereCalibrationOptions {
                                       // this fraction of the best one's lines (prefer_outer)
   double mirror_search_rel = 0.3;     // a mirror's first search half-length, fraction of its radius
                                       // (its reflections often lure the guess inside)
+  bool solve_mirror_erosion = true;   // a mirror's depth from the plane when the other spheres
+                                      // (>= 3 of known radius) or a board give it
   double candidate_relative_peak = 0.2;  // edge candidates reach this fraction of a line's peak
   SphereRefineOptions refine;            // the joint Ceres refinement
   int outline_iterations = 2;            // edge search / ellipse fit rounds before the 3-D fit

@@ -283,9 +283,15 @@ SphereRefineSummary RefineSpheres(const Camera& camera,
     SphereState& s = (*spheres)[i];
     for (const auto& p : edges_px[i]) {
       rays[i].push_back(PixelToRay(camera, p).dir_in_cam);
-      problem.AddResidualBlock(SilhouetteResidual::Create(rays[i].back(), camera.fx_px),
-                               new ceres::HuberLoss(options.huber_px), s.center_in_cam.data(),
-                               &s.radius);
+      if (s.erosion_free && use_plane && s.on_plane && s.radius_known) {
+        problem.AddResidualBlock(ErodedSilhouetteResidual::Create(rays[i].back(), camera.fx_px),
+                                 new ceres::HuberLoss(options.huber_px), s.center_in_cam.data(),
+                                 &s.radius, &s.erosion_px);
+      } else {
+        problem.AddResidualBlock(SilhouetteResidual::Create(rays[i].back(), camera.fx_px),
+                                 new ceres::HuberLoss(options.huber_px), s.center_in_cam.data(),
+                                 &s.radius);
+      }
     }
     summary.edge_points += static_cast<int>(edges_px[i].size());
     if (!problem.HasParameterBlock(&s.radius)) {
@@ -324,6 +330,7 @@ SphereRefineSummary RefineSpheres(const Camera& camera,
     for (const auto& ray : rays[i]) {
       double r;
       SilhouetteResidual(ray, camera.fx_px)(s.center_in_cam.data(), &s.radius, &r);
+      if (problem.HasParameterBlock(&s.erosion_px)) r += s.erosion_px;
       if (std::abs(r) > 3 * options.huber_px) {
         ++summary.outliers;
       } else {

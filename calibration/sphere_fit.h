@@ -55,9 +55,11 @@ std::vector<EdgeCandidate> FindEdgeCandidates(const std::vector<cv::Mat>& frames
 // A sphere while it is being refined: centre and radius in metres, camera frame.
 struct SphereState {
   Eigen::Vector3d center_in_cam = Eigen::Vector3d::Zero();
-  double radius = 0;         // metres
-  bool radius_known = true;  // false: the radius is solved for (needs the plane)
-  bool on_plane = true;      // the sphere rests on the table plane
+  double radius = 0;          // metres
+  bool radius_known = true;   // false: the radius is solved for (needs the plane)
+  bool on_plane = true;       // the sphere rests on the table plane
+  bool erosion_free = false;  // solve for an erosion of its outline (a mirror; needs the plane)
+  double erosion_px = 0;      // pixels its edge points lie inside the true silhouette
   Eigen::Matrix3d center_cov = Eigen::Matrix3d::Zero();  // covariance of the centre, m^2
   double radius_std = 0;                                 // standard deviation of the radius, m
 };

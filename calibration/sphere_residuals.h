@@ -39,6 +39,29 @@ struct SilhouetteResidual {
   double px_per_rad_;
 };
 
+// A silhouette edge point of an outline seen shrunk by an unknown erosion (pixels, > 0 inside):
+// a mirror's visible edge lies inside its rim, where it stops reflecting what is behind it.
+// SilhouetteResidual + erosion. Parameters: centre_in_cam[3], radius[1], erosion_px[1].
+struct ErodedSilhouetteResidual {
+  ErodedSilhouetteResidual(const Eigen::Vector3d& ray_dir_in_cam, double px_per_rad)
+      : silhouette_(ray_dir_in_cam, px_per_rad) {}
+
+  template <typename T>
+  bool operator()(const T* center, const T* radius, const T* erosion, T* residual) const {
+    silhouette_(center, radius, residual);
+    residual[0] += erosion[0];
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Vector3d& ray_dir_in_cam, double px_per_rad) {
+    return new ceres::AutoDiffCostFunction<ErodedSilhouetteResidual, 1, 3, 1, 1>(
+        new ErodedSilhouetteResidual(ray_dir_in_cam, px_per_rad));
+  }
+
+ private:
+  SilhouetteResidual silhouette_;
+};
+
 // A sphere resting on the table plane n . x = -h: its centre is r above the plane,
 // (n . C + h - r) / sigma. Parameters: normal_in_cam[3] (unit, on a SphereManifold), distance[1],
 // centre_in_cam[3], radius[1].

@@ -47,6 +47,23 @@ TEST(SilhouetteResidual, GradientCheck) {
   EXPECT_TRUE(checker.Probe(params.data(), kGradientTol, &results)) << results.error_log;
 }
 
+// The eroded residual is the plain one plus the erosion (pixels), with exact derivatives.
+TEST(ErodedSilhouetteResidual, AddsTheErosionAndGradientCheck) {
+  const Eigen::Vector3d ray(0.2, 0.1, 1.0);
+  Eigen::Vector3d c(0.15, 0.05, 0.62);
+  double r = 0.03, erosion = 0.8, plain, eroded;
+  SilhouetteResidual(ray, 1500)(c.data(), &r, &plain);
+  ErodedSilhouetteResidual(ray, 1500)(c.data(), &r, &erosion, &eroded);
+  EXPECT_NEAR(eroded, plain + erosion, 1e-12);
+  std::unique_ptr<ceres::CostFunction> f(ErodedSilhouetteResidual::Create(ray, 1500));
+  std::vector<double*> params = {c.data(), &r, &erosion};
+  ceres::NumericDiffOptions nd = SmallSteps();
+  ceres::GradientChecker checker(f.get(),
+                                 static_cast<std::vector<const ceres::Manifold*>*>(nullptr), nd);
+  ceres::GradientChecker::ProbeResults results;
+  EXPECT_TRUE(checker.Probe(params.data(), kGradientTol, &results)) << results.error_log;
+}
+
 TEST(ContactResidual, ZeroAtContactAndGradientCheck) {
   Eigen::Vector3d n = Eigen::Vector3d(0, -0.6, -0.8);
   double h = 0.5, r = 0.03;
