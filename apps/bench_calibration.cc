@@ -26,6 +26,7 @@ using Json = nlohmann::ordered_json;
 // Options of the calibration benchmark.
 struct BenchCalibrationOptions {
   int frames = 9;             // rendered frames of the static scene (median/max for detection)
+  int stride = 60;            // path frames between two calibration frames (60: 2 s at 30 fps)
   int views = 15;             // chessboard views for the camera calibration
   int scale = 1;              // camera resolution multiplier over the default 640x480 scene
   uint64_t seed = 1;          // light path, sensor noise and board poses
@@ -36,6 +37,7 @@ struct BenchCalibrationOptions {
   bool Check(std::string* why) const {
     if (frames < 1 || frames > 200) return *why = "--frames must be in 1..200", false;
     if (views < 4 || views > 100) return *why = "--views must be in 4..100", false;
+    if (stride < 1 || stride > 600) return *why = "--stride must be in 1..600", false;
     if (scale < 1 || scale > 4) return *why = "--scale must be in 1..4", false;
     if (!(board_noise >= 0)) return *why = "--board-noise must be >= 0", false;
     return true;
@@ -129,6 +131,8 @@ class BenchCalibrationCommand : public Command {
     BenchCalibrationOptions& o = options_;
     app->add_option("--frames", o.frames, "rendered frames of the scene")->capture_default_str();
     app->add_option("--views", o.views, "chessboard views")->capture_default_str();
+    app->add_option("--stride", o.stride, "light path frames between calibration frames")
+        ->capture_default_str();
     app->add_option("--scale", o.scale, "camera resolution multiplier")->capture_default_str();
     app->add_option("--seed", o.seed, "seed")->capture_default_str();
     app->add_option("--board-noise", o.board_noise, "board image noise, fraction of full scale")
@@ -152,16 +156,16 @@ class BenchCalibrationCommand : public Command {
                 "supersampled) with 1 % noise, 8-bit";
     auto t0 = std::chrono::steady_clock::now();
     // A calibration capture: frames spread over the light path, so shadows and highlights move.
-    constexpr int kStride = 60;  // frames of the path between two calibration frames (2 s)
-    SyntheticCapture capture(scene, options_.frames * kStride, options_.seed);
+    const int stride = options_.stride;  // frames of the path between calibration frames
+    SyntheticCapture capture(scene, options_.frames * stride, options_.seed);
     std::vector<cv::Mat> frames(options_.frames);
     ParallelFor(options_.frames, 0,
-                [&](int i) { frames[i] = FrameToGray(capture.RenderFrame(i * kStride)); });
+                [&](int i) { frames[i] = FrameToGray(capture.RenderFrame(i * stride)); });
     const SceneTruth truth = ComputeSceneTruth(capture.renderer());
     j["render_s"] = Seconds(t0);
     j["light_in_table"] = Json::array();
     for (int i = 0; i < options_.frames; ++i) {
-      const Eigen::Vector3d l = capture.FrameTruthOf(i * kStride).light_in_table;
+      const Eigen::Vector3d l = capture.FrameTruthOf(i * stride).light_in_table;
       j["light_in_table"].push_back({l.x(), l.y(), l.z()});
     }
     const Camera true_cam = FromModel(truth.camera);

@@ -33,6 +33,7 @@ struct SphereCalibrationOptions {
   bool solve_mirror_erosion = true;   // a mirror's depth from the plane when the other spheres
                                       // (>= 3 of known radius) or a board give it
   double candidate_relative_peak = 0.2;  // edge candidates reach this fraction of a line's peak
+  double candidate_max_width_px = 3.0;   // ...and are at most this wide at half height, pixels
   SphereRefineOptions refine;            // the joint Ceres refinement
   int outline_iterations = 2;            // edge search / ellipse fit rounds before the 3-D fit
   double final_search_px = 2.0;          // half-length of the search lines after the first round

@@ -118,6 +118,7 @@ bool Verify(const std::vector<std::vector<cv::Mat>>& images, const Eigen::Vector
   cal.edge.step_px = 0.25;
   cal.outline_iterations = 3;
   cal.final_search_px = std::max(2.0, 0.06 * circle[2]);
+  cal.candidate_max_width_px = 1e9;  // verification counts every edge, soft ones too
   bool found = false;
   for (const std::vector<cv::Mat>& set : images) {
     Ellipse e;

@@ -151,14 +151,20 @@ class EdgeProfiles {
   double Peak() const { return Offset(PeakOf(acc_, first_ + 1, last_ - 1)); }
 
   // All local maxima of the current line reaching `relative` of its strongest.
-  void Candidates(int k, double relative, std::vector<EdgeCandidate>* out) const {
+  void Candidates(int k, double relative, double max_width_px,
+                  std::vector<EdgeCandidate>* out) const {
     const int lo = first_ + 1, hi = last_ - 1;
     const double top = *std::max_element(acc_.begin() + lo, acc_.begin() + hi + 1);
     for (int i = lo; i <= hi; ++i) {
       if (!(acc_[i] >= acc_[i - 1] && acc_[i] > acc_[i + 1] && acc_[i] >= relative * top)) continue;
       const double denom = acc_[i - 1] - 2 * acc_[i] + acc_[i + 1];
       const double delta = denom < 0 ? 0.5 * (acc_[i - 1] - acc_[i + 1]) / denom : 0.0;
+      int left = i, right = i;
+      while (left > 0 && acc_[left] > 0.5 * acc_[i]) --left;
+      while (right < samples_ - 1 && acc_[right] > 0.5 * acc_[i]) ++right;
       EdgeCandidate c;
+      c.width_px = (right - left) * options_.step_px;
+      if (c.width_px > max_width_px) continue;
       c.offset_px = Offset(i + std::clamp(delta, -0.5, 0.5));
       c.point_px = Point(c.offset_px);
       c.strength = acc_[i];
@@ -199,11 +205,11 @@ std::vector<Eigen::Vector2d> FindSilhouetteEdges(const std::vector<cv::Mat>& fra
 
 std::vector<EdgeCandidate> FindEdgeCandidates(const std::vector<cv::Mat>& frames,
                                               const Ellipse& guess, const EdgeOptions& options,
-                                              double min_relative_peak) {
+                                              double min_relative_peak, double max_width_px) {
   EdgeProfiles profiles(frames, guess, options);
   std::vector<EdgeCandidate> out;
   for (int k = 0; k < options.rays; ++k) {
-    if (profiles.Line(k)) profiles.Candidates(k, min_relative_peak, &out);
+    if (profiles.Line(k)) profiles.Candidates(k, min_relative_peak, max_width_px, &out);
   }
   return out;
 }

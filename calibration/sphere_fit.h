@@ -43,14 +43,18 @@ struct EdgeCandidate {
   Eigen::Vector2d point_px = Eigen::Vector2d::Zero();  // distorted pixels
   double offset_px = 0;  // along the outward normal from the guessed outline, pixels
   double strength = 0;   // summed derivative magnitude (frame-contrast weighted)
+  double width_px = 0;   // full width of the derivative peak at half its height, pixels
   int line = 0;          // search line index, 0..rays-1
 };
 
 // Every local maximum of the summed derivative on each search line of FindSilhouetteEdges that
-// reaches `min_relative_peak` of the line's strongest one (the same profiles and contrast test).
+// reaches `min_relative_peak` of the line's strongest one (the same profiles and contrast test)
+// and is at most `max_width_px` wide at half height: a silhouette is a sharp step, while shading
+// across a terminator or a soft shadow is a broad ramp.
 std::vector<EdgeCandidate> FindEdgeCandidates(const std::vector<cv::Mat>& frames,
                                               const Ellipse& guess, const EdgeOptions& options,
-                                              double min_relative_peak = 0.2);
+                                              double min_relative_peak = 0.2,
+                                              double max_width_px = 1e9);
 
 // A sphere while it is being refined: centre and radius in metres, camera frame.
 struct SphereState {

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <opencv2/core.hpp>
 
 #include "pif/util/random.h"
 
@@ -66,6 +68,43 @@ TEST(RobustOutline, PreferOuterTakesTheMirrorRim) {
   ASSERT_TRUE(outer.has_value());
   EXPECT_NEAR(outer->outline_px.semi_major_px, 27, kCentreTol);
   EXPECT_NEAR((outer->outline_px.center_px - c).norm(), 0, kCentreTol);
+}
+
+// A sharp disc edge at 20 px and a broad ramp (shading, soft shadow) at 26 px: both are
+// candidates, but only the sharp one is narrower than 3 px at half height.
+TEST(FindEdgeCandidates, WidthSeparatesSilhouettesFromRamps) {
+  constexpr double kSharp = 20, kRamp = 26, kRampWidth = 6;  // px
+  cv::Mat img(120, 120, CV_32FC1);
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      double inside = 0;  // 4x4 supersampled disc coverage
+      for (int k = 0; k < 16; ++k) {
+        inside +=
+            std::hypot(x + (k % 4 + 0.5) / 4 - 0.5 - 60, y + (k / 4 + 0.5) / 4 - 0.5 - 60) < kSharp;
+      }
+      const double r = std::hypot(x - 60.0, y - 60.0);
+      const double ramp = std::clamp((r - kRamp) / kRampWidth + 0.5, 0.0, 1.0);
+      img.at<float>(y, x) = static_cast<float>(0.2 + 0.6 * inside / 16 + 0.4 * ramp);
+    }
+  }
+  Ellipse guess;
+  guess.center_px = Eigen::Vector2d(60, 60);
+  guess.semi_major_px = guess.semi_minor_px = 23;
+  EdgeOptions edge;
+  edge.rays = 36;
+  edge.search_px = 8;
+  auto count_near = [](const std::vector<EdgeCandidate>& cands, double radius) {
+    int n = 0;
+    for (const auto& c : cands)
+      n += std::abs((c.point_px - Eigen::Vector2d(60, 60)).norm() - radius) < 1;
+    return n;
+  };
+  const std::vector<EdgeCandidate> all = FindEdgeCandidates({img}, guess, edge, 0.1);
+  EXPECT_EQ(count_near(all, kSharp), 36);
+  EXPECT_GE(count_near(all, kRamp), 36);  // a flat-topped peak may split
+  const std::vector<EdgeCandidate> sharp = FindEdgeCandidates({img}, guess, edge, 0.1, 3.0);
+  EXPECT_EQ(count_near(sharp, kSharp), 36);
+  EXPECT_EQ(count_near(sharp, kRamp), 0);
 }
 
 TEST(RobustOutline, TooFewLinesIsNullopt) {
