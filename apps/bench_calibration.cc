@@ -204,6 +204,16 @@ class BenchCalibrationCommand : public Command {
       if (!st.ok()) return st;
     }
     Errors e = Measure(truth, match, cal);
+    // The same with every radius known: the plane then comes from the spheres other than the
+    // mirror, and the mirror's outline erosion is solved for.
+    std::vector<SphereGuess> all_known = guesses;
+    for (size_t k = 0; k < all_known.size(); ++k)
+      all_known[k].radius = truth.spheres[match[k]].radius;
+    SphereCalibration cal_known;
+    st = CalibrateSpheres(true_cam, frames, all_known, SphereCalibrationOptions(), std::nullopt,
+                          &cal_known);
+    if (!st.ok()) return Status(st.code(), "bench: sphere fit (radii known): " + st.message());
+    const Errors e_known = Measure(truth, match, cal_known);
     j["spheres"] = Json::array();
     for (size_t k = 0; k < cal.spheres.size(); ++k) {
       const SphereTruth& t = truth.spheres[match[k]];
@@ -213,6 +223,8 @@ class BenchCalibrationCommand : public Command {
            {"kind", RigSphereKindName(rs.kind)},
            {"center_px_err", (rs.ellipse.center_px - t.ellipse.center_px).norm()},
            {"center_mm_err", (rs.center_in_cam - t.center_in_cam).norm() * 1e3},
+           {"center_mm_err_radii_known",
+            (cal_known.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
            {"radius_mm", rs.radius * 1e3},
            {"true_radius_mm", t.radius * 1e3},
            {"fit_rms_px", rs.fit_rms_px},
@@ -274,11 +286,16 @@ class BenchCalibrationCommand : public Command {
     j["sphere_center_mm_err_calibrated_camera"] = e2.center_mm;
     j["radius_rel_err_calibrated_camera"] = e2.radius_rel;
     j["plane_normal_deg_err_calibrated_camera"] = e2.normal_deg;
+    j["sphere_center_px_err_radii_known"] = e_known.center_px;
+    j["sphere_center_mm_err_radii_known"] = e_known.center_mm;
+    j["plane_normal_deg_err_radii_known"] = e_known.normal_deg;
     j["sphere_fit_rms_px"] = cal.summary.rms_px;
     j["sphere_center_std_mm"] = e.center_std_mm;
     j["note"] =
         "errors are the worst over the spheres; the matte_white radius is solved from the "
-        "table plane of the others; *_calibrated_camera use the board calibration";
+        "table plane of the others; *_calibrated_camera use the board calibration; "
+        "*_radii_known: every radius given (the plane from the non-mirror spheres, the mirror's "
+        "outline erosion solved)";
     if (options_.json) {
       ctx.out << j.dump(2) << "\n";
     } else {
