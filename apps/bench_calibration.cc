@@ -290,6 +290,9 @@ class BenchCalibrationCommand : public Command {
     j["sphere_center_mm_err_radii_known"] = e_known.center_mm;
     j["plane_normal_deg_err_radii_known"] = e_known.normal_deg;
     j["sphere_fit_rms_px"] = cal.summary.rms_px;
+    j["sphere_fit_report"] = cal.summary.BriefReport() + "; " + cal.summary.message;
+    j["sphere_fit_report_radii_known"] =
+        cal_known.summary.BriefReport() + "; " + cal_known.summary.message;
     j["sphere_center_std_mm"] = e.center_std_mm;
     j["note"] =
         "errors are the worst over the spheres; the matte_white radius is solved from the "

@@ -28,8 +28,9 @@ std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& fram
   }
   std::vector<Eigen::Vector2d> points;
   for (int round = 0; round < options.outline_iterations; ++round) {
-    const std::vector<EdgeCandidate> candidates = FindEdgeCandidates(
-        frames, *guess, edge, options.candidate_relative_peak, options.candidate_max_width_px);
+    const std::vector<EdgeCandidate> candidates =
+        FindEdgeCandidates(frames, *guess, edge, options.candidate_relative_peak,
+                           kind == RigSphereKind::kMirror ? 1e9 : options.candidate_max_width_px);
     if (round == 0) {
       RobustOutlineOptions robust = options.robust;
       if (kind == RigSphereKind::kMirror)

@@ -34,11 +34,13 @@ struct SphereCalibrationOptions {
                                       // (>= 3 of known radius) or a board give it
   double candidate_relative_peak = 0.2;  // edge candidates reach this fraction of a line's peak
   double candidate_max_width_px = 3.0;   // ...and are at most this wide at half height, pixels
+                                         // (not for a mirror: its reflections blur its rim)
   SphereRefineOptions refine;            // the joint Ceres refinement
   int outline_iterations = 2;            // edge search / ellipse fit rounds before the 3-D fit
   double final_search_px = 2.0;          // half-length of the search lines after the first round
   double outlier_sampson_px = 1.0;  // edge points farther than this from the fitted ellipse drop
-  double min_edge_fraction = 0.5;   // of the search lines that must find the edge, per frame
+  double min_edge_fraction = 0.35;  // of the search lines that must find the edge (the rest may
+                                    // face a shadow as dark as the sphere)
   double min_gap_px = 2.0;          // two outlines closer than this are "touching"
 
   bool Check(std::string* why) const;

@@ -97,17 +97,16 @@ std::pair<double, double> RingStats(const cv::Mat& img, const Eigen::Vector2d& c
 RigSphereKind Classify(const cv::Mat& median, const Ellipse& e) {
   const double r = 0.5 * (e.semi_major_px + e.semi_minor_px);
   const auto [in_mean, in_std] = RingStats(median, e.center_px, 0, 0.85 * r);
-  const auto [ring_mean, ring_std] = RingStats(median, e.center_px, 1.15 * r, 1.5 * r);
-  (void)ring_std;
-  if (in_mean > 1.2 * ring_mean && in_std < 0.5 * in_mean) return RigSphereKind::kMatteWhite;
+  const double ring_mean = RingStats(median, e.center_px, 1.15 * r, 1.5 * r).first;
   if (in_mean < 0.5 * ring_mean && in_std < 0.15 * ring_mean) return RigSphereKind::kGlossyBlack;
-  // A mirror shows the room's edges compressed: a busy interior; a diffuse ball shades smoothly.
-  cv::Mat gx, gy, grad;
-  cv::Sobel(median, gx, CV_32F, 1, 0);
-  cv::Sobel(median, gy, CV_32F, 0, 1);
-  cv::magnitude(gx, gy, grad);
-  const double grad_mean = RingStats(grad, e.center_px, 0, 0.85 * r).first;
-  return grad_mean > 0.6 * ring_mean ? RigSphereKind::kMirror : RigSphereKind::kUnknown;
+  // A mirror shows the room's edges compressed: a busy interior (large Laplacian), where shading
+  // across a matte or coloured ball is smooth.
+  cv::Mat lap;
+  cv::Laplacian(median, lap, CV_32F, 3);
+  const double lap_mean = RingStats(cv::abs(lap), e.center_px, 0, 0.85 * r).first;
+  if (lap_mean > 0.8 * in_mean) return RigSphereKind::kMirror;
+  if (in_mean > 1.2 * ring_mean && in_std < 0.6 * in_mean) return RigSphereKind::kMatteWhite;
+  return RigSphereKind::kUnknown;
 }
 
 // Verifies a circle candidate on `images`: the best outline found by CollectSphereEdges.
@@ -119,6 +118,7 @@ bool Verify(const std::vector<std::vector<cv::Mat>>& images, const Eigen::Vector
   cal.outline_iterations = 3;
   cal.final_search_px = std::max(2.0, 0.06 * circle[2]);
   cal.candidate_max_width_px = 1e9;  // verification counts every edge, soft ones too
+  cal.edge.smooth_px = 0.75;         // smoother than the fit: Hough circles can be far off
   bool found = false;
   for (const std::vector<cv::Mat>& set : images) {
     Ellipse e;
@@ -234,6 +234,9 @@ Status DetectSpheres(const std::vector<cv::Mat>& frames, const cv::Mat& mask,
       const double gap = dist - d.outline_px.semi_major_px - k.outline_px.semi_major_px;
       same |= dist < std::max(d.outline_px.semi_major_px, k.outline_px.semi_major_px) ||
               gap < -0.25 * std::min(d.outline_px.semi_minor_px, k.outline_px.semi_minor_px);
+      // A much weaker candidate touching a sphere is a shadow or a reflection next to it (two
+      // real spheres touching both show their outlines clearly).
+      same |= gap < 2 && d.edge_fraction < 0.85 * k.edge_fraction;
     }
     if (!same) distinct.push_back(d);
   }
