@@ -1,6 +1,9 @@
 // `pif calibrate camera|spheres|response`: calibrates the rig once per setup, writing or updating
 // rig.json (docs/rig-format.md) and printing a short report (or --json).
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -259,6 +262,7 @@ struct SpheresOptions {
   std::vector<double> radius_mm;    // one for all, or one per sphere (left to right); 0: unknown
   std::vector<std::string> kinds;   // override the detected kinds, left to right
   std::string mask;                 // non-zero around each sphere, one region per sphere
+  std::vector<std::string> guess;   // approximate spheres "x,y,r" (pixels), one per sphere
   std::string review;               // PNG with the fitted outlines drawn
   bool keep_table = false;          // hold the rig's table plane (e.g. from a board) fixed
   bool json = false;                // print JSON
@@ -271,9 +275,34 @@ struct SpheresOptions {
     for (double r : radius_mm) {
       if (!(r >= 0)) return *why = "--radius-mm values must be >= 0 (0: unknown)", false;
     }
+    if (!guess.empty() && !mask.empty()) return *why = "give --mask or --guess, not both", false;
     return detect.Check(why) && fit.Check(why);
   }
 };
+
+// The mask of `pif calibrate spheres --guess`: a disc 1.25 times each guessed radius, so the
+// detection searches one sphere near each guess. InvalidInput for a malformed guess.
+Status MaskFromGuesses(const std::vector<std::string>& guesses, cv::Size size, cv::Mat* mask) {
+  *mask = cv::Mat::zeros(size, CV_8UC1);
+  for (const std::string& g : guesses) {
+    double x, y, r;
+    char tail;
+    if (std::sscanf(g.c_str(), "%lf,%lf,%lf%c", &x, &y, &r, &tail) != 3 || !(r >= 3) ||
+        !(x >= 0 && y >= 0 && x < size.width && y < size.height)) {
+      return Status::InvalidInput("--guess '" + g +
+                                  "': want x,y,r in pixels (centre inside the image, r >= 3)");
+    }
+    const double reach = 1.25 * r;
+    for (int py = std::max(0, int(y - reach)); py <= std::min(size.height - 1, int(y + reach));
+         ++py) {
+      for (int px = std::max(0, int(x - reach)); px <= std::min(size.width - 1, int(x + reach));
+           ++px) {
+        if (std::hypot(px - x, py - y) <= reach) mask->at<uint8_t>(py, px) = 255;
+      }
+    }
+  }
+  return Status::Ok();
+}
 
 class CalibrateSpheresCommand : public Command {
  public:
@@ -290,6 +319,8 @@ class CalibrateSpheresCommand : public Command {
                     "matte_white, unknown")
         ->delimiter(',');
     app->add_option("--mask", o.mask, "mask image: non-zero around each sphere");
+    app->add_option("--guess", o.guess,
+                    "approximate sphere x,y,r in pixels (repeat per sphere; instead of --mask)");
     app->add_option("--review", o.review, "write a review PNG with the fitted outlines");
     app->add_flag("--keep-table", o.keep_table, "hold the rig's table plane fixed");
     app->add_option("--min-radius-px", o.detect.min_radius_px, "smallest sphere radius, px")
@@ -316,6 +347,10 @@ class CalibrateSpheresCommand : public Command {
       st = ReadGrayImage(options_.mask, &m);
       if (!st.ok()) return st;
       mask = m > 0.5 / 255;
+    }
+    if (!options_.guess.empty()) {
+      st = MaskFromGuesses(options_.guess, frames[0].size(), &mask);
+      if (!st.ok()) return st;
     }
     std::vector<DetectedSphere> found;
     st = DetectSpheres(frames, mask, options_.detect, &found);

@@ -117,5 +117,36 @@ TEST(CalibrateCli, SpheresEndToEnd) {
   EXPECT_TRUE(std::filesystem::exists(dir + "/review.png"));
 }
 
+// Approximate positions (a few pixels and 20 % of the radius off) guide the detection to exactly
+// the spheres guessed; a malformed guess is one clear line.
+TEST(CalibrateCli, SpheresFromGuesses) {
+  const std::string dir = TempDir("guess");
+  Rig rig;
+  rig.camera = testing::TestCamera();
+  ASSERT_TRUE(WriteRig(dir + "/rig.json", rig).ok());
+  const std::string a = WriteSphereImage(rig.camera, dir + "/a.png", 3);
+  const Eigen::Vector2d left = ProjectToPixel(rig.camera, {-0.12, 0.0, 0.6});
+  const Eigen::Vector2d right = ProjectToPixel(rig.camera, {0.12, -0.02, 0.58});
+  const double r_px = rig.camera.fx_px * 0.025 / 0.6;
+  auto guess = [&](const Eigen::Vector2d& p) {
+    return std::to_string(p.x() + 3) + "," + std::to_string(p.y() - 2) + "," +
+           std::to_string(1.2 * r_px);
+  };
+  Result r = RunCli({"calibrate", "spheres", "--rig", dir + "/rig.json", "--images", a,
+                     "--radius-mm", "25", "--guess", guess(left), "--guess", guess(right)});
+  ASSERT_EQ(r.code, 0) << r.err;
+  Rig back;
+  ASSERT_TRUE(ReadRig(dir + "/rig.json", &back).ok());
+  ASSERT_EQ(back.spheres.size(), 2u);
+  constexpr double kCentreTolM = 1e-3;  // 1 mm at 0.6 m, as in SpheresEndToEnd
+  EXPECT_LT((back.spheres[0].center_in_cam - Eigen::Vector3d(-0.12, 0.0, 0.6)).norm(), kCentreTolM);
+  EXPECT_LT((back.spheres[1].center_in_cam - Eigen::Vector3d(0.12, -0.02, 0.58)).norm(),
+            kCentreTolM);
+  r = RunCli({"calibrate", "spheres", "--rig", dir + "/rig.json", "--images", a, "--radius-mm",
+              "25", "--guess", "10,20"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--guess '10,20': want x,y,r"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace pif
