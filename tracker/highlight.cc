@@ -8,6 +8,9 @@ namespace pif {
 namespace {
 
 constexpr double kMadToSigma = 1.4826;  // MAD of a normal variate times this is its sigma
+constexpr int kMinContourBlobPx = 12;
+constexpr double kGlowFraction = 0.1;  // a blob's glow: down to this fraction of its contrast   //
+                                       // smaller unclipped blobs keep no contour (too few points)
 
 // Median of every second disc pixel (a quarter of the disc: enough samples), and the noise sigma
 // from the MAD of horizontal neighbour differences (blind to smooth shading across the disc).
@@ -33,6 +36,32 @@ void DiscStats(const GreyRoi& roi, const std::vector<uint8_t>& allowed, double* 
   auto dmid = diff.begin() + diff.size() / 2;
   std::nth_element(diff.begin(), dmid, diff.end());
   *sigma = kMadToSigma * *dmid / std::sqrt(2.0);
+}
+
+// Appends to `pixels` the 4-connected pixels from `seed` at or above `level`, up to `limit` of
+// them.
+void GlowPixels(const GreyRoi& roi, const Eigen::Vector2i& seed, double level, int limit,
+                std::vector<int>* pixels) {
+  const int w = roi.width, h = roi.height;
+  std::vector<uint8_t> seen(roi.v.size(), 0);
+  std::vector<int> stack = {seed.y() * w + seed.x()};
+  seen[stack[0]] = 1;
+  int count = 0;
+  while (!stack.empty() && count < limit) {
+    const int i = stack.back();
+    stack.pop_back();
+    pixels->push_back(i);
+    ++count;
+    const int x = i % w, y = i / w;
+    const int nx[4] = {x - 1, x + 1, x, x}, ny[4] = {y, y, y - 1, y + 1};
+    for (int k = 0; k < 4; ++k) {
+      if (nx[k] < 0 || ny[k] < 0 || nx[k] >= w || ny[k] >= h) continue;
+      const int j = ny[k] * w + nx[k];
+      if (seen[j] || roi.v[j] < level) continue;
+      seen[j] = 1;
+      stack.push_back(j);
+    }
+  }
 }
 
 // The weighted centroid of the blob, with its second moments' elongation.
@@ -208,19 +237,28 @@ bool MeasureBlob(const GreyRoi& roi, const Eigen::Vector2i& seed, double bg,
   out->blob_px = static_cast<int>(blob->size());
   out->clipped_px = 0;
   for (int i : *blob) out->clipped_px += roi.v[i] >= options.clip_level;
+  out->touches_border = x_lo == 0 || y_lo == 0 || x_hi == w - 1 || y_hi == h - 1;
   out->center_px = Centroid(roi, *blob, bg, &out->elongation);
   out->fitted = false;
   if (options.method == HighlightMethod::kCentroid) return true;
   Eigen::Vector2d c;
+  const int x0 = std::max(0, x_lo - 2), x1 = std::min(w - 1, x_hi + 2);
+  const int y0 = std::max(0, y_lo - 2), y1 = std::min(h - 1, y_hi + 2);
+  out->contour_px.clear();
   if (out->clipped_px == 0) {
     if (GaussianFit(roi, seed, bg, out->contrast, &c)) out->center_px = c, out->fitted = true;
+    // The half-maximum contour, for the tracker's fit on the sphere (a blob this size has one).
+    if (out->blob_px >= kMinContourBlobPx) {
+      out->contour_px = LevelCrossings(roi, level, x0, y0, x1, y1);
+      for (Eigen::Vector2d& p : out->contour_px) p += Eigen::Vector2d(roi.x0, roi.y0);
+    }
     return true;
   }
   // Clipped core: the half level between the background and the clip level on the unclipped rim.
   const double rim_level = bg + 0.5 * (std::min(blob_peak, 1.0) - bg);
-  const int x0 = std::max(0, x_lo - 2), x1 = std::min(w - 1, x_hi + 2);
-  const int y0 = std::max(0, y_lo - 2), y1 = std::min(h - 1, y_hi + 2);
   std::vector<Eigen::Vector2d> pts = LevelCrossings(roi, rim_level, x0, y0, x1, y1);
+  out->contour_px = pts;
+  for (Eigen::Vector2d& p : out->contour_px) p += Eigen::Vector2d(roi.x0, roi.y0);
   if (ContourCenter(pts, &c)) {
     c += Eigen::Vector2d(roi.x0, roi.y0);
     // Accept only a centre inside the blob's box (a bad conic can fly away).
@@ -285,7 +323,10 @@ HighlightDetection DetectHighlight(const GreyRoi& roi, const Eigen::Vector2d& di
     HighlightCandidate c;
     if (!MeasureBlob(roi, s, d.background, options, &allowed, &c, &blob)) break;
     c.snr = d.noise > 0 ? c.contrast / d.noise : 1e9;
-    // Mask the blob and its 2-pixel surroundings for the next candidate.
+    // Mask the blob, its glow down to a tenth of its contrast and 2 pixels around both for the
+    // next candidate (else the lobe's tail would give ghost candidates beside it).
+    GlowPixels(roi, s, d.background + kGlowFraction * (c.peak - d.background),
+               4 * options.max_blob_px, &blob);
     for (int i : blob) {
       const int bx = i % w, by = i / w;
       for (int dy = -2; dy <= 2; ++dy)
