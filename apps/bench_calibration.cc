@@ -26,6 +26,7 @@ using Json = nlohmann::ordered_json;
 // Options of the calibration benchmark.
 struct BenchCalibrationOptions {
   int frames = 9;             // rendered frames of the static scene (median/max for detection)
+  int stride = 60;            // path frames between two calibration frames (60: 2 s at 30 fps)
   int views = 15;             // chessboard views for the camera calibration
   int scale = 1;              // camera resolution multiplier over the default 640x480 scene
   uint64_t seed = 1;          // light path, sensor noise and board poses
@@ -36,6 +37,7 @@ struct BenchCalibrationOptions {
   bool Check(std::string* why) const {
     if (frames < 1 || frames > 200) return *why = "--frames must be in 1..200", false;
     if (views < 4 || views > 100) return *why = "--views must be in 4..100", false;
+    if (stride < 1 || stride > 600) return *why = "--stride must be in 1..600", false;
     if (scale < 1 || scale > 4) return *why = "--scale must be in 1..4", false;
     if (!(board_noise >= 0)) return *why = "--board-noise must be >= 0", false;
     return true;
@@ -129,6 +131,8 @@ class BenchCalibrationCommand : public Command {
     BenchCalibrationOptions& o = options_;
     app->add_option("--frames", o.frames, "rendered frames of the scene")->capture_default_str();
     app->add_option("--views", o.views, "chessboard views")->capture_default_str();
+    app->add_option("--stride", o.stride, "light path frames between calibration frames")
+        ->capture_default_str();
     app->add_option("--scale", o.scale, "camera resolution multiplier")->capture_default_str();
     app->add_option("--seed", o.seed, "seed")->capture_default_str();
     app->add_option("--board-noise", o.board_noise, "board image noise, fraction of full scale")
@@ -152,16 +156,16 @@ class BenchCalibrationCommand : public Command {
                 "supersampled) with 1 % noise, 8-bit";
     auto t0 = std::chrono::steady_clock::now();
     // A calibration capture: frames spread over the light path, so shadows and highlights move.
-    constexpr int kStride = 60;  // frames of the path between two calibration frames (2 s)
-    SyntheticCapture capture(scene, options_.frames * kStride, options_.seed);
+    const int stride = options_.stride;  // frames of the path between calibration frames
+    SyntheticCapture capture(scene, options_.frames * stride, options_.seed);
     std::vector<cv::Mat> frames(options_.frames);
     ParallelFor(options_.frames, 0,
-                [&](int i) { frames[i] = FrameToGray(capture.RenderFrame(i * kStride)); });
+                [&](int i) { frames[i] = FrameToGray(capture.RenderFrame(i * stride)); });
     const SceneTruth truth = ComputeSceneTruth(capture.renderer());
     j["render_s"] = Seconds(t0);
     j["light_in_table"] = Json::array();
     for (int i = 0; i < options_.frames; ++i) {
-      const Eigen::Vector3d l = capture.FrameTruthOf(i * kStride).light_in_table;
+      const Eigen::Vector3d l = capture.FrameTruthOf(i * stride).light_in_table;
       j["light_in_table"].push_back({l.x(), l.y(), l.z()});
     }
     const Camera true_cam = FromModel(truth.camera);
@@ -200,6 +204,16 @@ class BenchCalibrationCommand : public Command {
       if (!st.ok()) return st;
     }
     Errors e = Measure(truth, match, cal);
+    // The same with every radius known: the plane then comes from the spheres other than the
+    // mirror, and the mirror's outline erosion is solved for.
+    std::vector<SphereGuess> all_known = guesses;
+    for (size_t k = 0; k < all_known.size(); ++k)
+      all_known[k].radius = truth.spheres[match[k]].radius;
+    SphereCalibration cal_known;
+    st = CalibrateSpheres(true_cam, frames, all_known, SphereCalibrationOptions(), std::nullopt,
+                          &cal_known);
+    if (!st.ok()) return Status(st.code(), "bench: sphere fit (radii known): " + st.message());
+    const Errors e_known = Measure(truth, match, cal_known);
     j["spheres"] = Json::array();
     for (size_t k = 0; k < cal.spheres.size(); ++k) {
       const SphereTruth& t = truth.spheres[match[k]];
@@ -209,6 +223,8 @@ class BenchCalibrationCommand : public Command {
            {"kind", RigSphereKindName(rs.kind)},
            {"center_px_err", (rs.ellipse.center_px - t.ellipse.center_px).norm()},
            {"center_mm_err", (rs.center_in_cam - t.center_in_cam).norm() * 1e3},
+           {"center_mm_err_radii_known",
+            (cal_known.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
            {"radius_mm", rs.radius * 1e3},
            {"true_radius_mm", t.radius * 1e3},
            {"fit_rms_px", rs.fit_rms_px},
@@ -270,11 +286,19 @@ class BenchCalibrationCommand : public Command {
     j["sphere_center_mm_err_calibrated_camera"] = e2.center_mm;
     j["radius_rel_err_calibrated_camera"] = e2.radius_rel;
     j["plane_normal_deg_err_calibrated_camera"] = e2.normal_deg;
+    j["sphere_center_px_err_radii_known"] = e_known.center_px;
+    j["sphere_center_mm_err_radii_known"] = e_known.center_mm;
+    j["plane_normal_deg_err_radii_known"] = e_known.normal_deg;
     j["sphere_fit_rms_px"] = cal.summary.rms_px;
+    j["sphere_fit_report"] = cal.summary.BriefReport() + "; " + cal.summary.message;
+    j["sphere_fit_report_radii_known"] =
+        cal_known.summary.BriefReport() + "; " + cal_known.summary.message;
     j["sphere_center_std_mm"] = e.center_std_mm;
     j["note"] =
         "errors are the worst over the spheres; the matte_white radius is solved from the "
-        "table plane of the others; *_calibrated_camera use the board calibration";
+        "table plane of the others; *_calibrated_camera use the board calibration; "
+        "*_radii_known: every radius given (the plane from the non-mirror spheres, the mirror's "
+        "outline erosion solved)";
     if (options_.json) {
       ctx.out << j.dump(2) << "\n";
     } else {

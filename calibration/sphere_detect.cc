@@ -92,25 +92,33 @@ std::pair<double, double> RingStats(const cv::Mat& img, const Eigen::Vector2d& c
 }
 
 // The kind a sphere's appearance in the median image suggests: a matte white sphere is brighter
-// than the table around it and smooth, a glossy black one dark and smooth, a mirror textured.
+// than the table around it and smooth, a glossy black one dark and smooth, a mirror textured;
+// anything else (a coloured diffuse ball) is unknown.
 RigSphereKind Classify(const cv::Mat& median, const Ellipse& e) {
   const double r = 0.5 * (e.semi_major_px + e.semi_minor_px);
   const auto [in_mean, in_std] = RingStats(median, e.center_px, 0, 0.85 * r);
-  const auto [ring_mean, ring_std] = RingStats(median, e.center_px, 1.15 * r, 1.5 * r);
-  (void)ring_std;
-  if (in_mean > 1.2 * ring_mean && in_std < 0.5 * in_mean) return RigSphereKind::kMatteWhite;
+  const double ring_mean = RingStats(median, e.center_px, 1.15 * r, 1.5 * r).first;
   if (in_mean < 0.5 * ring_mean && in_std < 0.15 * ring_mean) return RigSphereKind::kGlossyBlack;
-  return RigSphereKind::kMirror;
+  // A mirror shows the room's edges compressed: a busy interior (large Laplacian), where shading
+  // across a matte or coloured ball is smooth.
+  cv::Mat lap;
+  cv::Laplacian(median, lap, CV_32F, 3);
+  const double lap_mean = RingStats(cv::abs(lap), e.center_px, 0, 0.85 * r).first;
+  if (lap_mean > 0.8 * in_mean) return RigSphereKind::kMirror;
+  if (in_mean > 1.2 * ring_mean && in_std < 0.6 * in_mean) return RigSphereKind::kMatteWhite;
+  return RigSphereKind::kUnknown;
 }
 
 // Verifies a circle candidate on `images`: the best outline found by CollectSphereEdges.
 bool Verify(const std::vector<std::vector<cv::Mat>>& images, const Eigen::Vector3f& circle,
             const SphereDetectOptions& options, DetectedSphere* out) {
   SphereCalibrationOptions cal;
-  cal.edge.search_px = std::max(4.0, 0.12 * circle[2]);
+  cal.edge.search_px = std::max(4.0, 0.5 * circle[2]);  // Hough circles can be far off
   cal.edge.step_px = 0.25;
   cal.outline_iterations = 3;
   cal.final_search_px = std::max(2.0, 0.06 * circle[2]);
+  cal.candidate_max_width_px = 1e9;  // verification counts every edge, soft ones too
+  cal.edge.smooth_px = 0.75;         // smoother than the fit: Hough circles can be far off
   bool found = false;
   for (const std::vector<cv::Mat>& set : images) {
     Ellipse e;
@@ -212,8 +220,9 @@ Status DetectSpheres(const std::vector<cv::Mat>& frames, const cv::Mat& mask,
     return Status::InvalidInput(
         "no sphere found; check the frames show the spheres, or give --mask around each");
   }
-  // Best first; a candidate whose centre lies inside a better one's outline is the same object
-  // (e.g. a sphere with and without its shadow) and drops.
+  // Best first; a candidate whose centre lies inside a better one's outline, or that overlaps it
+  // by more than a quarter of its radius, is the same object (e.g. a sphere with and without its
+  // shadow, or a reflection in a mirror) and drops; touching spheres overlap far less.
   std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) {
     return a.edge_fraction - a.fit_rms_px > b.edge_fraction - b.fit_rms_px;
   });
@@ -221,8 +230,13 @@ Status DetectSpheres(const std::vector<cv::Mat>& frames, const cv::Mat& mask,
   for (const DetectedSphere& d : found) {
     bool same = false;
     for (const DetectedSphere& k : distinct) {
-      same |= (d.outline_px.center_px - k.outline_px.center_px).norm() <
-              std::max(d.outline_px.semi_major_px, k.outline_px.semi_major_px);
+      const double dist = (d.outline_px.center_px - k.outline_px.center_px).norm();
+      const double gap = dist - d.outline_px.semi_major_px - k.outline_px.semi_major_px;
+      same |= dist < std::max(d.outline_px.semi_major_px, k.outline_px.semi_major_px) ||
+              gap < -0.25 * std::min(d.outline_px.semi_minor_px, k.outline_px.semi_minor_px);
+      // A much weaker candidate touching a sphere is a shadow or a reflection next to it (two
+      // real spheres touching both show their outlines clearly).
+      same |= gap < 2 && d.edge_fraction < 0.85 * k.edge_fraction;
     }
     if (!same) distinct.push_back(d);
   }

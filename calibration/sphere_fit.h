@@ -18,7 +18,7 @@ struct EdgeOptions {
   int rays = 360;           // search lines, evenly spaced in the ellipse parameter
   double search_px = 4.0;   // half-length of each search line along the ellipse normal, pixels
   double step_px = 0.25;    // sample spacing along a search line, pixels
-  double smooth_px = 0.75;  // sigma of the derivative-of-Gaussian applied to each profile, pixels
+  double smooth_px = 0.5;  // sigma of the derivative-of-Gaussian applied to each profile, pixels
   double min_contrast = 0.03;  // minimum step across the edge, in units of the image value range
 
   bool Check(std::string* why) const;
@@ -38,12 +38,32 @@ std::vector<Eigen::Vector2d> FindSilhouetteEdges(const cv::Mat& gray, const Elli
                                                  const EdgeOptions& options,
                                                  std::vector<int>* lines = nullptr);
 
+// One edge candidate: a local maximum of the summed derivative on a search line.
+struct EdgeCandidate {
+  Eigen::Vector2d point_px = Eigen::Vector2d::Zero();  // distorted pixels
+  double offset_px = 0;  // along the outward normal from the guessed outline, pixels
+  double strength = 0;   // summed derivative magnitude (frame-contrast weighted)
+  double width_px = 0;   // full width of the derivative peak at half its height, pixels
+  int line = 0;          // search line index, 0..rays-1
+};
+
+// Every local maximum of the summed derivative on each search line of FindSilhouetteEdges that
+// reaches `min_relative_peak` of the line's strongest one (the same profiles and contrast test)
+// and is at most `max_width_px` wide at half height: a silhouette is a sharp step, while shading
+// across a terminator or a soft shadow is a broad ramp.
+std::vector<EdgeCandidate> FindEdgeCandidates(const std::vector<cv::Mat>& frames,
+                                              const Ellipse& guess, const EdgeOptions& options,
+                                              double min_relative_peak = 0.2,
+                                              double max_width_px = 1e9);
+
 // A sphere while it is being refined: centre and radius in metres, camera frame.
 struct SphereState {
   Eigen::Vector3d center_in_cam = Eigen::Vector3d::Zero();
-  double radius = 0;         // metres
-  bool radius_known = true;  // false: the radius is solved for (needs the plane)
-  bool on_plane = true;      // the sphere rests on the table plane
+  double radius = 0;          // metres
+  bool radius_known = true;   // false: the radius is solved for (needs the plane)
+  bool on_plane = true;       // the sphere rests on the table plane
+  bool erosion_free = false;  // solve for an erosion of its outline (a mirror; needs the plane)
+  double erosion_px = 0;      // pixels its edge points lie inside the true silhouette
   Eigen::Matrix3d center_cov = Eigen::Matrix3d::Zero();  // covariance of the centre, m^2
   double radius_std = 0;                                 // standard deviation of the radius, m
 };
