@@ -108,7 +108,7 @@ std::vector<PipelineStage> PipelineStages(const PipelineOptions& o) {
       {"build",
        "SH fit per pixel, DCT-coded SH maps, .pif dataset",
        {"build", "--images", Path(o, "frames"), "--lp", Path(o, "lights.lp"), "--out",
-        Path(o, "scene.pif"), "--fit-space", "linear"}},
+        Path(o, "scene.pif"), "--fit-space", "linear", "--quality", "70"}},
       {"relight",
        "the scene under two new coloured lights",
        {"relight", Path(o, "scene.pif"), "--light", "dir:-0.5,0.3,0.8:1,0.8,0.6", "--light",
