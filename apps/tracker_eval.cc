@@ -51,6 +51,49 @@ Eigen::Vector3d OrthoDir(const Tracker& t, const FrameTrack& f) {
   return sum.normalized();
 }
 
+// PIF_TRACKER_BENCH_DEBUG=1 lists wrong frames (PIF_TRACKER_BENCH_ALL=1: every frame) of the
+// variant PIF_TRACKER_BENCH_VARIANT (default "full") on stderr.
+bool DebugWanted(const std::string& variant, double err_deg) {
+  if (!std::getenv("PIF_TRACKER_BENCH_DEBUG")) return false;
+  const char* want = std::getenv("PIF_TRACKER_BENCH_VARIANT");
+  return variant == (want ? want : "full") &&
+         (err_deg > kWrongDeg || std::getenv("PIF_TRACKER_BENCH_ALL"));
+}
+
+// One frame's debug lines: each sphere's highlight against the truth's mirror point, and the
+// solve from the true highlight pixels (separates detection error from model error).
+void PrintDebug(const Tracker& t, const std::string& variant, const FrameTrack& f, int64_t index,
+                const Eigen::Vector3d& light_in_cam, double err_deg) {
+  std::fprintf(stderr, "%s frame %lld err %.2f model %s note '%s'\n", variant.c_str(),
+               static_cast<long long>(index), err_deg, LightModelName(f.light.model),
+               f.light.note.c_str());
+  const TrackerSetup& su = t.setup();
+  std::vector<HighlightObservation> truth_obs;
+  for (size_t i = 0; i < f.spheres.size(); ++i) {
+    const SphereTrack& s = f.spheres[i];
+    const MirrorPointSolution mp = SolveMirrorPoint(
+        su.spheres[i].sphere, RayEnd::Point(Eigen::Vector3d::Zero()), RayEnd::Point(light_in_cam));
+    const Eigen::Vector2d px = ProjectToPixel(su.camera, mp.point_in_cam);
+    std::fprintf(stderr,
+                 "  sphere %zu %s used %d windowed %d snr %.1f elongation %.2f px (%.2f %.2f) "
+                 "truth (%.2f %.2f) residual %.2f\n",
+                 i, s.status.c_str(), s.used, s.windowed, s.snr, s.elongation, s.highlight_px.x(),
+                 s.highlight_px.y(), px.x(), px.y(), s.residual_px);
+    if (!s.used || mp.status != MirrorPointStatus::kOk) continue;
+    HighlightObservation o;
+    o.sphere = su.spheres[i].sphere;
+    o.image_xy = mp.point_in_cam.head<2>() / mp.point_in_cam.z();
+    o.sigma_px = t.options().highlight_sigma_px;
+    truth_obs.push_back(o);
+  }
+  if (truth_obs.empty()) return;
+  const ViewModel vm{false, su.camera.fx_px, su.camera.fy_px};
+  const LightEstimate lt = SolveLight(truth_obs, vm, t.options().solve);
+  const Eigen::Vector3d td = (light_in_cam - lt.reference_in_cam).normalized();
+  std::fprintf(stderr, "  solve from true pixels: err %.3f deg\n",
+               std::atan2(lt.dir_in_cam.cross(td).norm(), lt.dir_in_cam.dot(td)) / kDeg);
+}
+
 nlohmann::ordered_json Row(const Variant& v) {
   nlohmann::ordered_json r;
   r["median_deg"] = Percentile(v.err_deg, 0.5);
@@ -64,7 +107,8 @@ nlohmann::ordered_json Row(const Variant& v) {
   r["directional_frac"] = static_cast<double>(v.directional) / std::max(1, v.frames);
   r["wrong_directional_frac"] = static_cast<double>(v.wrong_directional) / std::max(1, v.frames);
   // How honest the per-frame uncertainty is: ~0.95 for a calibrated Gaussian error.
-  r["within_2sigma_frac"] = v.with_sigma ? static_cast<double>(v.within_2sigma) / v.with_sigma : NAN;
+  r["within_2sigma_frac"] =
+      v.with_sigma ? static_cast<double>(v.within_2sigma) / v.with_sigma : NAN;
   return r;
 }
 
@@ -128,54 +172,7 @@ void TrackerBenchEval::Add(const Frame& frame, const Eigen::Vector3d& light_in_c
     if (f.light.dir_std_deg > 0) ++v.with_sigma, v.within_2sigma += err <= 2 * f.light.dir_std_deg;
     v.directional += f.light.model == LightModel::kDirectional;
     v.wrong_directional += err > kWrongDeg && f.light.model == LightModel::kDirectional;
-    if (std::getenv("PIF_TRACKER_BENCH_DEBUG") &&
-        (err > kWrongDeg || (std::getenv("PIF_TRACKER_BENCH_ALL") && v.name == "full")))
-      std::fprintf(stderr, "%s frame %lld err %.2f model %s note '%s'\n", v.name.c_str(),
-                   static_cast<long long>(frame.index), err, LightModelName(f.light.model),
-                   f.light.note.c_str());
-    if (std::getenv("PIF_TRACKER_BENCH_DEBUG") &&
-        (err > kWrongDeg || std::getenv("PIF_TRACKER_BENCH_ALL")) && v.name == (std::getenv("PIF_TRACKER_BENCH_VARIANT") ? std::getenv("PIF_TRACKER_BENCH_VARIANT") : "full")) {
-      const TrackerSetup& su = v.tracker->setup();
-      for (size_t i = 0; i < f.spheres.size(); ++i) {
-        const MirrorPointSolution mp =
-            SolveMirrorPoint(su.spheres[i].sphere, RayEnd::Point(Eigen::Vector3d::Zero()),
-                             RayEnd::Point(light_in_cam));
-        const Eigen::Vector2d t = ProjectToPixel(su.camera, mp.point_in_cam);
-        std::fprintf(stderr,
-                     "  sphere %zu disc (%.1f %.1f r %.1f) %s used %d win %d snr %.1f el %.2f px (%.2f %.2f) truth (%.2f "
-                     "%.2f) st %d res %.2f\n",
-                     i, v.tracker->disc_center_px(i).x(), v.tracker->disc_center_px(i).y(),
-                     v.tracker->disc_radius_px(i), f.spheres[i].status.c_str(), f.spheres[i].used, f.spheres[i].windowed,
-                     f.spheres[i].snr, f.spheres[i].elongation, f.spheres[i].highlight_px.x(),
-                     f.spheres[i].highlight_px.y(), t.x(), t.y(), static_cast<int>(mp.status),
-                     f.spheres[i].residual_px);
-      }
-      {
-        std::vector<HighlightObservation> obs_true, obs_det;
-        for (size_t i = 0; i < f.spheres.size(); ++i) {
-          if (!f.spheres[i].used) continue;
-          const MirrorPointSolution mp =
-              SolveMirrorPoint(su.spheres[i].sphere, RayEnd::Point(Eigen::Vector3d::Zero()),
-                               RayEnd::Point(light_in_cam));
-          HighlightObservation o;
-          o.sphere = su.spheres[i].sphere;
-          o.image_xy = mp.point_in_cam.head<2>() / mp.point_in_cam.z();
-          o.sigma_px = 0.15;
-          obs_true.push_back(o);
-        }
-        const ViewModel vm{false, su.camera.fx_px, su.camera.fy_px};
-        const LightEstimate lt = SolveLight(obs_true, vm, v.tracker->options().solve);
-        const Eigen::Vector3d td = (light_in_cam - lt.reference_in_cam).normalized();
-        std::fprintf(stderr, "  truth-px solve err %.3f deg pos err %.4f\n",
-                     std::atan2(lt.dir_in_cam.cross(td).norm(), lt.dir_in_cam.dot(td)) / kDeg,
-                     (lt.position_in_cam - light_in_cam).norm() /
-                         (light_in_cam - lt.reference_in_cam).norm());
-      }
-      std::fprintf(stderr, "  light est (%.3f %.3f %.3f) truth (%.3f %.3f %.3f)\n",
-                   f.light.position_in_cam.x(), f.light.position_in_cam.y(),
-                   f.light.position_in_cam.z(), light_in_cam.x(), light_in_cam.y(),
-                   light_in_cam.z());
-    }
+    if (DebugWanted(v.name, err)) PrintDebug(*v.tracker, v.name, f, frame.index, light_in_cam, err);
     int used = 0;
     for (const SphereTrack& s : f.spheres) used += s.used;
     if (f.light.model == LightModel::kPoint && used >= 3) {
