@@ -15,9 +15,9 @@ namespace pif {
 
 // How silhouette edges are searched around a guessed ellipse.
 struct EdgeOptions {
-  int rays = 360;           // search lines, evenly spaced in the ellipse parameter
-  double search_px = 4.0;   // half-length of each search line along the ellipse normal, pixels
-  double step_px = 0.25;    // sample spacing along a search line, pixels
+  int rays = 360;          // search lines, evenly spaced in the ellipse parameter
+  double search_px = 4.0;  // half-length of each search line along the ellipse normal, pixels
+  double step_px = 0.25;   // sample spacing along a search line, pixels
   double smooth_px = 0.5;  // sigma of the derivative-of-Gaussian applied to each profile, pixels
   double min_contrast = 0.03;  // minimum step across the edge, in units of the image value range
 
