@@ -9,6 +9,7 @@
 
 #include "calibration/radiometry.h"
 #include "pif/io/atomic_file.h"
+#include "tracker/track_report.h"
 
 namespace pif {
 namespace {
@@ -20,21 +21,7 @@ constexpr double kMinFactorFraction = 1e-3;  // darker than this fraction of the
 Status ReadPositions(const std::string& path, std::map<std::string, Eigen::Vector3d>* out) {
   std::string text;
   if (Status s = ReadFile(path, &text); !s.ok()) return s;
-  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("frames") || !j["frames"].is_array())
-    return Status::InvalidInput(path + ": not a pif track report (no \"frames\" array)");
-  for (const nlohmann::json& f : j["frames"]) {
-    if (!f.is_object() || !f.contains("file") || !f["file"].is_string()) continue;
-    if (!f.contains("position_in_cam_m")) continue;
-    const nlohmann::json& p = f["position_in_cam_m"];
-    if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() ||
-        !p[2].is_number())
-      return Status::InvalidInput(path + ": bad position_in_cam_m for " +
-                                  f["file"].get<std::string>());
-    (*out)[std::filesystem::path(f["file"].get<std::string>()).filename().string()] =
-        Eigen::Vector3d(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
-  }
-  return Status::Ok();
+  return ParseTrackPositions(text, path, out);
 }
 
 // The table point seen at the image centre (the reference the samples are normalised to).

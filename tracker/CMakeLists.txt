@@ -6,6 +6,7 @@ pif_add_library(pif_tracker
     light_solver.cc
     mirror_geometry.cc
     near_light.cc
+    track_report.cc
     tracker.cc
     triangulate.cc
-  DEPS pif_calibration pif_core pif_io Ceres::ceres)
+  DEPS pif_calibration pif_core pif_io Ceres::ceres nlohmann_json::nlohmann_json)
