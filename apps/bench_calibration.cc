@@ -73,6 +73,26 @@ cv::Mat BoardImage(const PlanarImage& radiance, double white, double noise, Rng*
   return out;
 }
 
+// The table plane from one view of the synth chessboard lying face up on the table (its inner
+// corners centred on the table's origin), detected in an 8-bit noisy image, posed by PnP.
+std::optional<Plane> PlaneFromBoardOnTable(const Camera& cam, const SceneTruth& truth, double noise,
+                                           Rng* rng) {
+  const Chessboard chess;
+  BoardSpec spec;
+  spec.cols = chess.squares_x - 1, spec.rows = chess.squares_y - 1, spec.square_m = chess.square_m;
+  // Board frame: x along the table's x, z into the board (down into the table).
+  Eigen::Isometry3d table_from_board = Eigen::Isometry3d::Identity();
+  table_from_board.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  table_from_board.translation() = Eigen::Vector3d(-0.5 * (spec.cols - 1) * spec.square_m,
+                                                   0.5 * (spec.rows - 1) * spec.square_m, 0);
+  const RenderedBoard bv =
+      RenderBoard(truth.camera, chess, truth.cam_from_table * table_from_board);
+  const cv::Mat img = BoardImage(bv.radiance, chess.white, noise, rng);
+  const std::optional<std::vector<Eigen::Vector2d>> corners = DetectChessboard(img, spec);
+  if (!corners) return std::nullopt;
+  return PlaneFromBoardPose(BoardPose(cam, spec, *corners), 0.0);
+}
+
 // A random board pose 0.4-0.7 m in front of the camera, tilted up to ~40 degrees, fully in view.
 Eigen::Isometry3d BoardPoseInView(const Camera& cam, const BoardSpec& b, Rng* rng) {
   for (;;) {
@@ -214,6 +234,17 @@ class BenchCalibrationCommand : public Command {
                           &cal_known);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit (radii known): " + st.message());
     const Errors e_known = Measure(truth, match, cal_known);
+    // The user's other way to the table: a chessboard lying on it, its pose by PnP, the plane
+    // from that pose held fixed while the spheres are fitted.
+    SphereCalibration cal_board;
+    Rng board_rng(options_.seed * 104729 + 3);
+    const std::optional<Plane> board_plane =
+        PlaneFromBoardOnTable(true_cam, truth, options_.board_noise, &board_rng);
+    if (!board_plane) return Status::Internal("bench: the board on the table was not found");
+    st = CalibrateSpheres(true_cam, frames, guesses, SphereCalibrationOptions(), board_plane,
+                          &cal_board);
+    if (!st.ok()) return Status(st.code(), "bench: sphere fit (board plane): " + st.message());
+    const Errors e_board = Measure(truth, match, cal_board);
     j["spheres"] = Json::array();
     for (size_t k = 0; k < cal.spheres.size(); ++k) {
       const SphereTruth& t = truth.spheres[match[k]];
@@ -289,6 +320,10 @@ class BenchCalibrationCommand : public Command {
     j["sphere_center_px_err_radii_known"] = e_known.center_px;
     j["sphere_center_mm_err_radii_known"] = e_known.center_mm;
     j["plane_normal_deg_err_radii_known"] = e_known.normal_deg;
+    j["sphere_center_px_err_board_plane"] = e_board.center_px;
+    j["sphere_center_mm_err_board_plane"] = e_board.center_mm;
+    j["radius_rel_err_board_plane"] = e_board.radius_rel;
+    j["plane_normal_deg_err_board_plane"] = e_board.normal_deg;
     j["sphere_fit_rms_px"] = cal.summary.rms_px;
     j["sphere_fit_report"] = cal.summary.BriefReport() + "; " + cal.summary.message;
     j["sphere_fit_report_radii_known"] =
@@ -297,7 +332,9 @@ class BenchCalibrationCommand : public Command {
     j["note"] =
         "errors are the worst over the spheres; the matte_white radius is solved from the "
         "table plane of the others; *_calibrated_camera use the board calibration; "
-        "*_radii_known: every radius given (the plane from the non-mirror spheres, the mirror's "
+        "*_board_plane: the plane from a chessboard lying on the table (PnP, true camera), held "
+        "fixed; *_radii_known: every radius given (the plane from the non-mirror spheres, the "
+        "mirror's "
         "outline erosion solved)";
     if (options_.json) {
       ctx.out << j.dump(2) << "\n";
