@@ -8,9 +8,8 @@ namespace pif {
 namespace {
 
 constexpr double kMadToSigma = 1.4826;  // MAD of a normal variate times this is its sigma
-constexpr int kMinContourBlobPx = 12;
-constexpr double kGlowFraction = 0.1;  // a blob's glow: down to this fraction of its contrast   //
-                                       // smaller unclipped blobs keep no contour (too few points)
+constexpr int kMinContourBlobPx = 12;   // smaller unclipped blobs keep no contour (too few points)
+constexpr double kGlowFraction = 0.1;   // a blob's glow: down to this fraction of its contrast
 
 // Median of every second disc pixel (a quarter of the disc: enough samples), and the noise sigma
 // from the MAD of horizontal neighbour differences (blind to smooth shading across the disc).
