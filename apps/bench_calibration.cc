@@ -5,12 +5,16 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 #include <ostream>
 
 #include "apps/command.h"
 #include "calibration/board.h"
 #include "calibration/image_io.h"
+#include "calibration/sphere_calibration.h"
 #include "calibration/sphere_detect.h"
 #include "calibration/table_plane.h"
 #include "pif/util/random.h"
@@ -121,6 +125,56 @@ Eigen::Isometry3d BoardPoseInView(const Camera& cam, const BoardSpec& b, Rng* rn
   }
 }
 
+// Debug (PIF_CAL_BENCH_DEBUG): per 15-degree sector of each sphere, the mean signed offset of the
+// collected edge points from the true distorted silhouette (outward positive) and their count.
+void PrintEdgeOffsets(const SceneTruth& truth, const std::vector<int>& match,
+                      const std::vector<cv::Mat>& frames, const std::vector<SphereGuess>& guesses,
+                      std::ostream& out) {
+  for (size_t k = 0; k < guesses.size(); ++k) {
+    const SphereTruth& t = truth.spheres[match[k]];
+    const Ellipse te = *FitEllipseDirect(t.silhouette_px);
+    Ellipse e = guesses[k].outline_px;
+    const std::vector<Eigen::Vector2d> pts =
+        CollectSphereEdges(frames, SphereCalibrationOptions(), &e, guesses[k].kind);
+    std::vector<double> sum(24, 0);
+    std::vector<int> n(24, 0);
+    for (const Eigen::Vector2d& p : pts) {
+      const Eigen::Vector2d d = p - te.center_px;
+      const double th = std::atan2(d.y(), d.x());
+      const double a = th - te.angle_rad;
+      const double r = 1 / std::sqrt(std::pow(std::cos(a) / te.semi_major_px, 2) +
+                                     std::pow(std::sin(a) / te.semi_minor_px, 2));
+      const int bin = static_cast<int>(std::floor((th + M_PI) / (2 * M_PI) * 24)) % 24;
+      sum[bin] += d.norm() - r, ++n[bin];
+    }
+    out << t.name << " (sector from -180 deg, image y down):";
+    for (int b = 0; b < 24; ++b) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, " %+.2f/%d", n[b] ? sum[b] / n[b] : 0.0, n[b]);
+      out << buf;
+    }
+    out << "\n";
+    if (!std::getenv("PIF_CAL_BENCH_PROFILES")) continue;
+    for (size_t q = 0; q < t.silhouette_px.size(); q += 6) {
+      const Eigen::Vector2d p = t.silhouette_px[q];
+      const Eigen::Vector2d u = (p - te.center_px).normalized();
+      out << "  pt " << q << " (" << p.x() << "," << p.y() << ")\n";
+      for (const cv::Mat& f : frames) {
+        out << "   ";
+        for (double o = -3; o <= 3.01; o += 0.5) {
+          const Eigen::Vector2d s = p + o * u;
+          cv::Mat patch;
+          cv::getRectSubPix(f, cv::Size(1, 1), cv::Point2f(s.x(), s.y()), patch);
+          char buf[16];
+          std::snprintf(buf, sizeof buf, " %.3f", patch.at<float>(0, 0));
+          out << buf;
+        }
+        out << "\n";
+      }
+    }
+  }
+}
+
 // The truth sphere nearest to an outline (by the distorted projection of its centre).
 int NearestTruth(const SceneTruth& truth, const Ellipse& outline) {
   int best = -1;
@@ -224,6 +278,8 @@ class BenchCalibrationCommand : public Command {
       if (!st.ok()) return st;
     }
     Errors e = Measure(truth, match, cal);
+    if (std::getenv("PIF_CAL_BENCH_DEBUG"))
+      PrintEdgeOffsets(truth, match, frames, guesses, ctx.out);
     // The same with every radius known: the plane then comes from the spheres other than the
     // mirror, and the mirror's outline erosion is solved for.
     std::vector<SphereGuess> all_known = guesses;
@@ -256,6 +312,11 @@ class BenchCalibrationCommand : public Command {
            {"center_mm_err", (rs.center_in_cam - t.center_in_cam).norm() * 1e3},
            {"center_mm_err_radii_known",
             (cal_known.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
+           {"center_px_err_board_plane",
+            (cal_board.spheres[k].ellipse.center_px - t.ellipse.center_px).norm()},
+           {"center_mm_err_board_plane",
+            (cal_board.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
+           {"radius_mm_board_plane", cal_board.spheres[k].radius * 1e3},
            {"radius_mm", rs.radius * 1e3},
            {"true_radius_mm", t.radius * 1e3},
            {"fit_rms_px", rs.fit_rms_px},
