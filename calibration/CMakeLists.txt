@@ -4,6 +4,7 @@ pif_add_library(pif_calibration
     board.cc
     camera.cc
     image_io.cc
+    limb_edge.cc
     radiometry.cc
     rig.cc
     robust_outline.cc

@@ -9,7 +9,7 @@
 namespace pif {
 
 bool SphereCalibrationOptions::Check(std::string* why) const {
-  if (!edge.Check(why) || !refine.Check(why)) return false;
+  if (!edge.Check(why) || !refine.Check(why) || !limb.Check(why)) return false;
   if (outline_iterations < 1) return *why = "sphere.outline_iterations must be >= 1", false;
   if (!(final_search_px > 0)) return *why = "sphere.final_search_px must be > 0", false;
   if (!(outlier_sampson_px > 0)) return *why = "sphere.outlier_sampson_px must be > 0", false;
@@ -64,6 +64,20 @@ std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& fram
     *guess = *refit;
     edge.search_px = std::min(edge.search_px, options.final_search_px);
     edge.step_px = std::min(edge.step_px, edge.search_px);
+  }
+  if (options.limb_model && kind != RigSphereKind::kMirror) {
+    points.clear();
+    for (const LimbEdgePoint& p : FindLimbEdges(frames, *guess, options.limb)) {
+      points.push_back(p.point_px);
+    }
+    const std::optional<Ellipse> fit = FitEllipseDirect(points);
+    if (!fit) return {};
+    std::vector<Eigen::Vector2d> kept;
+    for (const auto& p : points) {
+      if (EllipseSampsonDistance(*fit, p) <= options.outlier_sampson_px) kept.push_back(p);
+    }
+    points = std::move(kept);
+    if (const std::optional<Ellipse> refit = FitEllipseDirect(points)) *guess = *refit;
   }
   return points;
 }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration/limb_edge.h"
 #include "calibration/rig.h"
 #include "calibration/robust_outline.h"
 #include "calibration/sphere_fit.h"
@@ -35,9 +36,12 @@ struct SphereCalibrationOptions {
   double candidate_relative_peak = 0.2;  // edge candidates reach this fraction of a line's peak
   double candidate_max_width_px = 3.0;   // ...and are at most this wide at half height, pixels
                                          // (not for a mirror: its reflections blur its rim)
-  SphereRefineOptions refine;            // the joint Ceres refinement
-  int outline_iterations = 2;            // edge search / ellipse fit rounds before the 3-D fit
-  double final_search_px = 2.0;          // half-length of the search lines after the first round
+  bool limb_model = true;        // final edges from the limb profile model (limb_edge.h), not the
+                                 // derivative peaks (not for a mirror: its rim shows reflections)
+  LimbEdgeOptions limb;          // that model's fit
+  SphereRefineOptions refine;    // the joint Ceres refinement
+  int outline_iterations = 2;    // edge search / ellipse fit rounds before the 3-D fit
+  double final_search_px = 2.0;  // half-length of the search lines after the first round
   double outlier_sampson_px = 1.0;  // edge points farther than this from the fitted ellipse drop
   double min_edge_fraction = 0.35;  // of the search lines that must find the edge (the rest may
                                     // face a shadow as dark as the sphere)
@@ -66,8 +70,9 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
 // Collects the silhouette edges of one sphere over all frames, starting from `guess`: the first
 // round picks the outline among all edge candidates (RobustOutline; for a mirror the outermost
 // well-supported one), later rounds take on each line the candidate nearest to the outline and
-// re-fit it. Returns the edge points and updates `guess` to the final ellipse fitted to them
-// (distorted pixels). The points left after the outlier cut, possibly few.
+// re-fit it; with `limb_model` (not for a mirror) a last round fits the limb profile model on
+// every line around that outline. Returns the edge points and updates `guess` to the final ellipse
+// fitted to them (distorted pixels). The points left after the outlier cut, possibly few.
 std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& frames,
                                                 const SphereCalibrationOptions& options,
                                                 Ellipse* guess,

@@ -119,6 +119,7 @@ bool Verify(const std::vector<std::vector<cv::Mat>>& images, const Eigen::Vector
   cal.final_search_px = std::max(2.0, 0.06 * circle[2]);
   cal.candidate_max_width_px = 1e9;  // verification counts every edge, soft ones too
   cal.edge.smooth_px = 0.75;         // smoother than the fit: Hough circles can be far off
+  cal.limb_model = false;            // verification counts edges; the fit locates them
   bool found = false;
   for (const std::vector<cv::Mat>& set : images) {
     Ellipse e;

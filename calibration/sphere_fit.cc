@@ -39,10 +39,7 @@ std::string SphereRefineSummary::BriefReport() const {
   return s.str();
 }
 
-namespace {
-
-// Bilinear sample of a CV_32F image at (x, y), pixel centres at integers; false outside.
-bool Sample(const cv::Mat& img, double x, double y, double* v) {
+bool SampleBilinear(const cv::Mat& img, double x, double y, double* v) {
   if (!(x >= 0 && y >= 0 && x <= img.cols - 1 && y <= img.rows - 1)) return false;
   const int x0 = std::min(static_cast<int>(x), img.cols - 2);
   const int y0 = std::min(static_cast<int>(y), img.rows - 2);
@@ -53,6 +50,8 @@ bool Sample(const cv::Mat& img, double x, double y, double* v) {
       (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
   return true;
 }
+
+namespace {
 
 // The derivative-of-Gaussian kernel with sigma in samples (a central difference when sigma = 0).
 std::vector<double> DerivativeKernel(double sigma) {
@@ -129,7 +128,7 @@ class EdgeProfiles {
       bool inside = true;
       for (int j = 0; j < samples_ && inside; ++j) {
         const Eigen::Vector2d q = p0_ + normal_ * (start_px_ + j * options_.step_px);
-        inside = Sample(frames_[f], q.x(), q.y(), &profile_[j]);
+        inside = SampleBilinear(frames_[f], q.x(), q.y(), &profile_[j]);
       }
       if (!inside) return false;
       double in = 0, out = 0;

@@ -38,6 +38,9 @@ std::vector<Eigen::Vector2d> FindSilhouetteEdges(const cv::Mat& gray, const Elli
                                                  const EdgeOptions& options,
                                                  std::vector<int>* lines = nullptr);
 
+// Bilinear sample of a CV_32F image at (x, y), pixel centres at integers; false outside.
+bool SampleBilinear(const cv::Mat& img, double x, double y, double* v);
+
 // One edge candidate: a local maximum of the summed derivative on a search line.
 struct EdgeCandidate {
   Eigen::Vector2d point_px = Eigen::Vector2d::Zero();  // distorted pixels

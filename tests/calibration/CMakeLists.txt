@@ -12,3 +12,4 @@ pif_add_test(calibration robust_outline SRCS robust_outline_test.cc DEPS pif_cal
 pif_add_test(calibration board SRCS board_test.cc DEPS pif_calibration_testing)
 pif_add_test(calibration rig SRCS rig_test.cc DEPS pif_calibration_testing)
 pif_add_test(calibration radiometry SRCS radiometry_test.cc DEPS pif_calibration_testing)
+pif_add_test(calibration limb_edge SRCS limb_edge_test.cc DEPS pif_calibration)
