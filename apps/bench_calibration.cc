@@ -175,6 +175,71 @@ void PrintEdgeOffsets(const SceneTruth& truth, const std::vector<int>& match,
   }
 }
 
+// The camera from ChArUco views (OpenCV's board drawn at 8 texels/mm, rendered by synth
+// RenderTexturedBoard through the true camera at poses that leave up to half the board outside
+// the image, 8-bit with `noise`): the JSON keys *_charuco.
+Json CharucoCalibration(const SceneTruth& truth, const Camera& true_cam, int views, double noise,
+                        uint64_t seed) {
+  BoardSpec spec;
+  spec.type = BoardType::kCharuco;
+  spec.cols = 9, spec.rows = 6, spec.square_m = 0.025, spec.marker_m = 0.018;
+  constexpr double kTexelsPerM = 8000;
+  const cv::Mat drawn = DrawCharuco(spec, kTexelsPerM);
+  TexturedBoard printed;
+  printed.texels_per_m = kTexelsPerM;
+  printed.albedo = PlanarImage(drawn.cols, drawn.rows, 1);
+  for (int y = 0; y < drawn.rows; ++y) {
+    for (int x = 0; x < drawn.cols; ++x) {
+      printed.albedo.at(x, y, 0) = 0.05f + 0.8f * drawn.at<uint8_t>(y, x) / 255.0f;
+    }
+  }
+  const std::vector<Eigen::Vector3d> object = spec.ObjectPoints();
+  Rng rng(seed * 6007 + 5);
+  std::vector<BoardObservation> seen;
+  double sum = 0, worst = 0;
+  int corners = 0, partial = 0;
+  for (int v = 0; v < views; ++v) {
+    const Eigen::Vector3d axis(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-0.2, 0.2));
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::AngleAxisd(rng.Uniform(0.15, 0.6), axis.normalized()).toRotationMatrix();
+    const double z = rng.Uniform(0.35, 0.65);
+    const Eigen::Vector3d centre(rng.Uniform(-0.3, 0.3) * z, rng.Uniform(-0.25, 0.25) * z, z);
+    const Eigen::Vector3d mid((spec.cols + 1) * spec.square_m / 2,
+                              (spec.rows + 1) * spec.square_m / 2, 0);
+    pose.translation() = centre - pose.linear() * mid;
+    const PlanarImage radiance = RenderTexturedBoard(truth.camera, printed, pose);
+    const cv::Mat img = BoardImage(radiance, 1.0, noise, &rng);
+    std::optional<BoardObservation> view = DetectCharuco(img, spec);
+    if (!view) continue;
+    for (size_t i = 0; i < view->ids.size(); ++i) {
+      const double e =
+          (view->corners_px[i] - truth.camera.Project(pose * object[view->ids[i]])).norm();
+      sum += e, worst = std::max(worst, e), ++corners;
+    }
+    partial += view->ids.size() < object.size();
+    view->frame = v;
+    seen.push_back(std::move(*view));
+  }
+  Json j;
+  j["charuco_views_found"] = seen.size();
+  j["charuco_views_partial"] = partial;
+  j["charuco_corner_mean_err_px"] = corners ? sum / corners : 0.0;
+  j["charuco_corner_max_err_px"] = worst;
+  CameraCalibrationResult cal;
+  const Status st =
+      CalibrateCameraFromBoard(seen, spec, true_cam.width_px, true_cam.height_px, {}, &cal);
+  if (!st.ok()) {
+    j["charuco_error"] = st.message();
+    return j;
+  }
+  j["focal_rel_err_charuco"] = std::max(std::abs(cal.camera.fx_px / true_cam.fx_px - 1),
+                                        std::abs(cal.camera.fy_px / true_cam.fy_px - 1));
+  j["principal_point_err_px_charuco"] =
+      std::hypot(cal.camera.cx_px - true_cam.cx_px, cal.camera.cy_px - true_cam.cy_px);
+  j["camera_rms_px_charuco"] = cal.camera.rms_px;
+  return j;
+}
+
 // The truth sphere nearest to an outline (by the distorted projection of its centre).
 int NearestTruth(const SceneTruth& truth, const Ellipse& outline) {
   int best = -1;
@@ -347,7 +412,7 @@ class BenchCalibrationCommand : public Command {
           RenderBoard(truth.camera, chess, BoardPoseInView(true_cam, board, &rng));
       const cv::Mat img = BoardImage(bv.radiance, chess.white, options_.board_noise, &rng);
       if (const auto c = DetectChessboard(img, board)) {
-        views.push_back({v, *c});
+        views.push_back({v, *c, {}});
         for (size_t k = 0; k < c->size(); ++k) {
           corner_err = std::max(corner_err, ((*c)[k] - bv.corners_px[k]).norm());
         }
@@ -373,6 +438,12 @@ class BenchCalibrationCommand : public Command {
     j["sphere_center_mm_err"] = e.center_mm;
     j["radius_rel_err"] = e.radius_rel;
     j["focal_rel_err"] = focal_err;
+    j["principal_point_err_px"] =
+        std::hypot(cam_cal.camera.cx_px - true_cam.cx_px, cam_cal.camera.cy_px - true_cam.cy_px);
+    t0 = std::chrono::steady_clock::now();
+    j.update(
+        CharucoCalibration(truth, true_cam, options_.views, options_.board_noise, options_.seed));
+    j["charuco_calib_s"] = Seconds(t0);
     j["plane_normal_deg_err"] = e.normal_deg;
     j["camera_rms_px"] = cam_cal.camera.rms_px;
     j["sphere_center_mm_err_calibrated_camera"] = e2.center_mm;

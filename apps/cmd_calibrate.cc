@@ -62,19 +62,22 @@ Status ReadFrames(const std::vector<std::string>& paths, std::vector<cv::Mat>* f
 
 // Options of `pif calibrate camera`.
 struct CameraOptions {
-  std::string rig = "rig.json";           // rig file written / updated
-  std::vector<std::string> board_images;  // chessboard views
-  std::string board = "9x6";              // inner corners, cols x rows
-  double square_mm = 25;                  // square side, millimetres
-  double focal_mm = 0;                    // lens focal length (with --sensor-mm and --size)
-  std::string sensor_mm;                  // sensor size "WxH", millimetres
-  std::string size;                       // image size "WxH", pixels
-  bool orthographic = false;              // no calibration: orthographic camera
-  double px_per_mm = 0;                   // orthographic scale; 0: unknown
-  std::string table_board;                // a frame with the board lying on the table
-  double board_thickness_mm = 0;          // the table is this far below the board's top
-  bool json = false;                      // print JSON
-  CameraCalibrationOptions calib;         // view rejection
+  std::string rig = "rig.json";             // rig file written / updated
+  std::vector<std::string> board_images;    // board views
+  std::string board = "9x6";                // inner corners, cols x rows
+  std::string board_type = "chessboard";    // "chessboard" or "charuco"
+  double square_mm = 25;                    // square side, millimetres
+  double marker_mm = 0;                     // ChArUco marker side, millimetres (0: 0.75 square)
+  std::string dictionary = "DICT_5X5_100";  // ChArUco ArUco dictionary
+  double focal_mm = 0;                      // lens focal length (with --sensor-mm and --size)
+  std::string sensor_mm;                    // sensor size "WxH", millimetres
+  std::string size;                         // image size "WxH", pixels
+  bool orthographic = false;                // no calibration: orthographic camera
+  double px_per_mm = 0;                     // orthographic scale; 0: unknown
+  std::string table_board;                  // a frame with the board lying on the table
+  double board_thickness_mm = 0;            // the table is this far below the board's top
+  bool json = false;                        // print JSON
+  CameraCalibrationOptions calib;           // view rejection
 
   bool Check(std::string* why) const {
     const int modes = !board_images.empty() + (focal_mm > 0) + orthographic;
@@ -85,6 +88,10 @@ struct CameraOptions {
              false;
     }
     if (!(square_mm > 0)) return *why = "--square-mm must be > 0", false;
+    if (board_type != "chessboard" && board_type != "charuco") {
+      return *why = "--board-type must be chessboard or charuco", false;
+    }
+    if (!(marker_mm >= 0)) return *why = "--marker-mm must be >= 0", false;
     if ((focal_mm > 0 || orthographic) && size.empty())
       return *why = "--size WxH is required", false;
     if (focal_mm > 0 && sensor_mm.empty()) return *why = "--sensor-mm WxH is required", false;
@@ -99,9 +106,16 @@ class CalibrateCameraCommand : public Command {
   void AddOptions(CLI::App* app) override {
     CameraOptions& o = options_;
     app->add_option("--rig", o.rig, "rig file to write or update")->capture_default_str();
-    app->add_option("--board-images", o.board_images, "chessboard images (15 or more views)");
+    app->add_option("--board-images", o.board_images, "board images (15 or more views)");
     app->add_option("--board", o.board, "inner corners COLSxROWS")->capture_default_str();
+    app->add_option("--board-type", o.board_type,
+                    "chessboard, or charuco (markers in the white squares: partial views work)")
+        ->capture_default_str();
     app->add_option("--square-mm", o.square_mm, "board square side, mm")->capture_default_str();
+    app->add_option("--marker-mm", o.marker_mm, "ChArUco marker side, mm (0: 0.75 of a square)")
+        ->capture_default_str();
+    app->add_option("--dictionary", o.dictionary, "ChArUco marker dictionary (OpenCV name)")
+        ->capture_default_str();
     app->add_option("--focal-mm", o.focal_mm, "lens focal length, mm (no board)");
     app->add_option("--sensor-mm", o.sensor_mm, "sensor size WxH, mm (with --focal-mm)");
     app->add_option("--size", o.size, "image size WxH, pixels (with --focal-mm/--orthographic)");
@@ -125,6 +139,12 @@ class CalibrateCameraCommand : public Command {
       return Status::InvalidInput("--board must be COLSxROWS, e.g. 9x6");
     }
     board.square_m = options_.square_mm * 1e-3;
+    if (options_.board_type == "charuco") {
+      board.type = BoardType::kCharuco;
+      board.marker_m =
+          (options_.marker_mm > 0 ? options_.marker_mm : 0.75 * options_.square_mm) * 1e-3;
+      board.dictionary = options_.dictionary;
+    }
     if (!board.Check(&why)) return Status::InvalidInput(why);
     Json report;
     if (!options_.board_images.empty()) {
@@ -178,18 +198,20 @@ class CalibrateCameraCommand : public Command {
       }
       cv::Mat g8;
       g.convertTo(g8, CV_8UC1, 255.0);
-      const auto corners = DetectChessboard(g8, board);
-      if (corners) {
-        views.push_back({static_cast<int>(i), *corners});
+      std::optional<BoardObservation> view = DetectBoard(g8, board);
+      if (view) {
+        view->frame = static_cast<int>(i);
+        views.push_back(std::move(*view));
       } else {
         missing.push_back(options_.board_images[i]);
       }
     }
     if (views.empty()) {
-      return Status::InvalidInput("no " + options_.board + " chessboard found in any of the " +
-                                  std::to_string(options_.board_images.size()) +
-                                  " images; check --board (inner corners) and that the whole "
-                                  "board is in view");
+      return Status::InvalidInput(
+          "no " + options_.board + " " + options_.board_type + " found in any of the " +
+          std::to_string(options_.board_images.size()) + " images; check --board (inner corners)" +
+          (board.type == BoardType::kCharuco ? ", --dictionary and --marker-mm"
+                                             : " and that the whole board is in view"));
     }
     CameraCalibrationResult result;
     Status st =
@@ -199,14 +221,19 @@ class CalibrateCameraCommand : public Command {
     (*report)["rms_px"] = result.camera.rms_px;
     (*report)["views_used"] = Json::array();
     for (size_t i = 0; i < result.used_frames.size(); ++i) {
-      (*report)["views_used"].push_back({{"image", options_.board_images[result.used_frames[i]]},
-                                         {"rms_px", result.view_rms_px[i]}});
+      const int f = result.used_frames[i];
+      const auto view = std::find_if(views.begin(), views.end(),
+                                     [&](const BoardObservation& v) { return v.frame == f; });
+      (*report)["views_used"].push_back({{"image", options_.board_images[f]},
+                                         {"rms_px", result.view_rms_px[i]},
+                                         {"corners", view->corners_px.size()}});
     }
     (*report)["views_rejected"] = Json::array();
     for (int f : result.rejected_frames) {
       (*report)["views_rejected"].push_back(options_.board_images[f]);
     }
     (*report)["board_not_found"] = missing;
+    (*report)["board_type"] = options_.board_type;
     (*report)["intrinsics_std_px"] = result.camera.intrinsics_std;
     return Status::Ok();
   }
@@ -236,12 +263,14 @@ class CalibrateCameraCommand : public Command {
     if (!st.ok()) return Status(st.code(), options_.table_board + ": " + st.message());
     cv::Mat g8;
     g.convertTo(g8, CV_8UC1, 255.0);
-    const auto corners = DetectChessboard(g8, board);
-    if (!corners) {
-      return Status::InvalidInput("no " + options_.board + " chessboard found in " +
-                                  options_.table_board + "; lay the whole board flat in view");
+    const std::optional<BoardObservation> view = DetectBoard(g8, board);
+    if (!view) {
+      return Status::InvalidInput("no " + options_.board + " " + options_.board_type +
+                                  " found in " + options_.table_board +
+                                  "; lay the whole board flat in view");
     }
-    const Eigen::Isometry3d cam_from_board = BoardPose(rig->camera, board, *corners);
+    const Eigen::Isometry3d cam_from_board =
+        BoardPose(rig->camera, board, view->corners_px, view->ids);
     RigTable t;
     t.plane = PlaneFromBoardPose(cam_from_board, options_.board_thickness_mm * 1e-3);
     t.cam_from_table = CamFromTable(t.plane, cam_from_board.translation());

@@ -1,6 +1,7 @@
 #include "calibration/board.h"
 
 #include <algorithm>
+#include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
@@ -8,18 +9,132 @@
 
 namespace pif {
 
+namespace {
+
+// The OpenCV ChArUco board of a spec (the spec checked).
+cv::Ptr<cv::aruco::CharucoBoard> MakeCharuco(const BoardSpec& b) {
+  return cv::aruco::CharucoBoard::create(
+      b.cols + 1, b.rows + 1, static_cast<float>(b.square_m), static_cast<float>(b.marker_m),
+      cv::aruco::getPredefinedDictionary(ArucoDictionaryId(b.dictionary)));
+}
+
+}  // namespace
+
+namespace {
+
+// An OpenCV predefined ArUco dictionary: name, id, markers.
+struct ArucoDictionary {
+  const char* name;
+  int id;
+  int markers;
+};
+
+constexpr ArucoDictionary kDictionaries[] = {
+    {"DICT_4X4_50", cv::aruco::DICT_4X4_50, 50},
+    {"DICT_4X4_100", cv::aruco::DICT_4X4_100, 100},
+    {"DICT_4X4_250", cv::aruco::DICT_4X4_250, 250},
+    {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000, 1000},
+    {"DICT_5X5_50", cv::aruco::DICT_5X5_50, 50},
+    {"DICT_5X5_100", cv::aruco::DICT_5X5_100, 100},
+    {"DICT_5X5_250", cv::aruco::DICT_5X5_250, 250},
+    {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000, 1000},
+    {"DICT_6X6_50", cv::aruco::DICT_6X6_50, 50},
+    {"DICT_6X6_100", cv::aruco::DICT_6X6_100, 100},
+    {"DICT_6X6_250", cv::aruco::DICT_6X6_250, 250},
+    {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000, 1000},
+    {"DICT_7X7_50", cv::aruco::DICT_7X7_50, 50},
+    {"DICT_7X7_100", cv::aruco::DICT_7X7_100, 100},
+    {"DICT_7X7_250", cv::aruco::DICT_7X7_250, 250},
+    {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000, 1000},
+    {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL, 1024}};
+
+const ArucoDictionary* FindDictionary(const std::string& name) {
+  for (const ArucoDictionary& d : kDictionaries) {
+    if (name == d.name) return &d;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+int ArucoDictionaryId(const std::string& name) {
+  const ArucoDictionary* d = FindDictionary(name);
+  return d ? d->id : -1;
+}
+
 bool BoardSpec::Check(std::string* why) const {
   if (cols < 3 || rows < 3) return *why = "board needs >= 3 x 3 inner corners", false;
   if (!(square_m > 0)) return *why = "board square size must be > 0", false;
+  if (type == BoardType::kCharuco) {
+    if (!(marker_m > 0 && marker_m < square_m)) {
+      return *why = "ChArUco marker size must be > 0 and smaller than the square", false;
+    }
+    const ArucoDictionary* d = FindDictionary(dictionary);
+    if (!d)
+      return *why = "unknown ArUco dictionary '" + dictionary + "' (e.g. DICT_5X5_100)", false;
+    const int markers = ((cols + 1) * (rows + 1)) / 2;
+    if (markers > d->markers) {
+      return *why = "the board needs " + std::to_string(markers) + " markers but " + dictionary +
+                    " has " + std::to_string(d->markers) + "; use a larger dictionary",
+             false;
+    }
+  }
   return true;
 }
 
 std::vector<Eigen::Vector3d> BoardSpec::ObjectPoints() const {
   std::vector<Eigen::Vector3d> pts;
+  if (type == BoardType::kCharuco) {
+    const cv::Ptr<cv::aruco::CharucoBoard> board = MakeCharuco(*this);
+    for (const cv::Point3f& p : board->chessboardCorners) pts.emplace_back(p.x, p.y, p.z);
+    return pts;
+  }
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) pts.emplace_back(c * square_m, r * square_m, 0.0);
   }
   return pts;
+}
+
+std::optional<BoardObservation> DetectCharuco(const cv::Mat& gray8, const BoardSpec& board,
+                                              int min_corners) {
+  const cv::Ptr<cv::aruco::CharucoBoard> charuco = MakeCharuco(board);
+  std::vector<std::vector<cv::Point2f>> marker_corners;
+  std::vector<int> marker_ids;
+  cv::aruco::detectMarkers(gray8, charuco->dictionary, marker_corners, marker_ids);
+  if (marker_ids.empty()) return std::nullopt;
+  std::vector<cv::Point2f> corners;
+  std::vector<int> ids;
+  cv::aruco::interpolateCornersCharuco(marker_corners, marker_ids, gray8, charuco, corners, ids);
+  if (static_cast<int>(ids.size()) < min_corners) return std::nullopt;
+  // OpenCV 4.6 returns these corners +0.5 px off (it shifts them around its cornerSubPix call;
+  // opencv/opencv#25539, fixed upstream in 2026): refine them again in OpenCV's own pixel
+  // convention, where cornerSubPix converges to the saddle point from any start in its window.
+  const int half = 3;  // cornerSubPix half-window, px: ChArUco markers sit close to the corners
+  cv::cornerSubPix(gray8, corners, cv::Size(half, half), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+  BoardObservation view;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    view.corners_px.emplace_back(corners[i].x, corners[i].y);
+    view.ids.push_back(ids[i]);
+  }
+  return view;
+}
+
+std::optional<BoardObservation> DetectBoard(const cv::Mat& gray8, const BoardSpec& board) {
+  if (board.type == BoardType::kCharuco) return DetectCharuco(gray8, board);
+  const auto corners = DetectChessboard(gray8, board);
+  if (!corners) return std::nullopt;
+  BoardObservation view;
+  view.corners_px = *corners;
+  return view;
+}
+
+cv::Mat DrawCharuco(const BoardSpec& board, double px_per_m) {
+  cv::Mat img;
+  const cv::Size size(static_cast<int>(std::lround((board.cols + 1) * board.square_m * px_per_m)),
+                      static_cast<int>(std::lround((board.rows + 1) * board.square_m * px_per_m)));
+  MakeCharuco(board)->draw(size, img, 0, 1);
+  return img;
 }
 
 bool CameraCalibrationOptions::Check(std::string* why) const {
@@ -58,13 +173,18 @@ namespace {
 void RunCalibration(const std::vector<BoardObservation>& views, const BoardSpec& board,
                     int width_px, int height_px, const CameraCalibrationOptions& options,
                     CameraCalibrationResult* result) {
-  std::vector<cv::Point3f> obj;
-  for (const auto& p : board.ObjectPoints()) obj.emplace_back(p.x(), p.y(), p.z());
-  std::vector<std::vector<cv::Point3f>> object_points(views.size(), obj);
+  const std::vector<Eigen::Vector3d> all = board.ObjectPoints();
+  std::vector<std::vector<cv::Point3f>> object_points;
   std::vector<std::vector<cv::Point2f>> image_points;
   for (const BoardObservation& v : views) {
+    std::vector<cv::Point3f> obj;
     std::vector<cv::Point2f> pts;
-    for (const auto& p : v.corners_px) pts.emplace_back(p.x(), p.y());
+    for (size_t i = 0; i < v.corners_px.size(); ++i) {
+      const Eigen::Vector3d& o = all.at(v.ids.empty() ? i : v.ids[i]);
+      obj.emplace_back(o.x(), o.y(), o.z());
+      pts.emplace_back(v.corners_px[i].x(), v.corners_px[i].y());
+    }
+    object_points.push_back(std::move(obj));
     image_points.push_back(std::move(pts));
   }
   cv::Mat k, d, std_intr, std_extr, per_view;
@@ -145,11 +265,16 @@ Status CalibrateCameraFromBoard(const std::vector<BoardObservation>& views, cons
 }
 
 Eigen::Isometry3d BoardPose(const Camera& camera, const BoardSpec& board,
-                            const std::vector<Eigen::Vector2d>& corners_px) {
+                            const std::vector<Eigen::Vector2d>& corners_px,
+                            const std::vector<int>& ids) {
+  const std::vector<Eigen::Vector3d> all = board.ObjectPoints();
   std::vector<cv::Point3d> obj;
-  for (const auto& p : board.ObjectPoints()) obj.emplace_back(p.x(), p.y(), p.z());
   std::vector<cv::Point2d> img;
-  for (const auto& p : corners_px) img.emplace_back(p.x(), p.y());
+  for (size_t i = 0; i < corners_px.size(); ++i) {
+    const Eigen::Vector3d& o = all.at(ids.empty() ? i : ids[i]);
+    obj.emplace_back(o.x(), o.y(), o.z());
+    img.emplace_back(corners_px[i].x(), corners_px[i].y());
+  }
   cv::Mat k;
   cv::eigen2cv(camera.K(), k);
   const cv::Mat d(1, 5, CV_64F, const_cast<double*>(camera.distortion.data()));

@@ -1,6 +1,8 @@
 #pragma once
-// Camera intrinsics from chessboard views (OpenCV's calibrateCamera, Zhang 2000), with per-view
-// errors and bad views rejected; the pose of a board lying on the table.
+// Camera intrinsics from chessboard or ChArUco views (OpenCV's calibrateCamera, Zhang 2000), with
+// per-view errors and bad views rejected; the pose of a board lying on the table. A ChArUco board
+// (OpenCV aruco: markers in the white squares) is found when only part of it is in view or part is
+// occluded, and each corner carries its id.
 
 #include <Eigen/Geometry>
 #include <opencv2/core/mat.hpp>
@@ -13,27 +15,55 @@
 
 namespace pif {
 
-// A chessboard: inner corners cols x rows, square side in metres.
+// What is printed on the board.
+enum class BoardType {
+  kChessboard,  // plain squares; the whole board must be in view
+  kCharuco,     // OpenCV ChArUco: squares with ArUco markers in the white ones
+};
+
+// A calibration board: inner corners cols x rows (squares: cols + 1 by rows + 1), square side in
+// metres; for ChArUco also the marker side and the ArUco dictionary.
 struct BoardSpec {
-  int cols = 9;             // inner corners along a row
-  int rows = 6;             // inner corners along a column
-  double square_m = 0.025;  // square side, metres
+  BoardType type = BoardType::kChessboard;
+  int cols = 9;                             // inner corners along a row
+  int rows = 6;                             // inner corners along a column
+  double square_m = 0.025;                  // square side, metres
+  double marker_m = 0.018;                  // ChArUco marker side, metres (< square_m)
+  std::string dictionary = "DICT_5X5_100";  // ChArUco marker dictionary (OpenCV's name)
 
   bool Check(std::string* why) const;
-  // The corners in the board frame (z = 0), row by row, the order OpenCV detects them in.
+  // The corners in the board frame (z = 0), row by row: corner id i is element i. Chessboard:
+  // origin at the first inner corner; ChArUco: at the board's outer corner (OpenCV's frame).
   std::vector<Eigen::Vector3d> ObjectPoints() const;
 };
+
+// The ArUco dictionary id of an OpenCV name such as "DICT_5X5_100"; -1 if unknown.
+int ArucoDictionaryId(const std::string& name);
 
 // The inner corners of a chessboard in an 8-bit grey image, refined to sub-pixel accuracy; nullopt
 // if the whole board is not found.
 std::optional<std::vector<Eigen::Vector2d>> DetectChessboard(const cv::Mat& gray8,
                                                              const BoardSpec& board);
 
-// One view of the board: which frame it came from and its corners in pixels.
+// One view of the board: which frame it came from and its corners in pixels, with their ids
+// (indices into BoardSpec::ObjectPoints; empty: every corner, in order).
 struct BoardObservation {
   int frame = 0;
   std::vector<Eigen::Vector2d> corners_px;
+  std::vector<int> ids;
 };
+
+// The ChArUco corners in an 8-bit grey image (markers detected, corners interpolated and refined
+// to sub-pixel accuracy), with their ids; nullopt if fewer than `min_corners` are found.
+std::optional<BoardObservation> DetectCharuco(const cv::Mat& gray8, const BoardSpec& board,
+                                              int min_corners = 6);
+
+// The board's corners in an image of either type (a chessboard only when whole).
+std::optional<BoardObservation> DetectBoard(const cv::Mat& gray8, const BoardSpec& board);
+
+// An image of the ChArUco board as printed, `px_per_m` pixels per metre, the board frame's origin
+// at pixel (0, 0)'s corner (x right, y down), no margin.
+cv::Mat DrawCharuco(const BoardSpec& board, double px_per_m);
 
 // Options of CalibrateCameraFromBoard.
 struct CameraCalibrationOptions {
@@ -66,6 +96,7 @@ Status CalibrateCameraFromBoard(const std::vector<BoardObservation>& views, cons
 
 // The pose of the board in one view for a known camera (OpenCV solvePnP, iterative).
 Eigen::Isometry3d BoardPose(const Camera& camera, const BoardSpec& board,
-                            const std::vector<Eigen::Vector2d>& corners_px);
+                            const std::vector<Eigen::Vector2d>& corners_px,
+                            const std::vector<int>& ids = {});
 
 }  // namespace pif

@@ -37,6 +37,24 @@ struct RenderedBoard {
 RenderedBoard RenderBoard(const CameraModel& camera, const Chessboard& board,
                           const Eigen::Isometry3d& cam_from_board);
 
+// A planar target whose albedo is an image, e.g. a ChArUco board drawn by OpenCV. Texel (i, j)
+// covers board x in [i, i + 1) / texels_per_m and y in [j, j + 1) / texels_per_m (x right and y
+// down the image, z into the board), the board frame of OpenCV's drawn boards; white paper of
+// `margin_m` around it.
+struct TexturedBoard {
+  PlanarImage albedo;           // one plane, 0..1
+  double texels_per_m = 2e4;    // texture resolution (20 texels per mm)
+  double margin_m = 0.02;       // white border around the texture, metres
+  double margin_albedo = 0.85;  // albedo of that border
+  double background = 0.3;      // radiance where the board is not
+  int supersample = 4;          // samples per pixel side (anti-aliasing)
+};
+
+// Renders a textured board seen by `camera` at pose cam_from_board: 1 plane of radiance (albedo
+// under unit light).
+PlanarImage RenderTexturedBoard(const CameraModel& camera, const TexturedBoard& board,
+                                const Eigen::Isometry3d& cam_from_board);
+
 // A pose of the board centre at `distance_m` in front of the camera, tilted by (tilt_x_rad,
 // tilt_y_rad) and offset laterally by (dx_m, dy_m): a helper to sweep many calibration views.
 Eigen::Isometry3d BoardPose(const Chessboard& board, double distance_m, double tilt_x_rad,

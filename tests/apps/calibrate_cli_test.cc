@@ -1,15 +1,19 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "analytic_images.h"
 #include "apps/command.h"
+#include "calibration/board.h"
 #include "calibration/image_io.h"
 #include "calibration/rig.h"
 #include "pif/io/atomic_file.h"
+#include "synth/board.h"
+#include "synth/scene.h"
 #include "tests/apps/cli_runner.h"
 
 namespace pif {
@@ -73,6 +77,18 @@ TEST(CalibrateCli, BadInputIsOneLine) {
         "25"},
        "not found"},
       {{"calibrate", "response", "--rig", dir + "/r.json", "--curve", "log"}, "--curve"},
+      {{"calibrate", "camera", "--rig", dir + "/r.json", "--board-images", blank, "--board-type",
+        "dots"},
+       "--board-type"},
+      {{"calibrate", "camera", "--rig", dir + "/r.json", "--board-images", blank, "--board-type",
+        "charuco", "--dictionary", "DICT_9X9_1"},
+       "unknown ArUco dictionary"},
+      {{"calibrate", "camera", "--rig", dir + "/r.json", "--board-images", blank, "--board-type",
+        "charuco", "--marker-mm", "30"},
+       "marker size"},
+      {{"calibrate", "camera", "--rig", dir + "/r.json", "--board-images", blank, "--board-type",
+        "charuco"},
+       "no 9x6 charuco found"},
   };
   for (const Case& c : cases) {
     const Result r = RunCli(c.args);
@@ -91,6 +107,57 @@ TEST(CalibrateCli, BadInputIsOneLine) {
   EXPECT_NE(r.err.find("rig's camera is 1280x960"), std::string::npos) << r.err;
   r = RunCli({"calibrate", "spheres", "--rig", rig, "--images", black, "--radius-mm", "25"});
   EXPECT_NE(r.err.find("is black"), std::string::npos) << r.err;
+}
+
+TEST(CalibrateCli, CharucoViewsCalibrateTheCamera) {
+  // 15 views of a ChArUco board (OpenCV's drawing, rendered by the synthetic camera), one of them
+  // with part of the board outside the image, through `pif calibrate camera --board-type charuco`.
+  constexpr double kFocalRelTol = 0.003;  // the target from 15 views
+  const std::string dir = TempDir("charuco");
+  BoardSpec spec;
+  spec.type = BoardType::kCharuco;
+  spec.square_m = 0.025, spec.marker_m = 0.01875;  // the CLI's default marker: 0.75 square
+  const cv::Mat drawn = DrawCharuco(spec, 8000);
+  TexturedBoard printed;
+  printed.texels_per_m = 8000;
+  printed.albedo = PlanarImage(drawn.cols, drawn.rows, 1);
+  for (int y = 0; y < drawn.rows; ++y) {
+    for (int x = 0; x < drawn.cols; ++x) {
+      printed.albedo.at(x, y, 0) = 0.05f + 0.8f * drawn.at<uint8_t>(y, x) / 255.0f;
+    }
+  }
+  const CameraModel camera = DefaultScene().camera;
+  Rng rng(41);
+  std::vector<std::string> args = {"calibrate",    "camera",  "--rig",  dir + "/rig.json",
+                                   "--board-type", "charuco", "--json", "--board-images"};
+  for (int v = 0; v < 15; ++v) {
+    const Eigen::Vector3d axis(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-0.2, 0.2));
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::AngleAxisd(rng.Uniform(0.15, 0.6), axis.normalized()).toRotationMatrix();
+    const double z = rng.Uniform(0.35, 0.6);
+    const double dx = v == 0 ? 0.45 * z : rng.Uniform(-0.15, 0.15) * z;  // view 0: partly out
+    pose.translation() = Eigen::Vector3d(dx, rng.Uniform(-0.1, 0.1) * z, z) -
+                         pose.linear() * Eigen::Vector3d(0.125, 0.0875, 0);
+    const PlanarImage radiance = RenderTexturedBoard(camera, printed, pose);
+    cv::Mat img(camera.height, camera.width, CV_8UC1);
+    for (int y = 0; y < camera.height; ++y) {
+      for (int x = 0; x < camera.width; ++x) {
+        const double value = radiance.at(x, y, 0) + rng.Normal(0, 0.01);
+        img.at<uint8_t>(y, x) =
+            static_cast<uint8_t>(std::clamp(std::lround(value * 255), 0L, 255L));
+      }
+    }
+    args.push_back(dir + "/view_" + std::to_string(v) + ".png");
+    ASSERT_TRUE(WritePng(args.back(), img).ok());
+  }
+  const Result r = RunCli(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json report = nlohmann::json::parse(r.out);
+  EXPECT_EQ(report["board_type"], "charuco");
+  EXPECT_EQ(report["views_used"].size(), 15u) << r.out;
+  EXPECT_LT(report["views_used"][0]["corners"].get<int>(), 54);  // the partial view is used
+  EXPECT_NEAR(report["fx_px"].get<double>() / camera.fx, 1.0, kFocalRelTol);
+  EXPECT_NEAR(report["fy_px"].get<double>() / camera.fy, 1.0, kFocalRelTol);
 }
 
 TEST(CalibrateCli, SpheresEndToEnd) {

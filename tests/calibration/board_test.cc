@@ -44,9 +44,9 @@ TEST(Board, CalibrationRecoversIntrinsicsAndRejectsABadView) {
   Rng rng(11);
   std::vector<BoardObservation> views;
   for (int i = 0; i < 15; ++i) {
-    views.push_back({i, Project(truth, board, RandomPose(&rng, board), kCornerNoisePx, &rng)});
+    views.push_back({i, Project(truth, board, RandomPose(&rng, board), kCornerNoisePx, &rng), {}});
   }
-  views.push_back({99, Project(truth, board, RandomPose(&rng, board), 4.0, &rng)});  // blurred
+  views.push_back({99, Project(truth, board, RandomPose(&rng, board), 4.0, &rng), {}});  // blurred
   CameraCalibrationResult r;
   CameraCalibrationOptions options;
   options.fix_k3 = true;
@@ -67,7 +67,7 @@ TEST(Board, TooFewViews) {
   const BoardSpec board;
   Rng rng(12);
   std::vector<BoardObservation> views = {
-      {0, Project(truth, board, RandomPose(&rng, board), 0.1, &rng)}};
+      {0, Project(truth, board, RandomPose(&rng, board), 0.1, &rng), {}}};
   CameraCalibrationResult r;
   const Status st = CalibrateCameraFromBoard(views, board, 1280, 960, {}, &r);
   EXPECT_EQ(st.code(), StatusCode::kInvalidInput);
