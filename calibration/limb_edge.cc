@@ -10,9 +10,10 @@ namespace pif {
 
 namespace {
 
-constexpr double kTablePx = 0.01;  // spacing of the tabulated basis, pixels
-constexpr int kAngleBins = 24;     // line directions folded into [0, 45] degrees, this many bins
-constexpr int kGaussPoints = 16;   // Gauss-Legendre points per smooth piece of the integrand
+constexpr double kTablePx = 0.01;     // spacing of the tabulated basis, pixels
+constexpr int kAngleBins = 24;        // line directions folded into [0, 45] degrees, this many bins
+constexpr int kGaussPoints = 16;      // Gauss-Legendre points per smooth piece of the integrand
+constexpr int kCoarseGridFactor = 4;  // the rim search's coarse grid, in fine grid steps
 
 // The density of the pixel footprint projected on a line: box(a) * box(b), a >= b >= 0 (a
 // trapezoid; a box when b = 0).
@@ -69,6 +70,7 @@ bool LimbEdgeOptions::Check(std::string* why) const {
     return *why = "limb: need 0 < min_std_px < max_std_px", false;
   }
   if (rays < 8) return *why = "limb.rays must be >= 8", false;
+  if (max_frames < 1) return *why = "limb.max_frames must be >= 1", false;
   return true;
 }
 
@@ -167,23 +169,37 @@ std::optional<std::pair<LimbFit, double>> SearchRim(const LimbProfileBasis& basi
                                                     const std::vector<double>& value,
                                                     const LimbEdgeOptions& options,
                                                     bool with_sqrt) {
-  const int steps = static_cast<int>(std::round(options.search_px / options.grid_px));
-  std::vector<double> rss(2 * steps + 1);
+  // A coarse grid over the search range, then the fine grid around its best (the residual is
+  // smooth in the rim position), then a parabola through the fine grid's best three.
+  const double coarse_px = kCoarseGridFactor * options.grid_px;
+  const int coarse_steps = static_cast<int>(std::round(options.search_px / coarse_px));
   Vec5 coef;
+  int coarse_best = 0;
+  double coarse_rss = std::numeric_limits<double>::infinity();
+  for (int i = -coarse_steps; i <= coarse_steps; ++i) {
+    const double r = FitAt(basis, u_px, value, options, with_sqrt, i * coarse_px, &coef);
+    if (r < coarse_rss) coarse_rss = r, coarse_best = i;
+  }
+  if (!std::isfinite(coarse_rss) || std::abs(coarse_best) == coarse_steps) {
+    return std::nullopt;  // the rim is not inside the search range
+  }
+  const int steps = kCoarseGridFactor;  // fine steps on each side of the coarse best
+  std::vector<double> rss(2 * steps + 1);
   int best = -1;
   for (int i = -steps; i <= steps; ++i) {
-    rss[i + steps] = FitAt(basis, u_px, value, options, with_sqrt, i * options.grid_px, &coef);
+    rss[i + steps] = FitAt(basis, u_px, value, options, with_sqrt,
+                           coarse_best * coarse_px + i * options.grid_px, &coef);
     if (best < 0 || rss[i + steps] < rss[best]) best = i + steps;
   }
   if (best <= 0 || best >= 2 * steps || !std::isfinite(rss[best - 1]) ||
       !std::isfinite(rss[best + 1])) {
-    return std::nullopt;  // the rim is not inside the search range
+    return std::nullopt;
   }
   const double denom = rss[best - 1] - 2 * rss[best] + rss[best + 1];
   if (!(denom > 0)) return std::nullopt;
   const double delta = std::clamp(0.5 * (rss[best - 1] - rss[best + 1]) / denom, -0.5, 0.5);
   LimbFit fit;
-  fit.offset_px = ((best - steps) + delta) * options.grid_px;
+  fit.offset_px = coarse_best * coarse_px + ((best - steps) + delta) * options.grid_px;
   const int n = static_cast<int>(value.size());
   const double rss_min = FitAt(basis, u_px, value, options, with_sqrt, fit.offset_px, &coef);
   if (!std::isfinite(rss_min)) return std::nullopt;
@@ -319,8 +335,15 @@ std::vector<LimbEdgePoint> FindLimbEdges(const std::vector<cv::Mat>& frames, con
     const int bin = AngleBin(std::atan2(n.y(), n.x()));
     if (!bases[bin]) bases[bin].emplace(BinCentre(bin));
     double strongest = 0;
-    for (const cv::Mat& f : frames) {
-      if (!LinePixels(f, conic, p0, n, options, &u_px, &value)) break;  // same in every frame
+    const int stride =
+        std::max<int>(1, (frames.size() + options.max_frames - 1) / options.max_frames);
+    for (size_t fi = 0; fi < frames.size(); fi += stride) {
+      if (!LinePixels(frames[fi], conic, p0, n, options, &u_px, &value)) break;  // every frame
+      if (value.empty() || *std::max_element(value.begin(), value.end()) -
+                                   *std::min_element(value.begin(), value.end()) <
+                               options.min_step) {
+        continue;  // no contrast: no limb to find
+      }
       const std::optional<LimbFit> fit = FitLimbPixels(*bases[bin], u_px, value, options);
       if (!fit || std::abs(fit->step) < options.min_step || fit->std_px > options.max_std_px) {
         continue;

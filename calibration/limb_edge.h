@@ -35,6 +35,7 @@ struct LimbEdgeOptions {
   double min_std_px = 0.01;   // floor of a frame's offset standard deviation (no frame dominates)
   double max_std_px = 0.08;   // a frame's offset with a larger standard deviation is not used
   int rays = 360;             // search lines, evenly spaced in the ellipse parameter
+  int max_frames = 32;        // frames fitted per line at most (evenly spaced over the input)
 
   bool Check(std::string* why) const;
 };
