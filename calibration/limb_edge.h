@@ -21,21 +21,21 @@ namespace pif {
 
 // Options of the limb model fit.
 struct LimbEdgeOptions {
-  double inside_px = 3.0;     // pixels used inside the outline, distance along the normal
-  double outside_px = 2.0;    // pixels used outside the outline, distance along the normal
-  double band_px = 1.5;       // pixels used up to this far across the search line
-  double search_px = 1.5;     // rim offsets tried, +- pixels from the outline
-  double grid_px = 0.05;      // spacing of the tried offsets (then a parabola), pixels
-  double saturated = 0.98;    // pixels at or above this (full scale 1.0) are clipped: left out
-  int min_side_pixels = 4;    // pixels needed on each side of a tried rim
-  double min_step = 0.01;     // a frame's |outside - inside| at the rim must reach this (full
-                              // scale 1.0), or the frame shows no limb on that line
-  double min_step_rel = 0.2;  // ...and this fraction of the median over the sphere's lines of
-                              // each line's strongest step
-  double min_std_px = 0.01;   // floor of a frame's offset standard deviation (no frame dominates)
-  double max_std_px = 0.08;   // a frame's offset with a larger standard deviation is not used
-  int rays = 360;             // search lines, evenly spaced in the ellipse parameter
-  int max_frames = 32;        // frames fitted per line at most (evenly spaced over the input)
+  double inside_px = 3.0;      // pixels used inside the outline, distance along the normal
+  double outside_px = 2.0;     // pixels used outside the outline, distance along the normal
+  double band_px = 1.5;        // pixels used up to this far across the search line
+  double search_px = 1.5;      // rim offsets tried, +- pixels from the outline
+  double grid_px = 0.05;       // spacing of the tried offsets (then a parabola), pixels
+  double saturated = 0.98;     // pixels at or above this (full scale 1.0) are clipped: left out
+  int min_side_pixels = 4;     // pixels needed on each side of a tried rim
+  double min_step = 0.01;      // a frame's |outside - inside| at the rim must reach this (full
+                               // scale 1.0), or the frame shows no limb on that line
+  double min_step_rel = 0.35;  // ...and this fraction of the median over the sphere's lines of
+                               // each line's strongest step (tuned on bench seeds 1-4)
+  double min_std_px = 0.01;    // floor of a frame's offset standard deviation (no frame dominates)
+  double max_std_px = 0.08;    // a frame's offset with a larger standard deviation is not used
+  int rays = 360;              // search lines, evenly spaced in the ellipse parameter
+  int max_frames = 32;         // frames fitted per line at most (evenly spaced over the input)
 
   bool Check(std::string* why) const;
 };

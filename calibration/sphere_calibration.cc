@@ -19,6 +19,40 @@ bool SphereCalibrationOptions::Check(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// The points of an ellipse fit with outliers cut twice: at options.outlier_sampson_px, then at
+// limb_outlier_sigmas robust standard deviations (MAD) of the residuals, never below
+// limb_outlier_min_px; `outline` becomes the final fit (unchanged when a fit fails).
+std::vector<Eigen::Vector2d> RobustEllipsePoints(std::vector<Eigen::Vector2d> points,
+                                                 const SphereCalibrationOptions& options,
+                                                 Ellipse* outline) {
+  double cut = options.outlier_sampson_px;
+  for (int round = 0; round < 3; ++round) {
+    const std::optional<Ellipse> fit = FitEllipseDirect(points);
+    if (!fit) return {};
+    *outline = *fit;
+    std::vector<double> residual;
+    for (const auto& p : points) residual.push_back(EllipseSampsonDistance(*fit, p));
+    if (round > 0) {
+      std::vector<double> sorted = residual;
+      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+      cut = std::max(options.limb_outlier_min_px,
+                     options.limb_outlier_sigmas * 1.4826 * sorted[sorted.size() / 2]);
+    }
+    std::vector<Eigen::Vector2d> kept;
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (residual[i] <= cut) kept.push_back(points[i]);
+    }
+    if (kept.size() == points.size() && round > 0) break;
+    points = std::move(kept);
+  }
+  if (const std::optional<Ellipse> refit = FitEllipseDirect(points)) *outline = *refit;
+  return points;
+}
+
+}  // namespace
+
 std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& frames,
                                                 const SphereCalibrationOptions& options,
                                                 Ellipse* guess, RigSphereKind kind) {
@@ -70,14 +104,7 @@ std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& fram
     for (const LimbEdgePoint& p : FindLimbEdges(frames, *guess, options.limb)) {
       points.push_back(p.point_px);
     }
-    const std::optional<Ellipse> fit = FitEllipseDirect(points);
-    if (!fit) return {};
-    std::vector<Eigen::Vector2d> kept;
-    for (const auto& p : points) {
-      if (EllipseSampsonDistance(*fit, p) <= options.outlier_sampson_px) kept.push_back(p);
-    }
-    points = std::move(kept);
-    if (const std::optional<Ellipse> refit = FitEllipseDirect(points)) *guess = *refit;
+    points = RobustEllipsePoints(std::move(points), options, guess);
   }
   return points;
 }

@@ -36,16 +36,19 @@ struct SphereCalibrationOptions {
   double candidate_relative_peak = 0.2;  // edge candidates reach this fraction of a line's peak
   double candidate_max_width_px = 3.0;   // ...and are at most this wide at half height, pixels
                                          // (not for a mirror: its reflections blur its rim)
-  bool limb_model = true;        // final edges from the limb profile model (limb_edge.h), not the
-                                 // derivative peaks (not for a mirror: its rim shows reflections)
-  LimbEdgeOptions limb;          // that model's fit
-  SphereRefineOptions refine;    // the joint Ceres refinement
-  int outline_iterations = 2;    // edge search / ellipse fit rounds before the 3-D fit
-  double final_search_px = 2.0;  // half-length of the search lines after the first round
-  double outlier_sampson_px = 1.0;  // edge points farther than this from the fitted ellipse drop
-  double min_edge_fraction = 0.35;  // of the search lines that must find the edge (the rest may
-                                    // face a shadow as dark as the sphere)
-  double min_gap_px = 2.0;          // two outlines closer than this are "touching"
+  bool limb_model = true;  // final edges from the limb profile model (limb_edge.h), not the
+                           // derivative peaks (not for a mirror: its rim shows reflections)
+  LimbEdgeOptions limb;    // that model's fit
+  double limb_outlier_sigmas = 4.0;  // limb points farther from their ellipse than this many
+                                     // robust (MAD) residual deviations are cut...
+  double limb_outlier_min_px = 0.3;  // ...but never closer than this, pixels
+  SphereRefineOptions refine;        // the joint Ceres refinement
+  int outline_iterations = 2;        // edge search / ellipse fit rounds before the 3-D fit
+  double final_search_px = 2.0;      // half-length of the search lines after the first round
+  double outlier_sampson_px = 1.0;   // edge points farther than this from the fitted ellipse drop
+  double min_edge_fraction = 0.35;   // of the search lines that must find the edge (the rest may
+                                     // face a shadow as dark as the sphere)
+  double min_gap_px = 2.0;           // two outlines closer than this are "touching"
 
   bool Check(std::string* why) const;
 };

@@ -98,7 +98,10 @@ RigSphereKind Classify(const cv::Mat& median, const Ellipse& e) {
   const double r = 0.5 * (e.semi_major_px + e.semi_minor_px);
   const auto [in_mean, in_std] = RingStats(median, e.center_px, 0, 0.85 * r);
   const double ring_mean = RingStats(median, e.center_px, 1.15 * r, 1.5 * r).first;
-  if (in_mean < 0.5 * ring_mean && in_std < 0.15 * ring_mean) return RigSphereKind::kGlossyBlack;
+  // Glossy black: far darker than the table around it, and its reflections (a few per cent of the
+  // room) leave it smooth next to the table's brightness. A mirror reflects the room at near full
+  // strength: about as bright as its surroundings, or busy when dark.
+  if (in_mean < 0.35 * ring_mean && in_std < 0.3 * ring_mean) return RigSphereKind::kGlossyBlack;
   // A mirror shows the room's edges compressed: a busy interior (large Laplacian), where shading
   // across a matte or coloured ball is smooth.
   cv::Mat lap;
