@@ -4,6 +4,7 @@ pif_add_library(pif_calibration
     board.cc
     camera.cc
     image_io.cc
+    mirror_rim.cc
     radiometry.cc
     rig.cc
     robust_outline.cc

@@ -9,7 +9,7 @@
 namespace pif {
 
 bool SphereCalibrationOptions::Check(std::string* why) const {
-  if (!edge.Check(why) || !refine.Check(why)) return false;
+  if (!edge.Check(why) || !refine.Check(why) || !rim.Check(why)) return false;
   if (outline_iterations < 1) return *why = "sphere.outline_iterations must be >= 1", false;
   if (!(final_search_px > 0)) return *why = "sphere.final_search_px must be > 0", false;
   if (!(outlier_sampson_px > 0)) return *why = "sphere.outlier_sampson_px must be > 0", false;
@@ -18,6 +18,33 @@ bool SphereCalibrationOptions::Check(std::string* why) const {
   }
   return true;
 }
+
+namespace {
+
+// A mirror's rim points around its visible outline `guess` (FindMirrorRim), the outliers of the
+// ellipse through them dropped; updates `guess` to the ellipse of the rim.
+std::vector<Eigen::Vector2d> MirrorRimEdges(const std::vector<cv::Mat>& frames,
+                                            const SphereCalibrationOptions& options,
+                                            Ellipse* guess) {
+  MirrorRimOptions rim = options.rim;
+  rim.rays = options.edge.rays;
+  std::vector<Eigen::Vector2d> points;
+  for (const MirrorRimPoint& p : FindMirrorRim(frames, *guess, rim).points) {
+    points.push_back(p.point_px);
+  }
+  const std::optional<Ellipse> fit = FitEllipseDirect(points);
+  if (!fit) return {};
+  std::vector<Eigen::Vector2d> kept;
+  for (const auto& p : points) {
+    if (EllipseSampsonDistance(*fit, p) <= options.outlier_sampson_px) kept.push_back(p);
+  }
+  const std::optional<Ellipse> refit = FitEllipseDirect(kept);
+  if (!refit) return {};
+  *guess = *refit;
+  return kept;
+}
+
+}  // namespace
 
 std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& frames,
                                                 const SphereCalibrationOptions& options,
@@ -65,6 +92,8 @@ std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& fram
     edge.search_px = std::min(edge.search_px, options.final_search_px);
     edge.step_px = std::min(edge.step_px, edge.search_px);
   }
+  if (kind == RigSphereKind::kMirror && options.mirror_rim)
+    return MirrorRimEdges(frames, options, guess);
   return points;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration/mirror_rim.h"
 #include "calibration/rig.h"
 #include "calibration/robust_outline.h"
 #include "calibration/sphere_fit.h"
@@ -30,8 +31,12 @@ struct SphereCalibrationOptions {
                                       // this fraction of the best one's lines (prefer_outer)
   double mirror_search_rel = 0.3;     // a mirror's first search half-length, fraction of its radius
                                       // (its reflections often lure the guess inside)
-  bool solve_mirror_erosion = true;   // a mirror's depth from the plane when the other spheres
-                                      // (>= 3 of known radius) or a board give it
+  bool mirror_rim = false;  // a mirror's edge points: its rim fitted with the reflection model
+                            // (FindMirrorRim) around the visible outline; best with
+                            // rim.reflectance given (estimated, it is biased towards 1 on synth)
+  MirrorRimOptions rim;     // ...with these options (rays: edge.rays)
+  bool solve_mirror_erosion = true;      // a mirror's depth from the plane when the other spheres
+                                         // (>= 3 of known radius) or a board give it
   double candidate_relative_peak = 0.2;  // edge candidates reach this fraction of a line's peak
   double candidate_max_width_px = 3.0;   // ...and are at most this wide at half height, pixels
                                          // (not for a mirror: its reflections blur its rim)
