@@ -301,6 +301,16 @@ class BenchCalibrationCommand : public Command {
                           &cal_board);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit (board plane): " + st.message());
     const Errors e_board = Measure(truth, match, cal_board);
+    // The mirror's rim fitted with its reflection model (FindMirrorRim), its reflectance given
+    // (the synth material's), with and without the board plane.
+    SphereCalibrationOptions rim_options;
+    rim_options.mirror_rim = true;
+    rim_options.rim.reflectance = MaterialOfKind(SphereKind::kMirror).mirror;
+    SphereCalibration cal_rim, cal_rim_board;
+    st = CalibrateSpheres(true_cam, frames, guesses, rim_options, std::nullopt, &cal_rim);
+    if (st.ok())
+      st = CalibrateSpheres(true_cam, frames, guesses, rim_options, board_plane, &cal_rim_board);
+    if (!st.ok()) return Status(st.code(), "bench: sphere fit (mirror rim): " + st.message());
     j["spheres"] = Json::array();
     for (size_t k = 0; k < cal.spheres.size(); ++k) {
       const SphereTruth& t = truth.spheres[match[k]];
@@ -316,6 +326,14 @@ class BenchCalibrationCommand : public Command {
             (cal_board.spheres[k].ellipse.center_px - t.ellipse.center_px).norm()},
            {"center_mm_err_board_plane",
             (cal_board.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
+           {"center_px_err_mirror_rim",
+            (cal_rim.spheres[k].ellipse.center_px - t.ellipse.center_px).norm()},
+           {"center_mm_err_mirror_rim",
+            (cal_rim.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
+           {"center_px_err_board_plane_mirror_rim",
+            (cal_rim_board.spheres[k].ellipse.center_px - t.ellipse.center_px).norm()},
+           {"center_mm_err_board_plane_mirror_rim",
+            (cal_rim_board.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
            {"radius_mm_board_plane", cal_board.spheres[k].radius * 1e3},
            {"radius_mm", rs.radius * 1e3},
            {"true_radius_mm", t.radius * 1e3},
@@ -396,7 +414,8 @@ class BenchCalibrationCommand : public Command {
         "*_board_plane: the plane from a chessboard lying on the table (PnP, true camera), held "
         "fixed; *_radii_known: every radius given (the plane from the non-mirror spheres, the "
         "mirror's "
-        "outline erosion solved)";
+        "outline erosion solved); *_mirror_rim: the mirror's rim fitted with its reflection model "
+        "(FindMirrorRim), its reflectance given";
     if (options_.json) {
       ctx.out << j.dump(2) << "\n";
     } else {
