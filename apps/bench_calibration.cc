@@ -134,8 +134,13 @@ void PrintEdgeOffsets(const SceneTruth& truth, const std::vector<int>& match,
     const SphereTruth& t = truth.spheres[match[k]];
     const Ellipse te = *FitEllipseDirect(t.silhouette_px);
     Ellipse e = guesses[k].outline_px;
+    SphereCalibrationOptions debug_options;
+    if (std::getenv("PIF_CAL_BENCH_RIM")) {
+      debug_options.mirror_rim = true;
+      debug_options.rim.reflectance = std::atof(std::getenv("PIF_CAL_BENCH_RIM"));
+    }
     const std::vector<Eigen::Vector2d> pts =
-        CollectSphereEdges(frames, SphereCalibrationOptions(), &e, guesses[k].kind);
+        CollectSphereEdges(frames, debug_options, &e, guesses[k].kind);
     std::vector<double> sum(24, 0);
     std::vector<int> n(24, 0);
     for (const Eigen::Vector2d& p : pts) {

@@ -29,6 +29,8 @@ bool MirrorRimOptions::Check(std::string* why) const {
   if (!(reflectance >= 0 && reflectance <= 1)) {
     return *why = "mirror_rim.reflectance must be in [0, 1] (0: estimated)", false;
   }
+  if (!(robust_rel >= 0)) return *why = "mirror_rim.robust_rel must be >= 0", false;
+  if (!(black_level >= 0)) return *why = "mirror_rim.black_level must be >= 0", false;
   if (subsamples < 1) return *why = "mirror_rim.subsamples must be >= 1", false;
   return true;
 }
@@ -38,6 +40,8 @@ namespace {
 constexpr double kTableStepPx = 0.2;    // background table spacing along a line, pixels
 constexpr double kExtrapolatePx = 2;    // length of the background fitted for the extrapolation, px
 constexpr double kMinRelLevel = 0.03;   // a line needs a background this bright (x frame range)
+constexpr double kSharpnessPx = 0.5;    // a line's rim must cost kMinSharpness times less than
+constexpr double kMinSharpness = 1.2;   // the rim this far to either side (else it is dropped)
 constexpr int kDescentIterations = 16;  // of the per-line refinement after the grid
 constexpr double kMinReflectance = 0.05;
 constexpr double kMinGridReflectance = 0.5;  // the estimated reflectance's grid: [this, 1]...
@@ -63,9 +67,12 @@ bool Bilinear(const cv::Mat& img, double x, double y, double* v) {
 class RimLine {
  public:
   // False if the line leaves the image or sees no bright background.
-  bool Build(const std::vector<cv::Mat>& frames, const std::vector<double>& range,
+  bool Build(const std::vector<cv::Mat>& frames, const std::vector<double>& range, double black,
              const Ellipse& guess, int k, const MirrorRimOptions& o) {
     o_ = &o;
+    black_ = black;
+    tau_.clear();
+    for (double v : range) tau_.push_back(o.robust_rel * v);
     p0_ = guess.PointAt(2 * std::numbers::pi * k / o.rays);
     normal_ = (guess.Conic() * Eigen::Vector3d(p0_.x(), p0_.y(), 1)).head<2>().normalized().eval();
     const Eigen::Vector2d perp(-normal_.y(), normal_.x());
@@ -130,16 +137,17 @@ class RimLine {
     return bright && pixels_.size() >= 3;
   }
 
-  // The mean squared residual of the rim at t0 with spread C and reflectance r (r < 0: the best
-  // r for this line, returned in `best_r`); infinity when fewer than 3 pixels are fitted.
-  double Cost(double t0, double spread, double r, double* best_r = nullptr) const {
-    double syy = 0, sxy = 0, sxx = 0;  // of y = value - outside part and x = inside part
+  // The mean cost (squares, or Cauchy of scale tau_ in image units) of the band's pixels within
+  // [t0 - fit_inside_px, t0 + fit_outside_px] for the rim at t0 with spread C and reflectance r.
+  double Cost(double t0, double spread, double r) const {
+    double sum = 0;
     int count = 0;
     const double clean = t0 + o_->clean_outside_px;
     const double inv_s = 1.0 / pixels_[0].sub_t.size();
     for (const Pixel& p : pixels_) {
       if (p.t < t0 - o_->fit_inside_px || p.t > t0 + o_->fit_outside_px) continue;
-      for (const PixelFrame& pf : p.frames) {
+      for (size_t f = 0; f < p.frames.size(); ++f) {
+        const PixelFrame& pf = p.frames[f];
         double a, b;
         Extrapolation(pf, clean, t0, &a, &b);
         auto background = [&](double t) { return t >= clean ? Table(pf, t) : a + b * (t - t0); };
@@ -148,18 +156,15 @@ class RimLine {
           if (ts >= t0) {
             out += background(ts);
           } else {
-            in += background(t0 + spread * std::sqrt(t0 - ts));
+            in += black_ + r * (background(t0 + spread * std::sqrt(t0 - ts)) - black_);
           }
         }
-        const double y = pf.value - out * inv_s, x = in * inv_s;
-        syy += y * y, sxy += x * y, sxx += x * x;
+        const double e = pf.value - (out + in) * inv_s;
+        sum += tau_[f] > 0 ? tau_[f] * tau_[f] * std::log1p(e * e / (tau_[f] * tau_[f])) : e * e;
         ++count;
       }
     }
-    if (count < 3 * frames_) return std::numeric_limits<double>::infinity();
-    if (r < 0) r = sxx > 0 ? std::clamp(sxy / sxx, kMinReflectance, 1.0) : 1.0;
-    if (best_r) *best_r = r;
-    return (syy - 2 * r * sxy + r * r * sxx) / count;
+    return count >= 3 * frames_ ? sum / count : std::numeric_limits<double>::infinity();
   }
 
   Eigen::Vector2d Point(double offset_px) const { return p0_ + normal_ * offset_px; }
@@ -208,6 +213,8 @@ class RimLine {
   Eigen::Vector2d p0_, normal_;
   int frames_ = 0;
   double start_ = 0;
+  double black_ = 0;         // the black level, image units
+  std::vector<double> tau_;  // per frame: the robust loss scale, image units
   std::vector<Pixel> pixels_;
 };
 
@@ -279,7 +286,7 @@ MirrorRimResult FindMirrorRim(const std::vector<cv::Mat>& frames, const Ellipse&
   std::vector<RimLine> lines(options.rays);
   std::vector<int> valid;
   for (int k = 0; k < options.rays; ++k) {
-    if (lines[k].Build(frames, range, guess, k, options)) valid.push_back(k);
+    if (lines[k].Build(frames, range, options.black_level, guess, k, options)) valid.push_back(k);
   }
   MirrorRimResult result;
   result.reflectance = options.reflectance;
@@ -308,6 +315,10 @@ MirrorRimResult FindMirrorRim(const std::vector<cv::Mat>& frames, const Ellipse&
   for (int k : valid) fits[k] = FitLine(lines[k], spreads, result.reflectance, options);
   for (int k : valid) {
     if (!std::isfinite(fits[k].cost)) continue;
+    const double side =
+        std::min(lines[k].Cost(fits[k].offset - kSharpnessPx, fits[k].spread, result.reflectance),
+                 lines[k].Cost(fits[k].offset + kSharpnessPx, fits[k].spread, result.reflectance));
+    if (!(side >= kMinSharpness * fits[k].cost)) continue;  // not a clear minimum
     MirrorRimPoint p;
     p.offset_px = fits[k].offset;
     p.point_px = lines[k].Point(p.offset_px);

@@ -36,6 +36,9 @@ struct MirrorRimOptions {
   double reach_px = 40;           // farthest background reflected near the rim, pixels
   double max_spread_px = 30;      // largest C (background distance reflected at δ = 1 px), px
   int spreads = 12;               // log-spaced C values from 1 px to max_spread_px (plus C = 0)
+  double black_level = 0;         // image value of no light (the reflection scales above it)
+  double robust_rel = 0;          // > 0: Cauchy loss of this scale (x frame range) on each
+                                  // pixel residual; 0: least squares
   double reflectance = 0;         // R in (0, 1]; 0: estimated (one value for the sphere)
   int subsamples = 4;             // per pixel axis, for the mean over a pixel's square
 

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <opencv2/core.hpp>
 
+#include "calibration/sphere_calibration.h"
 #include "pif/util/random.h"
 
 namespace pif {
@@ -29,7 +30,10 @@ struct MirrorScene {
 
   double Spread(double phi) const { return 9 + 6 * std::cos(phi - 0.4); }
 
-  static double Background(int f, const Eigen::Vector2d& q) {
+  bool plain = false;  // a smooth background (a gentle gradient per frame) instead
+
+  double Background(int f, const Eigen::Vector2d& q) const {
+    if (plain) return 0.3 + 0.05 * f + 0.002 * (std::cos(f) * q.x() + std::sin(f) * q.y());
     const double stripes =
         0.35 + 0.12 * std::sin(0.31 * q.x() + f) * std::cos(0.23 * q.y() - 0.7 * f);
     const double a = 1.1 * f;  // a soft shadow edge, moving with the frame
@@ -113,6 +117,22 @@ TEST(MirrorRim, GivenReflectance) {
   const MirrorRimResult r = FindMirrorRim(scene.Render(4, &rng), scene.Guess(), options);
   Check(scene, r);
   EXPECT_EQ(r.reflectance, 0.6);
+}
+
+// The hook in CollectSphereEdges: a mirror's outline becomes the ellipse of its fitted rim.
+TEST(MirrorRim, CollectSphereEdgesUsesTheRim) {
+  Rng rng(13);
+  MirrorScene scene;
+  scene.plain = true;
+  SphereCalibrationOptions options;
+  options.mirror_rim = true;
+  options.rim.reflectance = scene.reflectance;
+  Ellipse e = scene.Guess();
+  const std::vector<Eigen::Vector2d> pts =
+      CollectSphereEdges(scene.Render(4, &rng), options, &e, RigSphereKind::kMirror);
+  EXPECT_GT(pts.size(), 250u);
+  EXPECT_LT((e.center_px - scene.centre).norm(), kCentreTol);
+  EXPECT_NEAR(0.5 * (e.semi_major_px + e.semi_minor_px), scene.radius, kRadiusTol);
 }
 
 TEST(MirrorRim, RejectsBadInput) {
