@@ -13,3 +13,5 @@ pif_add_test(calibration mirror_rim SRCS mirror_rim_test.cc DEPS pif_calibration
 pif_add_test(calibration board SRCS board_test.cc DEPS pif_calibration_testing)
 pif_add_test(calibration rig SRCS rig_test.cc DEPS pif_calibration_testing)
 pif_add_test(calibration radiometry SRCS radiometry_test.cc DEPS pif_calibration_testing)
+pif_add_test(calibration limb_edge SRCS limb_edge_test.cc DEPS pif_calibration)
+pif_add_test(calibration charuco SRCS charuco_test.cc DEPS pif_calibration pif_synth)
