@@ -134,8 +134,13 @@ void PrintEdgeOffsets(const SceneTruth& truth, const std::vector<int>& match,
     const SphereTruth& t = truth.spheres[match[k]];
     const Ellipse te = *FitEllipseDirect(t.silhouette_px);
     Ellipse e = guesses[k].outline_px;
+    SphereCalibrationOptions debug_options;
+    if (std::getenv("PIF_CAL_BENCH_RIM")) {
+      debug_options.mirror_rim = true;
+      debug_options.rim.reflectance = std::atof(std::getenv("PIF_CAL_BENCH_RIM"));
+    }
     const std::vector<Eigen::Vector2d> pts =
-        CollectSphereEdges(frames, SphereCalibrationOptions(), &e, guesses[k].kind);
+        CollectSphereEdges(frames, debug_options, &e, guesses[k].kind);
     std::vector<double> sum(24, 0);
     std::vector<int> n(24, 0);
     for (const Eigen::Vector2d& p : pts) {
@@ -366,6 +371,16 @@ class BenchCalibrationCommand : public Command {
                           &cal_board);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit (board plane): " + st.message());
     const Errors e_board = Measure(truth, match, cal_board);
+    // The mirror's rim fitted with its reflection model (FindMirrorRim), its reflectance given
+    // (the synth material's), with and without the board plane.
+    SphereCalibrationOptions rim_options;
+    rim_options.mirror_rim = true;
+    rim_options.rim.reflectance = MaterialOfKind(SphereKind::kMirror).mirror;
+    SphereCalibration cal_rim, cal_rim_board;
+    st = CalibrateSpheres(true_cam, frames, guesses, rim_options, std::nullopt, &cal_rim);
+    if (st.ok())
+      st = CalibrateSpheres(true_cam, frames, guesses, rim_options, board_plane, &cal_rim_board);
+    if (!st.ok()) return Status(st.code(), "bench: sphere fit (mirror rim): " + st.message());
     j["spheres"] = Json::array();
     for (size_t k = 0; k < cal.spheres.size(); ++k) {
       const SphereTruth& t = truth.spheres[match[k]];
@@ -381,6 +396,14 @@ class BenchCalibrationCommand : public Command {
             (cal_board.spheres[k].ellipse.center_px - t.ellipse.center_px).norm()},
            {"center_mm_err_board_plane",
             (cal_board.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
+           {"center_px_err_mirror_rim",
+            (cal_rim.spheres[k].ellipse.center_px - t.ellipse.center_px).norm()},
+           {"center_mm_err_mirror_rim",
+            (cal_rim.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
+           {"center_px_err_board_plane_mirror_rim",
+            (cal_rim_board.spheres[k].ellipse.center_px - t.ellipse.center_px).norm()},
+           {"center_mm_err_board_plane_mirror_rim",
+            (cal_rim_board.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
            {"radius_mm_board_plane", cal_board.spheres[k].radius * 1e3},
            {"radius_mm", rs.radius * 1e3},
            {"true_radius_mm", t.radius * 1e3},
@@ -467,7 +490,8 @@ class BenchCalibrationCommand : public Command {
         "*_board_plane: the plane from a chessboard lying on the table (PnP, true camera), held "
         "fixed; *_radii_known: every radius given (the plane from the non-mirror spheres, the "
         "mirror's "
-        "outline erosion solved)";
+        "outline erosion solved); *_mirror_rim: the mirror's rim fitted with its reflection model "
+        "(FindMirrorRim), its reflectance given";
     if (options_.json) {
       ctx.out << j.dump(2) << "\n";
     } else {

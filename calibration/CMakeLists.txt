@@ -5,6 +5,7 @@ pif_add_library(pif_calibration
     camera.cc
     image_io.cc
     limb_edge.cc
+    mirror_rim.cc
     radiometry.cc
     rig.cc
     robust_outline.cc
