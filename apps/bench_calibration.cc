@@ -489,9 +489,10 @@ class BenchCalibrationCommand : public Command {
         "table plane of the others; *_calibrated_camera use the board calibration; "
         "*_board_plane: the plane from a chessboard lying on the table (PnP, true camera), held "
         "fixed; *_radii_known: every radius given (the plane from the non-mirror spheres, the "
-        "mirror's "
-        "outline erosion solved); *_mirror_rim: the mirror's rim fitted with its reflection model "
-        "(FindMirrorRim), its reflectance given";
+        "mirror's outline erosion solved); spheres[].*_mirror_rim: the mirror's rim from "
+        "calibration/mirror_rim with its reflectance given (off by default); *_charuco: the "
+        "camera from ChArUco views (some partly out of view); PIF_CAL_BENCH_DEBUG=1 prints "
+        "each sphere's edge offsets from the true silhouette per 15-degree sector";
     if (options_.json) {
       ctx.out << j.dump(2) << "\n";
     } else {
