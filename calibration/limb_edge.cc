@@ -159,10 +159,6 @@ double FitAt(const LimbProfileBasis& basis, const std::vector<double>& u_px,
   return std::isfinite(rss) ? rss : std::numeric_limits<double>::infinity();
 }
 
-}  // namespace
-
-namespace {
-
 // The grid search and parabola of one model (with or without the sqrt term); the fit and its
 // residual sum of squares.
 std::optional<std::pair<LimbFit, double>> SearchRim(const LimbProfileBasis& basis,

@@ -1,12 +1,13 @@
 #pragma once
 // The limb of a shaded sphere located by a model of its intensity profile across the rim, not by
-// the peak of a derivative. At distance d inside the rim a sphere's normal turns as sqrt(d), so any
-// smooth shading of the normal reads a + b sqrt(d) + c d there; the background outside is e + f t.
-// The pixels along each search line are fitted, each the model integrated over its square (the
-// pixel footprint projected on the line), per frame, with the rim offset found by a grid search
-// over the linear least-squares fits (variable projection). Clipped pixels are left out. A
-// derivative peak is pulled by the shading ramp inside the rim (up to a pixel on a matte sphere's
-// dark side) and by clipping (towards the dark side); this model is not.
+// the peak of a derivative. At distance d inside the rim a sphere's normal turns as sqrt(d), so a
+// smooth shading of the normal reads a + b sqrt(d) there (the limb model); a dark, flat sphere
+// reads a + c d (the step model); the background outside is e + f t. The pixels along each search
+// line are fitted, each the model integrated over its square (the pixel footprint projected on the
+// line), per frame, with the rim offset found by a grid search over the linear least-squares fits
+// (variable projection). Clipped pixels are left out. A derivative peak is pulled by the shading
+// ramp inside the rim (up to a pixel on a matte sphere's dark side) and by clipping (towards the
+// dark side); this model is not.
 
 #include <Eigen/Core>
 #include <array>
@@ -40,10 +41,9 @@ struct LimbEdgeOptions {
   bool Check(std::string* why) const;
 };
 
-// The pixel footprint projected on a line at angle `normal_angle_rad` to the image x axis,
-// box(|cos|)
-// * box(|sin|) (exact for a straight rim across a square pixel), applied to the five basis
-// functions of the model, tabulated against u = t - rim (pixels, outward positive).
+// The pixel footprint projected on a line at angle `normal_angle_rad` to the image x axis, the
+// trapezoid box(|cos|) * box(|sin|) (exact for a straight rim across a square pixel), applied to
+// the five basis functions of the model, tabulated against u = t - rim (pixels, outward positive).
 class LimbProfileBasis {
  public:
   static constexpr int kTerms = 5;  // inside step, inside sqrt, inside ramp, outside step, ramp
