@@ -190,14 +190,7 @@ Json CharucoCalibration(const SceneTruth& truth, const Camera& true_cam, int vie
   spec.cols = 9, spec.rows = 6, spec.square_m = 0.025, spec.marker_m = 0.018;
   constexpr double kTexelsPerM = 8000;
   const cv::Mat drawn = DrawCharuco(spec, kTexelsPerM);
-  TexturedBoard printed;
-  printed.texels_per_m = kTexelsPerM;
-  printed.albedo = PlanarImage(drawn.cols, drawn.rows, 1);
-  for (int y = 0; y < drawn.rows; ++y) {
-    for (int x = 0; x < drawn.cols; ++x) {
-      printed.albedo.at(x, y, 0) = 0.05f + 0.8f * drawn.at<uint8_t>(y, x) / 255.0f;
-    }
-  }
+  const TexturedBoard printed = TexturedBoardFromPrint(drawn, kTexelsPerM);
   const std::vector<Eigen::Vector3d> object = spec.ObjectPoints();
   Rng rng(seed * 6007 + 5);
   std::vector<BoardObservation> seen;

@@ -7,6 +7,8 @@
 #include <opencv2/core.hpp>
 #include <stdexcept>
 
+#include "calibration/sphere_fit.h"
+
 namespace pif {
 
 bool MirrorRimOptions::Check(std::string* why) const {
@@ -43,24 +45,10 @@ constexpr double kMinRelLevel = 0.03;   // a line needs a background this bright
 constexpr double kSharpnessPx = 0.5;    // a line's rim must cost kMinSharpness times less than
 constexpr double kMinSharpness = 1.2;   // the rim this far to either side (else it is dropped)
 constexpr int kDescentIterations = 16;  // of the per-line refinement after the grid
-constexpr double kMinReflectance = 0.05;
-constexpr double kMinGridReflectance = 0.5;  // the estimated reflectance's grid: [this, 1]...
-constexpr double kReflectanceStep = 0.05;    // ...in these steps
-constexpr size_t kReflectanceLineStride =
-    4;  // every this many lines estimate it  // the estimated reflectance is clamped to [this, 1]
-
-// Bilinear sample of a CV_32F image; false outside.
-bool Bilinear(const cv::Mat& img, double x, double y, double* v) {
-  if (!(x >= 0 && y >= 0 && x <= img.cols - 1 && y <= img.rows - 1)) return false;
-  const int x0 = std::min(static_cast<int>(x), img.cols - 2);
-  const int y0 = std::min(static_cast<int>(y), img.rows - 2);
-  const double fx = x - x0, fy = y - y0;
-  const float* r0 = img.ptr<float>(y0);
-  const float* r1 = img.ptr<float>(y0 + 1);
-  *v =
-      (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
-  return true;
-}
+constexpr double kMinReflectance = 0.05;      // the estimated reflectance is clamped to [this, 1]
+constexpr double kMinGridReflectance = 0.5;   // the estimated reflectance's grid: [this, 1]...
+constexpr double kReflectanceStep = 0.05;     // ...in these steps
+constexpr size_t kReflectanceLineStride = 4;  // it is estimated on every this many lines
 
 // One search line: the pixels of a band around it over all frames, each with the background
 // along its own radial line (what its part inside the rim reflects).
@@ -120,7 +108,7 @@ class RimLine {
           for (int j = 0; j <= n; ++j) {
             const Eigen::Vector2d b = centre + dir * (rho + start_ + j * kTableStepPx);
             double v;
-            if (!Bilinear(frames[f], b.x(), b.y(), &v)) break;
+            if (!SampleBilinear(frames[f], b.x(), b.y(), &v)) break;
             pf.table.push_back(static_cast<float>(v));
           }
           if (start_ + pf.table.size() * kTableStepPx < needed) return false;

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <opencv2/core/mat.hpp>
 #include <vector>
 
 #include "pif/image.h"
@@ -49,6 +50,11 @@ struct TexturedBoard {
   double background = 0.3;      // radiance where the board is not
   int supersample = 4;          // samples per pixel side (anti-aliasing)
 };
+
+// A textured board from an 8-bit print (e.g. calibration's DrawCharuco): grey level g becomes the
+// albedo black + (white - black) g / 255.
+TexturedBoard TexturedBoardFromPrint(const cv::Mat& print8, double texels_per_m,
+                                     double black = 0.05, double white = 0.85);
 
 // Renders a textured board seen by `camera` at pose cam_from_board: 1 plane of radiance (albedo
 // under unit light).

@@ -117,15 +117,7 @@ TEST(CalibrateCli, CharucoViewsCalibrateTheCamera) {
   BoardSpec spec;
   spec.type = BoardType::kCharuco;
   spec.square_m = 0.025, spec.marker_m = 0.01875;  // the CLI's default marker: 0.75 square
-  const cv::Mat drawn = DrawCharuco(spec, 8000);
-  TexturedBoard printed;
-  printed.texels_per_m = 8000;
-  printed.albedo = PlanarImage(drawn.cols, drawn.rows, 1);
-  for (int y = 0; y < drawn.rows; ++y) {
-    for (int x = 0; x < drawn.cols; ++x) {
-      printed.albedo.at(x, y, 0) = 0.05f + 0.8f * drawn.at<uint8_t>(y, x) / 255.0f;
-    }
-  }
+  const TexturedBoard printed = TexturedBoardFromPrint(DrawCharuco(spec, 8000), 8000);
   const CameraModel camera = DefaultScene().camera;
   Rng rng(41);
   std::vector<std::string> args = {"calibrate",    "camera",  "--rig",  dir + "/rig.json",

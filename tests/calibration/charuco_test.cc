@@ -41,16 +41,7 @@ Camera FromModel(const CameraModel& m) {
 }
 
 TexturedBoard PrintedBoard(const BoardSpec& spec) {
-  const cv::Mat drawn = DrawCharuco(spec, kTexelsPerM);
-  TexturedBoard t;
-  t.texels_per_m = kTexelsPerM;
-  t.albedo = PlanarImage(drawn.cols, drawn.rows, 1);
-  for (int y = 0; y < drawn.rows; ++y) {
-    for (int x = 0; x < drawn.cols; ++x) {
-      t.albedo.at(x, y, 0) = 0.05f + 0.8f * drawn.at<uint8_t>(y, x) / 255.0f;
-    }
-  }
-  return t;
+  return TexturedBoardFromPrint(DrawCharuco(spec, kTexelsPerM), kTexelsPerM);
 }
 
 cv::Mat ToGray8(const PlanarImage& radiance, double noise, Rng* rng) {
