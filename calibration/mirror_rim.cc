@@ -45,7 +45,6 @@ constexpr double kMinRelLevel = 0.03;   // a line needs a background this bright
 constexpr double kSharpnessPx = 0.5;    // a line's rim must cost kMinSharpness times less than
 constexpr double kMinSharpness = 1.2;   // the rim this far to either side (else it is dropped)
 constexpr int kDescentIterations = 16;  // of the per-line refinement after the grid
-constexpr double kMinReflectance = 0.05;      // the estimated reflectance is clamped to [this, 1]
 constexpr double kMinGridReflectance = 0.5;   // the estimated reflectance's grid: [this, 1]...
 constexpr double kReflectanceStep = 0.05;     // ...in these steps
 constexpr size_t kReflectanceLineStride = 4;  // it is estimated on every this many lines
