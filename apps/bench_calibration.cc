@@ -378,25 +378,25 @@ class BenchCalibrationCommand : public Command {
     for (size_t k = 0; k < cal.spheres.size(); ++k) {
       const SphereTruth& t = truth.spheres[match[k]];
       const RigSphere& rs = cal.spheres[k];
+      // The centre's image and 3-D errors of sphere k in one calibration.
+      const auto px_err = [&](const SphereCalibration& c) {
+        return (c.spheres[k].ellipse.center_px - t.ellipse.center_px).norm();
+      };
+      const auto mm_err = [&](const SphereCalibration& c) {
+        return (c.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3;
+      };
       j["spheres"].push_back(
           {{"truth", t.name},
            {"kind", RigSphereKindName(rs.kind)},
-           {"center_px_err", (rs.ellipse.center_px - t.ellipse.center_px).norm()},
-           {"center_mm_err", (rs.center_in_cam - t.center_in_cam).norm() * 1e3},
-           {"center_mm_err_radii_known",
-            (cal_known.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
-           {"center_px_err_board_plane",
-            (cal_board.spheres[k].ellipse.center_px - t.ellipse.center_px).norm()},
-           {"center_mm_err_board_plane",
-            (cal_board.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
-           {"center_px_err_mirror_rim",
-            (cal_rim.spheres[k].ellipse.center_px - t.ellipse.center_px).norm()},
-           {"center_mm_err_mirror_rim",
-            (cal_rim.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
-           {"center_px_err_board_plane_mirror_rim",
-            (cal_rim_board.spheres[k].ellipse.center_px - t.ellipse.center_px).norm()},
-           {"center_mm_err_board_plane_mirror_rim",
-            (cal_rim_board.spheres[k].center_in_cam - t.center_in_cam).norm() * 1e3},
+           {"center_px_err", px_err(cal)},
+           {"center_mm_err", mm_err(cal)},
+           {"center_mm_err_radii_known", mm_err(cal_known)},
+           {"center_px_err_board_plane", px_err(cal_board)},
+           {"center_mm_err_board_plane", mm_err(cal_board)},
+           {"center_px_err_mirror_rim", px_err(cal_rim)},
+           {"center_mm_err_mirror_rim", mm_err(cal_rim)},
+           {"center_px_err_board_plane_mirror_rim", px_err(cal_rim_board)},
+           {"center_mm_err_board_plane_mirror_rim", mm_err(cal_rim_board)},
            {"radius_mm_board_plane", cal_board.spheres[k].radius * 1e3},
            {"radius_mm", rs.radius * 1e3},
            {"true_radius_mm", t.radius * 1e3},

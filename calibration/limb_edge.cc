@@ -257,33 +257,48 @@ double SignedDistance(const Eigen::Matrix3d& conic, const Eigen::Vector2d& p) {
   return (value(p).first < 0 ? -1 : 1) * (p - q).norm();
 }
 
-// The pixels of search line (p0, normal) in one frame: their signed distances from the outline and
-// values; clipped pixels left out. False when the band leaves the image.
-bool LinePixels(const cv::Mat& frame, const Eigen::Matrix3d& conic, const Eigen::Vector2d& p0,
-                const Eigen::Vector2d& normal, const LimbEdgeOptions& o, std::vector<double>* u_px,
-                std::vector<double>* value) {
-  u_px->clear(), value->clear();
+// A pixel of a search line's band and its signed distance from the outline (pixels).
+struct BandPixel {
+  int x, y;
+  double u_px;
+};
+
+// The band of search line (p0, normal): the pixels within the options' reach of it, with their
+// signed distances from the outline (the same in every frame). False when it leaves the image.
+bool LineBand(const cv::Size& size, const Eigen::Matrix3d& conic, const Eigen::Vector2d& p0,
+              const Eigen::Vector2d& normal, const LimbEdgeOptions& o,
+              std::vector<BandPixel>* band) {
+  band->clear();
   const Eigen::Vector2d across(-normal.y(), normal.x());
   const double reach = std::max(o.inside_px, o.outside_px) + o.band_px;
   const int x0 = static_cast<int>(std::floor(p0.x() - reach)),
             x1 = static_cast<int>(p0.x() + reach) + 1;
   const int y0 = static_cast<int>(std::floor(p0.y() - reach)),
             y1 = static_cast<int>(p0.y() + reach) + 1;
-  if (x0 < 0 || y0 < 0 || x1 >= frame.cols || y1 >= frame.rows) return false;
+  if (x0 < 0 || y0 < 0 || x1 >= size.width || y1 >= size.height) return false;
   for (int y = y0; y <= y1; ++y) {
-    const float* row = frame.ptr<float>(y);
     for (int x = x0; x <= x1; ++x) {
       const Eigen::Vector2d d = Eigen::Vector2d(x, y) - p0;
       const double along = d.dot(normal);
       if (along < -o.inside_px || along > o.outside_px || std::abs(d.dot(across)) > o.band_px) {
         continue;
       }
-      if (!(row[x] < o.saturated)) continue;
-      u_px->push_back(SignedDistance(conic, Eigen::Vector2d(x, y)));
-      value->push_back(row[x]);
+      band->push_back({x, y, SignedDistance(conic, Eigen::Vector2d(x, y))});
     }
   }
   return true;
+}
+
+// One frame's values on a band, clipped pixels left out.
+void BandValues(const cv::Mat& frame, const std::vector<BandPixel>& band, double saturated,
+                std::vector<double>* u_px, std::vector<double>* value) {
+  u_px->clear(), value->clear();
+  for (const BandPixel& b : band) {
+    const float v = frame.at<float>(b.y, b.x);
+    if (!(v < saturated)) continue;
+    u_px->push_back(b.u_px);
+    value->push_back(v);
+  }
 }
 
 }  // namespace
@@ -325,6 +340,9 @@ std::vector<LimbEdgePoint> FindLimbEdges(const std::vector<cv::Mat>& frames, con
   std::vector<std::vector<FrameRim>> lines(options.rays);
   std::vector<Eigen::Vector2d> origin(options.rays), normal(options.rays);
   std::vector<double> u_px, value, line_steps;
+  std::vector<BandPixel> band;
+  const int stride =
+      std::max<int>(1, (frames.size() + options.max_frames - 1) / options.max_frames);
   for (int k = 0; k < options.rays; ++k) {
     const Eigen::Vector2d p0 = outline.PointAt(2 * std::numbers::pi * k / options.rays);
     const Eigen::Vector2d n = (conic * Eigen::Vector3d(p0.x(), p0.y(), 1)).head<2>().normalized();
@@ -332,10 +350,9 @@ std::vector<LimbEdgePoint> FindLimbEdges(const std::vector<cv::Mat>& frames, con
     const int bin = AngleBin(std::atan2(n.y(), n.x()));
     if (!bases[bin]) bases[bin].emplace(BinCentre(bin));
     double strongest = 0;
-    const int stride =
-        std::max<int>(1, (frames.size() + options.max_frames - 1) / options.max_frames);
+    if (frames.empty() || !LineBand(frames[0].size(), conic, p0, n, options, &band)) continue;
     for (size_t fi = 0; fi < frames.size(); fi += stride) {
-      if (!LinePixels(frames[fi], conic, p0, n, options, &u_px, &value)) break;  // every frame
+      BandValues(frames[fi], band, options.saturated, &u_px, &value);
       if (value.empty() || *std::max_element(value.begin(), value.end()) -
                                    *std::min_element(value.begin(), value.end()) <
                                options.min_step) {
