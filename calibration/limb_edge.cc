@@ -352,6 +352,7 @@ std::vector<LimbEdgePoint> FindLimbEdges(const std::vector<cv::Mat>& frames, con
     double strongest = 0;
     if (frames.empty() || !LineBand(frames[0].size(), conic, p0, n, options, &band)) continue;
     for (size_t fi = 0; fi < frames.size(); fi += stride) {
+      if (frames[fi].size() != frames[0].size()) continue;  // the band is in frame 0's pixels
       BandValues(frames[fi], band, options.saturated, &u_px, &value);
       if (value.empty() || *std::max_element(value.begin(), value.end()) -
                                    *std::min_element(value.begin(), value.end()) <
