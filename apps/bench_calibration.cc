@@ -14,6 +14,7 @@
 #include "apps/command.h"
 #include "calibration/board.h"
 #include "calibration/image_io.h"
+#include "calibration/mirror_reflection.h"
 #include "calibration/sphere_calibration.h"
 #include "calibration/sphere_detect.h"
 #include "calibration/table_plane.h"
@@ -360,14 +361,26 @@ class BenchCalibrationCommand : public Command {
     const std::optional<Plane> board_plane =
         PlaneFromBoardOnTable(true_cam, truth, options_.board_noise, &board_rng);
     if (!board_plane) return Status::Internal("bench: the board on the table was not found");
+    t0 = std::chrono::steady_clock::now();
     st = CalibrateSpheres(true_cam, frames, guesses, SphereCalibrationOptions(), board_plane,
                           &cal_board);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit (board plane): " + st.message());
+    j["sphere_fit_s_board_plane"] = Seconds(t0);
     const Errors e_board = Measure(truth, match, cal_board);
+    // The baseline of the same run: the mirror from its silhouette only (no reflection fit).
+    SphereCalibrationOptions silhouette_only;
+    silhouette_only.mirror_reflection = false;
+    SphereCalibration cal_board_silhouette;
+    t0 = std::chrono::steady_clock::now();
+    st = CalibrateSpheres(true_cam, frames, guesses, silhouette_only, board_plane,
+                          &cal_board_silhouette);
+    if (!st.ok()) return Status(st.code(), "bench: sphere fit (silhouette only): " + st.message());
+    j["sphere_fit_s_board_plane_silhouette_only"] = Seconds(t0);
     // The mirror's rim fitted with its reflection model (FindMirrorRim), its reflectance given
     // (the synth material's), with and without the board plane.
     SphereCalibrationOptions rim_options;
     rim_options.mirror_rim = true;
+    rim_options.mirror_reflection = false;
     rim_options.rim.reflectance = MaterialOfKind(SphereKind::kMirror).mirror;
     SphereCalibration cal_rim, cal_rim_board;
     st = CalibrateSpheres(true_cam, frames, guesses, rim_options, std::nullopt, &cal_rim);
@@ -393,6 +406,13 @@ class BenchCalibrationCommand : public Command {
            {"center_mm_err_radii_known", mm_err(cal_known)},
            {"center_px_err_board_plane", px_err(cal_board)},
            {"center_mm_err_board_plane", mm_err(cal_board)},
+           {"center_px_err_board_plane_silhouette_only", px_err(cal_board_silhouette)},
+           {"center_mm_err_board_plane_silhouette_only", mm_err(cal_board_silhouette)},
+           {"reflection_fit", cal_board.reflection[k].has_value()},
+           {"reflection_std_px",
+            cal_board.reflection[k] ? cal_board.reflection[k]->std_px.head<2>().maxCoeff() : 0.0},
+           {"reflection_reflectance",
+            cal_board.reflection[k] ? cal_board.reflection[k]->reflectance : 0.0},
            {"center_px_err_mirror_rim", px_err(cal_rim)},
            {"center_mm_err_mirror_rim", mm_err(cal_rim)},
            {"center_px_err_board_plane_mirror_rim", px_err(cal_rim_board)},
@@ -482,8 +502,11 @@ class BenchCalibrationCommand : public Command {
         "table plane of the others; *_calibrated_camera use the board calibration; "
         "*_board_plane: the plane from a chessboard lying on the table (PnP, true camera), held "
         "fixed; *_radii_known: every radius given (the plane from the non-mirror spheres, the "
-        "mirror's outline erosion solved); spheres[].*_mirror_rim: the mirror's rim from "
-        "calibration/mirror_rim with its reflectance given (off by default); *_charuco: the "
+        "mirror's outline erosion solved); wherever a plane is known the mirror's outline comes "
+        "from its reflection of the table (calibration/mirror_reflection); spheres[]."
+        "*_silhouette_only: the same run's baseline without it; spheres[].*_mirror_rim: the "
+        "mirror's rim from calibration/mirror_rim with its reflectance given (off by default, no "
+        "reflection fit); *_charuco: the "
         "camera from ChArUco views (some partly out of view); PIF_CAL_BENCH_DEBUG=1 prints "
         "each sphere's edge offsets from the true silhouette per 15-degree sector";
     if (options_.json) {

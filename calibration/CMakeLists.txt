@@ -6,6 +6,7 @@ pif_add_library(pif_calibration
     image_io.cc
     limb_edge.cc
     mirror_rim.cc
+    mirror_reflection.cc
     radiometry.cc
     rig.cc
     robust_outline.cc

@@ -9,7 +9,10 @@
 namespace pif {
 
 bool SphereCalibrationOptions::Check(std::string* why) const {
-  if (!edge.Check(why) || !refine.Check(why) || !limb.Check(why) || !rim.Check(why)) return false;
+  if (!edge.Check(why) || !refine.Check(why) || !limb.Check(why) || !rim.Check(why) ||
+      !reflection.Check(why)) {
+    return false;
+  }
   if (outline_iterations < 1) return *why = "sphere.outline_iterations must be >= 1", false;
   if (!(final_search_px > 0)) return *why = "sphere.final_search_px must be > 0", false;
   if (!(outlier_sampson_px > 0)) return *why = "sphere.outlier_sampson_px must be > 0", false;
@@ -182,6 +185,57 @@ RigSphere OrthographicSphere(const Camera& camera, const Ellipse& e, const Spher
   return s;
 }
 
+// The mirrors' outlines from their reflection of the table on `plane`: for each mirror that
+// fits, its edge points become its fitted silhouette (as many points as it had). Returns true if
+// any mirror changed; a mirror that cannot be fitted keeps its edges, with a note saying why.
+bool OutlineMirrorsByReflection(const Camera& camera, const std::vector<cv::Mat>& frames,
+                                const std::vector<SphereGuess>& guesses,
+                                const SphereCalibrationOptions& options, const Plane& plane,
+                                const std::vector<SphereState>& states,
+                                std::vector<std::vector<Eigen::Vector2d>>* edges,
+                                SphereCalibration* out) {
+  bool changed = false;
+  for (size_t i = 0; i < guesses.size(); ++i) {
+    if (guesses[i].kind != RigSphereKind::kMirror) continue;
+    std::vector<OccludingSphere> others;
+    for (size_t j = 0; j < states.size(); ++j) {
+      if (j != i) others.push_back({states[j].center_in_cam, states[j].radius});
+    }
+    std::string why;
+    const auto fit = FitMirrorByReflection(camera, frames, states[i].center_in_cam,
+                                           states[i].radius, plane, others, options.reflection,
+                                           &why);
+    if (!fit) {
+      if (out->reflection[i]) continue;  // an earlier pass's outline stays
+      out->notes.push_back(Name(i) + " (mirror): outline from its silhouette only; the " +
+                           "reflection fit did not apply: " + why);
+      continue;
+    }
+    (*edges)[i] = SphereSilhouettePoints(camera, fit->center_in_cam, states[i].radius,
+                                         static_cast<int>((*edges)[i].size()));
+    out->reflection[i] = fit;
+    changed = true;
+  }
+  return changed;
+}
+
+// Adds to a sphere's centre covariance the reflection fit's lateral deviation (and, when the
+// plane does not fix its depth, the depth deviation).
+void AddReflectionCovariance(const Camera& camera, const MirrorReflectionFit& fit, double radius,
+                             bool depth_free, Eigen::Matrix3d* cov) {
+  const Eigen::Vector3d c = fit.center_in_cam;
+  const double d = c.norm();
+  const Eigen::Vector3d u = c / d;
+  const Eigen::Vector3d e1 = (Eigen::Vector3d::UnitX() - u.x() * u).normalized();
+  const Eigen::Vector3d e2 = u.cross(e1);
+  const double lateral_m_per_px = d / camera.fx_px;
+  *cov += std::pow(fit.std_px.x() * lateral_m_per_px, 2) * e1 * e1.transpose() +
+          std::pow(fit.std_px.y() * lateral_m_per_px, 2) * e2 * e2.transpose();
+  if (depth_free) {
+    *cov += std::pow(fit.std_px.z() * d * d / (camera.fx_px * radius), 2) * u * u.transpose();
+  }
+}
+
 }  // namespace
 
 Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames,
@@ -221,6 +275,7 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     outlines.push_back(e);
   }
   *out = SphereCalibration();
+  out->reflection.assign(guesses.size(), std::nullopt);
   if (camera.projection == Projection::kOrthographic) {
     for (size_t i = 0; i < guesses.size(); ++i) {
       out->spheres.push_back(OrthographicSphere(camera, outlines[i], guesses[i]));
@@ -279,6 +334,19 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
   if (!out->summary.usable()) {
     return Status::Internal("sphere refinement did not converge: " + out->summary.message);
   }
+  // With the plane, a mirror's outline from its reflection of the table, then all again (twice
+  // when the plane leans on the mirror).
+  const int passes = refine.plane_mode == PlaneMode::kNone ? 0 : plane_without_mirrors ? 1 : 2;
+  for (int pass = 0; options.mirror_reflection && pass < passes; ++pass) {
+    if (!OutlineMirrorsByReflection(camera, frames, guesses, options, plane_state, states, &edges,
+                                    out)) {
+      break;
+    }
+    out->summary = RefineSpheres(camera, edges, refine, &states, &plane_state);
+    if (!out->summary.usable()) {
+      return Status::Internal("sphere refinement did not converge: " + out->summary.message);
+    }
+  }
   for (size_t i = 0; i < states.size(); ++i) {
     RigSphere s;
     s.kind = guesses[i].kind;
@@ -286,6 +354,10 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     s.radius = states[i].radius;
     s.radius_known = states[i].radius_known;
     s.center_cov = states[i].center_cov;
+    if (out->reflection[i]) {
+      const bool depth_fixed = refine.plane_mode != PlaneMode::kNone && states[i].on_plane;
+      AddReflectionCovariance(camera, *out->reflection[i], s.radius, !depth_fixed, &s.center_cov);
+    }
     s.radius_std = states[i].radius_std;
     s.ellipse = SphereImageEllipse(camera.K(), s.center_in_cam, s.radius).value_or(outlines[i]);
     double sum2 = 0;

@@ -352,9 +352,11 @@ void Renderer::TraceEdgePixels() {
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const int id = object(x, y);
+      // A mirror's compressed reflection near its rim would alias at one ray per pixel.
+      const int reach = id >= 0 && materials_[id].mirror >= kStrongMirror ? kMirrorRimPx : 1;
       bool edge = false;
-      for (int dy = -1; dy <= 1 && !edge; ++dy) {
-        for (int dx = -1; dx <= 1 && !edge; ++dx) {
+      for (int dy = -reach; dy <= reach && !edge; ++dy) {
+        for (int dx = -reach; dx <= reach && !edge; ++dx) {
           const int nx = x + dx, ny = y + dy;
           edge = nx >= 0 && ny >= 0 && nx < w && ny < h && object(nx, ny) != id;
         }

@@ -64,8 +64,9 @@ class Renderer {
   Lighting FrameLighting(const LightPath& path, int frame) const;
   // Linear radiance of every pixel (3 planes) under `lighting`: the traced image (equal to
   // TracePixel() at each pixel) plus AddEmitterReflections(). Pixels where the primary rays of the
-  // 3x3 neighbourhood hit different objects (silhouettes) are supersampled (kEdgeSamples rays),
-  // so object outlines are anti-aliased; every other pixel is its centre ray.
+  // 3x3 neighbourhood hit different objects (silhouettes), and a strong mirror's pixels within
+  // kMirrorRimPx of its rim, are supersampled (kEdgeSamples rays), so object outlines are
+  // anti-aliased; every other pixel is its centre ray.
   PlanarImage Render(const Lighting& lighting) const;
   // Radiance under an ideal directional light of unit irradiance towards `dir_in_table`: the true
   // plenoptic function sample for that direction (no ambient, environment, emitter or hand).
@@ -81,6 +82,10 @@ class Renderer {
   bool IsEdgePixel(int x, int y) const;
   // Silhouette pixels are supersampled with this many rays (a 2-D Hammersley point set).
   static constexpr int kEdgeSamples = 64;
+  // Pixels of a strong mirror (reflectance >= kStrongMirror) this close to its rim (Chebyshev
+  // distance, pixels) are supersampled too: the reflection there is compressed many times over.
+  static constexpr int kMirrorRimPx = 4;
+  static constexpr double kStrongMirror = 0.5;
   // Offset of edge sample k from the pixel centre, in [-0.5, 0.5)^2 pixels.
   static Eigen::Vector2d EdgeSampleOffset(int k);
 

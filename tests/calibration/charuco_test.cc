@@ -9,6 +9,7 @@
 #include "calibration/board.h"
 #include "pif/util/random.h"
 #include "synth/board.h"
+#include "synth_camera.h"
 #include "synth/scene.h"
 
 namespace pif {
@@ -32,13 +33,6 @@ BoardSpec Charuco() {
 // The synth camera of the default tabletop (640 x 480, distorted).
 CameraModel SynthCamera() { return DefaultScene().camera; }
 
-Camera FromModel(const CameraModel& m) {
-  Camera c;
-  c.width_px = m.width, c.height_px = m.height;
-  c.fx_px = m.fx, c.fy_px = m.fy, c.cx_px = m.cx, c.cy_px = m.cy;
-  c.distortion = {m.k1, m.k2, m.p1, m.p2, m.k3};
-  return c;
-}
 
 TexturedBoard PrintedBoard(const BoardSpec& spec) {
   return TexturedBoardFromPrint(DrawCharuco(spec, kTexelsPerM), kTexelsPerM);
@@ -74,7 +68,7 @@ TEST(Charuco, DetectsCornersWithIdsAndCalibratesTheCamera) {
   std::string why;
   ASSERT_TRUE(spec.Check(&why)) << why;
   const CameraModel model = SynthCamera();
-  const Camera truth = FromModel(model);
+  const Camera truth = CameraFromSynth(model);
   const TexturedBoard printed = PrintedBoard(spec);
   const std::vector<Eigen::Vector3d> object = spec.ObjectPoints();
   ASSERT_EQ(object.size(), static_cast<size_t>(spec.cols * spec.rows));

@@ -1,0 +1,88 @@
+#pragma once
+// A mirror (chrome) sphere located by predicting its image near the rim from the table it
+// reflects, which the same frames show directly.
+//
+// A mirror's silhouette barely shows: at the rim it reflects what lies just behind it, so the
+// image runs on across the rim, dimmed only by the reflectance R, and the visible edge is
+// wherever that compressed reflection changes (often a pixel inside). Given the camera and the
+// table plane, a hypothesised sphere predicts every pixel near its rim exactly: each point of the
+// pixel's square either misses the sphere and sees the table there, or hits it and reflects a ray
+// that meets the table at a point the camera sees elsewhere in the frame (or the room, which does
+// not change while the light moves). The fit compares these predictions with the pixels over all
+// frames, per pixel about its mean over the frames (what does not change with the light drops
+// out: the room, black level, fixed reflections), with R solved in closed form; the sphere's
+// image centre and size are searched for by a pattern search. The table must reflect much like
+// it looks (near-Lambertian); pixels whose reflection meets another sphere or leaves the image
+// are not used, and a Cauchy weight tames the reflected hand and lamp.
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "calibration/camera.h"
+#include "calibration/sphere_geometry.h"
+
+namespace pif {
+
+// Options of FitMirrorByReflection.
+struct MirrorReflectionOptions {
+  double band_in_px = 3.0;        // pixels whose centre is at most this inside the rim...
+  double band_out_px = 1.5;       // ...or this outside it are predicted (the first guess's rim)
+  double clean_px = 2.0;          // the table is read directly this far beyond the first rim;
+                                  // nearer it is extrapolated along the radial line
+  int subsamples = 8;             // per pixel axis, for the mean over a pixel's square
+  double first_step_px = 0.5;     // first step of the pattern search, pixels
+  double final_step_px = 0.01;    // it stops below this step, pixels
+  double max_shift_px = 2.5;      // the result may move at most this far from the guess, pixels
+  double start_spread_px = 0.8;   // searches also start this far from the guess in x and y
+                                  // (0: from the guess only), pixels...
+  int coarse_subsamples = 4;      // ...with this many subsamples per axis, the best refined
+  double same_minimum_px = 0.3;   // starts settling this close to the result found the same
+                                  // minimum (their spread enters the deviation), pixels
+  int max_rounds = 4;             // searches, each with the band laid around the last result...
+  double settled_px = 0.03;       // ...until one moves the image centre less than this, pixels
+  double cauchy_sigmas = 3.0;     // Cauchy scale, robust (MAD) deviations of the residuals of
+  double scale_outside_px = 0.7;  // the pixels this far outside the first rim (noise only)
+  double clip_level = 0.98;       // pixels reaching this in any frame are not used
+  int min_frames = 3;             // fewer frames than this: no fit (the light must move)
+  int min_pixels = 100;           // fewer usable pixels than this: no fit
+
+  bool Check(std::string* why) const;
+};
+
+// Another sphere of the scene, which hides the table from the camera and from the mirror.
+struct OccludingSphere {
+  Eigen::Vector3d center_in_cam = Eigen::Vector3d::Zero();  // metres
+  double radius = 0;                                        // metres
+};
+
+// The mirror found by FitMirrorByReflection.
+struct MirrorReflectionFit {
+  Eigen::Vector3d center_in_cam = Eigen::Vector3d::Zero();  // metres (radius as given)
+  Eigen::Vector3d std_px = Eigen::Vector3d::Zero();  // std of the image centre (x, y) and of the
+                                                     // apparent radius, pixels: the larger of
+                                                     // the cost's curvature and the starts'
+                                                     // spread
+  double reflectance = 0;                            // R fitted
+  double rms = 0;     // weighted residual RMS, image units
+  int pixels = 0;     // pixels used
+  int evaluations = 0;  // predictions made by the searches
+  int rounds = 0;       // searches run
+  double mean_cost = 0;  // robust cost per pixel and frame of the last search
+  double shift_px = 0;  // how far the image centre moved from the guess, pixels
+};
+
+// Fits the mirror sphere of radius `radius` (metres) near `guess_center_in_cam` in `frames`
+// (CV_32FC1, linear up to an offset, one static camera, the light moving), with the table
+// `plane` and the `others` spheres. nullopt with `why` when the frames cannot say (too few
+// frames or usable pixels, no variation, no minimum within max_shift_px). Throws
+// std::invalid_argument for bad options or frame types.
+std::optional<MirrorReflectionFit> FitMirrorByReflection(
+    const Camera& camera, const std::vector<cv::Mat>& frames,
+    const Eigen::Vector3d& guess_center_in_cam, double radius, const Plane& plane,
+    const std::vector<OccludingSphere>& others, const MirrorReflectionOptions& options,
+    std::string* why);
+
+}  // namespace pif

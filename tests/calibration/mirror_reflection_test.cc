@@ -1,0 +1,126 @@
+#include "calibration/mirror_reflection.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include "calibration/image_io.h"
+#include "calibration/sphere_fit.h"
+#include "synth/synthetic_source.h"
+#include "synth/truth.h"
+#include "synth_camera.h"
+
+namespace pif {
+namespace {
+
+// The target for a sphere's image centre. The bench measures 0.03-0.09 px on the full
+// default scene (seeds 1-3, board plane); this scene has the mirror alone on the table.
+constexpr double kCentreTolPx = 0.1;
+// How far the fit may leave the true apparent radius: 0.1 px is ~2 mm of depth at 0.6 m, which
+// the table plane then fixes in CalibrateSpheres.
+constexpr double kRadiusTolPx = 0.1;
+constexpr int kFrames = 8;    // calibration frames, the light moving between them
+constexpr int kStride = 60;   // light path frames between two of them (2 s at 30 fps)
+
+// The default tabletop with its mirror sphere alone: frames, truth, the table plane in camera
+// coordinates.
+struct MirrorCapture {
+  std::vector<cv::Mat> frames;
+  SceneTruth truth;
+  Camera camera;
+  Plane plane;
+  SphereTruth mirror;
+};
+
+const MirrorCapture& Capture() {
+  static const MirrorCapture c = [] {
+    Scene scene = DefaultScene();
+    std::vector<SphereObject> mirrors;
+    for (const SphereObject& s : scene.spheres)
+      if (s.kind == SphereKind::kMirror) mirrors.push_back(s);
+    scene.spheres = mirrors;
+    scene.boxes.clear();
+    scene.reliefs.clear();
+    SyntheticCapture capture(scene, kFrames * kStride, 11);
+    MirrorCapture out;
+    for (int i = 0; i < kFrames; ++i) out.frames.push_back(FrameToGray(capture.RenderFrame(i * kStride)));
+    out.truth = ComputeSceneTruth(capture.renderer());
+    out.camera = CameraFromSynth(out.truth.camera);
+    out.plane.normal_in_cam = scene.cam_from_table.linear().col(2);
+    out.plane.distance = -out.plane.normal_in_cam.dot(scene.cam_from_table.translation());
+    out.mirror = out.truth.spheres.at(0);
+    return out;
+  }();
+  return c;
+}
+
+// The image centre of a sphere's silhouette (an ellipse fitted to it).
+Eigen::Vector2d OutlineCentre(const Camera& camera, const Eigen::Vector3d& c, double r) {
+  return FitEllipseDirect(SphereSilhouettePoints(camera, c, r, 72))->center_px;
+}
+
+// A centre moved by (dx, dy) pixels across the view and by dr pixels of apparent radius.
+Eigen::Vector3d Perturbed(const Camera& camera, const SphereTruth& s, double dx, double dy,
+                          double dr) {
+  const double d = s.center_in_cam.norm();
+  const Eigen::Vector3d u = s.center_in_cam / d;
+  const Eigen::Vector3d e1 = (Eigen::Vector3d::UnitX() - u.x() * u).normalized();
+  const Eigen::Vector3d e2 = u.cross(e1);
+  return s.center_in_cam + d / camera.fx_px * (dx * e1 + dy * e2) -
+         d * d / (camera.fx_px * s.radius) * dr * u;
+}
+
+TEST(MirrorReflection, FindsTheMirrorFromAGuessAPixelOff) {
+  const MirrorCapture& c = Capture();
+  const Eigen::Vector3d guess = Perturbed(c.camera, c.mirror, 0.7, -0.6, -0.5);
+  std::string why;
+  const auto fit = FitMirrorByReflection(c.camera, c.frames, guess, c.mirror.radius, c.plane, {},
+                                         MirrorReflectionOptions(), &why);
+  ASSERT_TRUE(fit) << why;
+  const Eigen::Vector2d truth = OutlineCentre(c.camera, c.mirror.center_in_cam, c.mirror.radius);
+  const double err =
+      (OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm();
+  EXPECT_LT(err, kCentreTolPx);
+  const double guess_err = (OutlineCentre(c.camera, guess, c.mirror.radius) - truth).norm();
+  EXPECT_GT(guess_err, 0.8);  // the guess really was off
+  // The apparent radius, through the distance: rho ~ f r / d.
+  const double rho_err = c.camera.fx_px * c.mirror.radius *
+                         std::abs(1 / fit->center_in_cam.norm() - 1 / c.mirror.center_in_cam.norm());
+  EXPECT_LT(rho_err, kRadiusTolPx);
+  EXPECT_NEAR(fit->reflectance, 0.9, 0.1);  // the synth chrome (the table's varnish adds to it)
+  EXPECT_GT(fit->std_px.head<2>().minCoeff(), 0);
+  EXPECT_GT(fit->pixels, 300);
+  RecordProperty("centre_err_px", std::to_string(err));
+}
+
+TEST(MirrorReflection, TooFewFramesOrNoChangeSayWhy) {
+  const MirrorCapture& c = Capture();
+  std::string why;
+  const std::vector<cv::Mat> two(c.frames.begin(), c.frames.begin() + 2);
+  EXPECT_FALSE(FitMirrorByReflection(c.camera, two, c.mirror.center_in_cam, c.mirror.radius,
+                                     c.plane, {}, MirrorReflectionOptions(), &why));
+  EXPECT_NE(why.find("too few frames"), std::string::npos) << why;
+  const std::vector<cv::Mat> still(4, c.frames[0]);
+  EXPECT_FALSE(FitMirrorByReflection(c.camera, still, c.mirror.center_in_cam, c.mirror.radius,
+                                     c.plane, {}, MirrorReflectionOptions(), &why));
+  EXPECT_NE(why.find("does not change"), std::string::npos) << why;
+}
+
+TEST(MirrorReflection, BadOptionsAndFramesThrow) {
+  const MirrorCapture& c = Capture();
+  MirrorReflectionOptions o;
+  o.subsamples = 0;
+  std::string why;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_THROW(FitMirrorByReflection(c.camera, c.frames, c.mirror.center_in_cam, c.mirror.radius,
+                                     c.plane, {}, o, &why),
+               std::invalid_argument);
+  std::vector<cv::Mat> mixed = c.frames;
+  mixed[1] = cv::Mat(10, 10, CV_32FC1, cv::Scalar(0));
+  EXPECT_THROW(FitMirrorByReflection(c.camera, mixed, c.mirror.center_in_cam, c.mirror.radius,
+                                     c.plane, {}, MirrorReflectionOptions(), &why),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pif
