@@ -1,8 +1,8 @@
 #include "calibration/mirror_reflection.h"
 
 #include <algorithm>
-#include <limits>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "calibration/sphere_fit.h"
@@ -85,8 +85,12 @@ class Predictor {
   Predictor(const Camera& camera, const std::vector<cv::Mat>& frames, const Eigen::Vector3d& guess,
             double radius, const Plane& plane, const std::vector<OccludingSphere>& others,
             const MirrorReflectionOptions& o)
-      : camera_(camera), frames_(frames), frame_(guess, radius, camera.fx_px), plane_(plane),
-        others_(others), o_(o) {
+      : camera_(camera),
+        frames_(frames),
+        frame_(guess, radius, camera.fx_px),
+        plane_(plane),
+        others_(others),
+        o_(o) {
     centre_px_ = ProjectToPixel(camera, guess);
     alpha0_ = std::asin(std::min(1.0, radius / guess.norm()));
     rho_px_ = camera.fx_px * std::tan(alpha0_) * 1.2;
@@ -101,7 +105,9 @@ class Predictor {
     return camera_.fx_px * (std::acos(std::clamp(ray.dot(frame_.u0), -1.0, 1.0)) - alpha0_);
   }
 
-  // The tap reading the table at `px`; false if it lies on the mirror or outside the image.
+  // The tap reading the table at `px` (extrapolated within clean_px of the guessed rim, on
+  // either side: a hypothesis may be smaller than the guess); false if it lies deep inside the
+  // guess or outside the image.
   bool MakeTap(const Eigen::Vector2d& px, Tap* tap) const {
     const double w = frames_[0].cols, h = frames_[0].rows;
     const auto inside = [&](const Eigen::Vector2d& p) {
@@ -112,7 +118,7 @@ class Predictor {
     const Eigen::Vector2d radial = px - centre_px_;
     if (radial.norm() < rho_px_ + o_.clean_px + 3) {
       const double d = RimDistancePx(px);
-      if (d < 0) return false;
+      if (d < -o_.clean_px) return false;  // well inside the guess: no table to extrapolate
       if (d < o_.clean_px) {
         const Eigen::Vector2d dir = radial.normalized();
         const Eigen::Vector2d a = px + (o_.clean_px - d) * dir;
@@ -145,8 +151,7 @@ class Predictor {
     }
     const double qn = q.norm();
     const Eigen::Vector3d to_q = q / qn;
-    if (q.z() <= 0 || RayHitsSphere(o, to_q, c, frame_.r, qn * (1 - 1e-9)))
-      return Sees::kUnknown;
+    if (q.z() <= 0 || RayHitsSphere(o, to_q, c, frame_.r, qn * (1 - 1e-9))) return Sees::kUnknown;
     for (const OccludingSphere& other : others_) {
       if (RayHitsSphere(o, to_q, other.center_in_cam, other.radius, qn)) return Sees::kUnknown;
     }
@@ -270,7 +275,8 @@ struct Cost {
 // Subtracts from each row its mean weighted by `w`.
 void CentreRows(const Eigen::MatrixXd& w, Eigen::MatrixXd* x) {
   const Eigen::VectorXd sum_w = w.rowwise().sum().cwiseMax(1e-12);
-  const Eigen::VectorXd mean = (w.array() * x->array()).rowwise().sum().matrix().cwiseQuotient(sum_w);
+  const Eigen::VectorXd mean =
+      (w.array() * x->array()).rowwise().sum().matrix().cwiseQuotient(sum_w);
   x->colwise() -= mean;
 }
 
@@ -363,7 +369,8 @@ std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::M
   double sigma = options.cauchy_sigmas * ResidualScale(a, m);
   if (outside.size() >= 20) {
     Eigen::MatrixXd ao(outside.size(), a.cols()), mo(outside.size(), a.cols());
-    for (size_t k = 0; k < outside.size(); ++k) ao.row(k) = a.row(outside[k]), mo.row(k) = m.row(outside[k]);
+    for (size_t k = 0; k < outside.size(); ++k)
+      ao.row(k) = a.row(outside[k]), mo.row(k) = m.row(outside[k]);
     sigma = options.cauchy_sigmas * ResidualScale(ao, mo);
   }
   const auto cost = [&](const Eigen::Vector3d& p) {
@@ -422,11 +429,13 @@ std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::M
 
 }  // namespace
 
-std::optional<MirrorReflectionFit> FitMirrorByReflection(
-    const Camera& camera, const std::vector<cv::Mat>& frames,
-    const Eigen::Vector3d& guess_center_in_cam, double radius, const Plane& plane,
-    const std::vector<OccludingSphere>& others, const MirrorReflectionOptions& options,
-    std::string* why) {
+std::optional<MirrorReflectionFit> FitMirrorByReflection(const Camera& camera,
+                                                         const std::vector<cv::Mat>& frames,
+                                                         const Eigen::Vector3d& guess_center_in_cam,
+                                                         double radius, const Plane& plane,
+                                                         const std::vector<OccludingSphere>& others,
+                                                         const MirrorReflectionOptions& options,
+                                                         std::string* why) {
   std::string bad;
   if (!options.Check(&bad)) throw std::invalid_argument("FitMirrorByReflection: " + bad);
   for (const cv::Mat& f : frames) {
@@ -448,7 +457,8 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   const auto settle = [&](Eigen::Vector3d centre, const MirrorReflectionOptions& o,
                           double first_step, MirrorReflectionFit* fit) -> bool {
     for (int round = 0; round < o.max_rounds; ++round) {
-      const auto s = SearchAround(camera, frames, centre, radius, plane, others, o, first_step, why);
+      const auto s =
+          SearchAround(camera, frames, centre, radius, plane, others, o, first_step, why);
       if (!s) return false;
       fit->evaluations += s->evaluations;
       centre = s->center_in_cam;

@@ -66,12 +66,12 @@ struct MirrorReflectionFit {
                                                      // the cost's curvature and the starts'
                                                      // spread
   double reflectance = 0;                            // R fitted
-  double rms = 0;     // weighted residual RMS, image units
-  int pixels = 0;     // pixels used
-  int evaluations = 0;  // predictions made by the searches
-  int rounds = 0;       // searches run
+  double rms = 0;                                    // weighted residual RMS, image units
+  int pixels = 0;                                    // pixels used
+  int evaluations = 0;                               // predictions made by the searches
+  int rounds = 0;                                    // searches run
   double mean_cost = 0;  // robust cost per pixel and frame of the last search
-  double shift_px = 0;  // how far the image centre moved from the guess, pixels
+  double shift_px = 0;   // how far the image centre moved from the guess, pixels
 };
 
 // Fits the mirror sphere of radius `radius` (metres) near `guess_center_in_cam` in `frames`
@@ -79,10 +79,12 @@ struct MirrorReflectionFit {
 // `plane` and the `others` spheres. nullopt with `why` when the frames cannot say (too few
 // frames or usable pixels, no variation, no minimum within max_shift_px). Throws
 // std::invalid_argument for bad options or frame types.
-std::optional<MirrorReflectionFit> FitMirrorByReflection(
-    const Camera& camera, const std::vector<cv::Mat>& frames,
-    const Eigen::Vector3d& guess_center_in_cam, double radius, const Plane& plane,
-    const std::vector<OccludingSphere>& others, const MirrorReflectionOptions& options,
-    std::string* why);
+std::optional<MirrorReflectionFit> FitMirrorByReflection(const Camera& camera,
+                                                         const std::vector<cv::Mat>& frames,
+                                                         const Eigen::Vector3d& guess_center_in_cam,
+                                                         double radius, const Plane& plane,
+                                                         const std::vector<OccludingSphere>& others,
+                                                         const MirrorReflectionOptions& options,
+                                                         std::string* why);
 
 }  // namespace pif

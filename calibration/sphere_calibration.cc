@@ -202,9 +202,9 @@ bool OutlineMirrorsByReflection(const Camera& camera, const std::vector<cv::Mat>
       if (j != i) others.push_back({states[j].center_in_cam, states[j].radius});
     }
     std::string why;
-    const auto fit = FitMirrorByReflection(camera, frames, states[i].center_in_cam,
-                                           states[i].radius, plane, others, options.reflection,
-                                           &why);
+    const auto fit =
+        FitMirrorByReflection(camera, frames, states[i].center_in_cam, states[i].radius, plane,
+                              others, options.reflection, &why);
     if (!fit) {
       if (out->reflection[i]) continue;  // an earlier pass's outline stays
       out->notes.push_back(Name(i) + " (mirror): outline from its silhouette only; the " +

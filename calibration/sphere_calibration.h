@@ -37,10 +37,10 @@ struct SphereCalibrationOptions {
                             // (FindMirrorRim) around the visible outline; best with
                             // rim.reflectance given (estimated, it is biased towards 1 on synth)
   MirrorRimOptions rim;     // ...with these options (rays: edge.rays)
-  bool mirror_reflection = true;  // with the table plane known, a mirror's outline from its
-                                  // reflection of the table (FitMirrorByReflection), and the
-                                  // spheres refined again with it
-  MirrorReflectionOptions reflection;  // ...with these options
+  bool mirror_reflection = true;         // with the table plane known, a mirror's outline from its
+                                         // reflection of the table (FitMirrorByReflection), and the
+                                         // spheres refined again with it
+  MirrorReflectionOptions reflection;    // ...with these options
   bool solve_mirror_erosion = true;      // a mirror's depth from the plane when the other spheres
                                          // (>= 3 of known radius) or a board give it
   double candidate_relative_peak = 0.2;  // edge candidates reach this fraction of a line's peak
@@ -69,7 +69,7 @@ struct SphereCalibration {
   std::optional<RigTable> table;
   SphereRefineSummary summary;
   std::vector<std::optional<MirrorReflectionFit>> reflection;  // per sphere: a mirror's
-                                                                // reflection fit, if one was used
+                                                               // reflection fit, if one was used
   std::vector<std::string> notes;  // what the user should know (e.g. a reflection fit skipped)
 };
 

@@ -9,8 +9,8 @@
 #include "calibration/board.h"
 #include "pif/util/random.h"
 #include "synth/board.h"
-#include "synth_camera.h"
 #include "synth/scene.h"
+#include "synth_camera.h"
 
 namespace pif {
 namespace {
@@ -32,7 +32,6 @@ BoardSpec Charuco() {
 
 // The synth camera of the default tabletop (640 x 480, distorted).
 CameraModel SynthCamera() { return DefaultScene().camera; }
-
 
 TexturedBoard PrintedBoard(const BoardSpec& spec) {
   return TexturedBoardFromPrint(DrawCharuco(spec, kTexelsPerM), kTexelsPerM);

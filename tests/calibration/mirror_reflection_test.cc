@@ -19,8 +19,8 @@ constexpr double kCentreTolPx = 0.1;
 // How far the fit may leave the true apparent radius: 0.1 px is ~2 mm of depth at 0.6 m, which
 // the table plane then fixes in CalibrateSpheres.
 constexpr double kRadiusTolPx = 0.1;
-constexpr int kFrames = 8;    // calibration frames, the light moving between them
-constexpr int kStride = 60;   // light path frames between two of them (2 s at 30 fps)
+constexpr int kFrames = 8;   // calibration frames, the light moving between them
+constexpr int kStride = 60;  // light path frames between two of them (2 s at 30 fps)
 
 // The default tabletop with its mirror sphere alone: frames, truth, the table plane in camera
 // coordinates.
@@ -43,7 +43,8 @@ const MirrorCapture& Capture() {
     scene.reliefs.clear();
     SyntheticCapture capture(scene, kFrames * kStride, 11);
     MirrorCapture out;
-    for (int i = 0; i < kFrames; ++i) out.frames.push_back(FrameToGray(capture.RenderFrame(i * kStride)));
+    for (int i = 0; i < kFrames; ++i)
+      out.frames.push_back(FrameToGray(capture.RenderFrame(i * kStride)));
     out.truth = ComputeSceneTruth(capture.renderer());
     out.camera = CameraFromSynth(out.truth.camera);
     out.plane.normal_in_cam = scene.cam_from_table.linear().col(2);
@@ -78,14 +79,14 @@ TEST(MirrorReflection, FindsTheMirrorFromAGuessAPixelOff) {
                                          MirrorReflectionOptions(), &why);
   ASSERT_TRUE(fit) << why;
   const Eigen::Vector2d truth = OutlineCentre(c.camera, c.mirror.center_in_cam, c.mirror.radius);
-  const double err =
-      (OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm();
+  const double err = (OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm();
   EXPECT_LT(err, kCentreTolPx);
   const double guess_err = (OutlineCentre(c.camera, guess, c.mirror.radius) - truth).norm();
   EXPECT_GT(guess_err, 0.8);  // the guess really was off
   // The apparent radius, through the distance: rho ~ f r / d.
-  const double rho_err = c.camera.fx_px * c.mirror.radius *
-                         std::abs(1 / fit->center_in_cam.norm() - 1 / c.mirror.center_in_cam.norm());
+  const double rho_err =
+      c.camera.fx_px * c.mirror.radius *
+      std::abs(1 / fit->center_in_cam.norm() - 1 / c.mirror.center_in_cam.norm());
   EXPECT_LT(rho_err, kRadiusTolPx);
   EXPECT_NEAR(fit->reflectance, 0.9, 0.1);  // the synth chrome (the table's varnish adds to it)
   EXPECT_GT(fit->std_px.head<2>().minCoeff(), 0);
