@@ -2,9 +2,11 @@
 // the capture's truth; every photograph is normalised, the per-pixel spread of the light's
 // direction is reported, and bad combinations of options fail with one line.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "calibration/rig.h"
 #include "pif/io/atomic_file.h"
@@ -19,7 +21,9 @@ namespace fs = std::filesystem;
 class BuildNearLight : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / "pif_build_near_light_test";
+    // One folder per process: ctest runs this suite's cases in parallel processes.
+    dir_ = fs::temp_directory_path() /
+           ("pif_build_near_light_test_" + std::to_string(static_cast<long>(::getpid())));
     fs::remove_all(dir_);
     const Result r = RunCli({"render", "--out", (dir_ / "frames").string(), "--frames", "6",
                              "--seed", "2", "--threads", "2", "--quiet"});
@@ -58,6 +62,7 @@ class BuildNearLight : public ::testing::Test {
     ASSERT_TRUE(WriteFileAtomically((dir_ / "track.json").string(), report.dump()).ok());
     ASSERT_TRUE(WriteFileAtomically((dir_ / "lights.lp").string(), FormatLp(lights)).ok());
   }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
   static std::vector<std::string> Build(std::vector<std::string> extra) {
     std::vector<std::string> a = {"build",
                                   "--images",
