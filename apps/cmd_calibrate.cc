@@ -440,9 +440,13 @@ class CalibrateSpheresCommand : public Command {
     j["rig"] = options_.rig;
     j["refinement"] = cal.summary.BriefReport();
     j["spheres"] = Json::array();
-    for (const RigSphere& s : rig.spheres) {
+    for (size_t i = 0; i < rig.spheres.size(); ++i) {
+      const RigSphere& s = rig.spheres[i];
+      const auto& reflection = cal.reflection.at(i);
       j["spheres"].push_back(
           {{"kind", RigSphereKindName(s.kind)},
+           {"outline_from", reflection ? "reflection" : "silhouette"},
+           {"reflectance", reflection ? reflection->reflectance : 0.0},
            {"center_in_cam_m", {s.center_in_cam.x(), s.center_in_cam.y(), s.center_in_cam.z()}},
            {"center_std_mm", std::sqrt(s.center_cov.trace()) * 1e3},
            {"radius_mm", s.radius * 1e3},
@@ -458,6 +462,7 @@ class CalibrateSpheresCommand : public Command {
                     {"normal_std_deg", rig.table->normal_std_deg},
                     {"source", rig.table->source}};
     }
+    j["notes"] = cal.notes;
     if (options_.json) {
       ctx.out << j.dump(2) << "\n";
       return;
@@ -469,8 +474,14 @@ class CalibrateSpheresCommand : public Command {
               << s.center_in_cam.x() * 1e3 << ", " << s.center_in_cam.y() * 1e3 << ", "
               << s.center_in_cam.z() * 1e3 << ") mm +- " << std::sqrt(s.center_cov.trace()) * 1e3
               << " mm, radius " << s.radius * 1e3 << " mm" << (s.radius_known ? "" : " (solved)")
-              << ", outline rms " << s.fit_rms_px << " px\n";
+              << ", outline rms " << s.fit_rms_px << " px";
+      if (cal.reflection.at(i)) {
+        ctx.out << ", outline from its reflection of the table (R "
+                << cal.reflection[i]->reflectance << ")";
+      }
+      ctx.out << "\n";
     }
+    for (const std::string& note : cal.notes) ctx.out << "  note: " << note << "\n";
     if (rig.table) {
       ctx.out << "  table (" << rig.table->source << "): distance " << rig.table->plane.distance
               << " m, normal +- " << rig.table->normal_std_deg << " deg\n";

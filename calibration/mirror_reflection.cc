@@ -21,6 +21,7 @@ bool MirrorReflectionOptions::Check(std::string* why) const {
   if (!(start_spread_px >= 0) || coarse_subsamples < 1 || !(same_minimum_px > 0))
     return *why = "start_spread_px >= 0, coarse_subsamples >= 1, same_minimum_px > 0", false;
   if (max_rounds < 1 || !(settled_px > 0)) return *why = "max_rounds >= 1, settled_px > 0", false;
+  if (max_frames < min_frames) return *why = "max_frames must be >= min_frames", false;
   if (min_frames < 2 || min_pixels < 1) return *why = "min_frames >= 2, min_pixels >= 1", false;
   return true;
 }
@@ -430,7 +431,7 @@ std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::M
 }  // namespace
 
 std::optional<MirrorReflectionFit> FitMirrorByReflection(const Camera& camera,
-                                                         const std::vector<cv::Mat>& frames,
+                                                         const std::vector<cv::Mat>& all_frames,
                                                          const Eigen::Vector3d& guess_center_in_cam,
                                                          double radius, const Plane& plane,
                                                          const std::vector<OccludingSphere>& others,
@@ -438,10 +439,13 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(const Camera& camera,
                                                          std::string* why) {
   std::string bad;
   if (!options.Check(&bad)) throw std::invalid_argument("FitMirrorByReflection: " + bad);
-  for (const cv::Mat& f : frames) {
-    if (f.type() != CV_32FC1 || f.size() != frames[0].size())
+  for (const cv::Mat& f : all_frames) {
+    if (f.type() != CV_32FC1 || f.size() != all_frames[0].size())
       throw std::invalid_argument("FitMirrorByReflection: frames must be CV_32FC1, one size");
   }
+  std::vector<cv::Mat> frames;  // at most max_frames, evenly spread over the capture
+  const size_t n = std::min(all_frames.size(), static_cast<size_t>(options.max_frames));
+  for (size_t i = 0; i < n; ++i) frames.push_back(all_frames[i * all_frames.size() / n]);
   if (static_cast<int>(frames.size()) < options.min_frames) {
     *why = "too few frames for the reflection fit (" + std::to_string(frames.size()) + ")";
     return std::nullopt;

@@ -46,6 +46,7 @@ struct MirrorReflectionOptions {
   double cauchy_sigmas = 3.0;     // Cauchy scale, robust (MAD) deviations of the residuals of
   double scale_outside_px = 0.7;  // the pixels this far outside the first rim (noise only)
   double clip_level = 0.98;       // pixels reaching this in any frame are not used
+  int max_frames = 24;            // more frames than this: this many, evenly spread
   int min_frames = 3;             // fewer frames than this: no fit (the light must move)
   int min_pixels = 100;           // fewer usable pixels than this: no fit
 
