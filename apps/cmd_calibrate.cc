@@ -13,6 +13,7 @@
 #include "apps/command.h"
 #include "calibration/board.h"
 #include "calibration/image_io.h"
+#include "calibration/radiometry.h"
 #include "calibration/rig.h"
 #include "calibration/sphere_detect.h"
 #include "calibration/table_plane.h"
@@ -393,7 +394,12 @@ class CalibrateSpheresCommand : public Command {
       known_plane = rig.table->plane;
     }
     SphereCalibration cal;
-    st = CalibrateSpheres(rig.camera, frames, guesses, options_.fit, known_plane, &cal);
+    SphereCalibrationOptions fit = options_.fit;
+    if (rig.response.kind != ResponseKind::kLinear || !rig.response.black_level.empty()) {
+      const Response response = rig.response;  // the mirror's reflection fit needs linear frames
+      fit.reflection.to_linear = [response](double code) { return response.ToLinear(code); };
+    }
+    st = CalibrateSpheres(rig.camera, frames, guesses, fit, known_plane, &cal);
     if (!st.ok()) return st;
     rig.spheres = cal.spheres;
     if (cal.table) rig.table = cal.table;

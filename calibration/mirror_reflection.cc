@@ -198,17 +198,31 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(const Camera& camera,
                                                          const Eigen::Vector3d& guess_center_in_cam,
                                                          double radius, const Plane& plane,
                                                          const std::vector<OccludingSphere>& others,
-                                                         const MirrorReflectionOptions& options,
+                                                         const MirrorReflectionOptions& given,
                                                          std::string* why) {
+  MirrorReflectionOptions options = given;
   std::string bad;
   if (!options.Check(&bad)) throw std::invalid_argument("FitMirrorByReflection: " + bad);
   for (const cv::Mat& f : all_frames) {
     if (f.type() != CV_32FC1 || f.size() != all_frames[0].size())
       throw std::invalid_argument("FitMirrorByReflection: frames must be CV_32FC1, one size");
   }
-  std::vector<cv::Mat> frames;  // at most max_frames, evenly spread over the capture
+  std::vector<cv::Mat> frames;  // at most max_frames, evenly spread over the capture, linear
   const size_t n = std::min(all_frames.size(), static_cast<size_t>(options.max_frames));
-  for (size_t i = 0; i < n; ++i) frames.push_back(all_frames[i * all_frames.size() / n]);
+  for (size_t i = 0; i < n; ++i) {
+    const cv::Mat& f = all_frames[i * all_frames.size() / n];
+    if (!options.to_linear) {
+      frames.push_back(f);
+      continue;
+    }
+    cv::Mat lin(f.size(), CV_32FC1);
+    for (int y = 0; y < f.rows; ++y) {
+      for (int x = 0; x < f.cols; ++x)
+        lin.at<float>(y, x) = static_cast<float>(options.to_linear(f.at<float>(y, x)));
+    }
+    frames.push_back(lin);
+  }
+  if (options.to_linear) options.clip_level = options.to_linear(options.clip_level);
   if (static_cast<int>(frames.size()) < options.min_frames) {
     *why = "too few frames for the reflection fit (" + std::to_string(frames.size()) + ")";
     return std::nullopt;

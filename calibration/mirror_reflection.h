@@ -16,6 +16,7 @@
 // are not used, and a Cauchy weight tames the reflected hand and lamp.
 
 #include <Eigen/Core>
+#include <functional>
 #include <opencv2/core/mat.hpp>
 #include <optional>
 #include <string>
@@ -49,6 +50,8 @@ struct MirrorReflectionOptions {
   int max_frames = 24;            // more frames than this: this many, evenly spread
   int min_frames = 3;             // fewer frames than this: no fit (the light must move)
   int min_pixels = 100;           // fewer usable pixels than this: no fit
+  std::function<double(double)> to_linear;  // frame value -> linear exposure (the camera's
+                                            // response); empty: the frames are linear already
 
   bool Check(std::string* why) const;
 };
@@ -76,7 +79,8 @@ struct MirrorReflectionFit {
 };
 
 // Fits the mirror sphere of radius `radius` (metres) near `guess_center_in_cam` in `frames`
-// (CV_32FC1, linear up to an offset, one static camera, the light moving), with the table
+// (CV_32FC1, linear up to an offset or made so by options.to_linear, one static camera, the
+// light moving), with the table
 // `plane` and the `others` spheres. nullopt with `why` when the frames cannot say (too few
 // frames or usable pixels, no variation, no minimum within max_shift_px). Throws
 // std::invalid_argument for bad options or frame types.

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/core.hpp>
 
 #include "calibration/image_io.h"
@@ -92,6 +93,28 @@ TEST(MirrorReflection, FindsTheMirrorFromAGuessAPixelOff) {
   EXPECT_GT(fit->std_px.head<2>().minCoeff(), 0);
   EXPECT_GT(fit->pixels, 300);
   RecordProperty("centre_err_px", std::to_string(err));
+}
+
+TEST(MirrorReflection, GammaFramesAreLinearisedFirst) {
+  const MirrorCapture& c = Capture();
+  constexpr double kGamma = 2.2;
+  std::vector<cv::Mat> encoded;
+  for (const cv::Mat& f : c.frames) {
+    cv::Mat e;
+    cv::pow(f, 1 / kGamma, e);
+    encoded.push_back(e);
+  }
+  MirrorReflectionOptions o;
+  o.to_linear = [](double code) { return std::pow(code, kGamma); };
+  const Eigen::Vector3d guess = Perturbed(c.camera, c.mirror, -0.5, 0.4, 0.3);
+  std::string why;
+  const auto fit =
+      FitMirrorByReflection(c.camera, encoded, guess, c.mirror.radius, c.plane, {}, o, &why);
+  ASSERT_TRUE(fit) << why;
+  const Eigen::Vector2d truth = OutlineCentre(c.camera, c.mirror.center_in_cam, c.mirror.radius);
+  EXPECT_LT((OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm(),
+            kCentreTolPx);
+  EXPECT_NEAR(fit->reflectance, 0.9, 0.1);
 }
 
 TEST(MirrorReflection, TooFewFramesOrNoChangeSayWhy) {
