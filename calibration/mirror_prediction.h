@@ -3,9 +3,11 @@
 // show (see mirror_reflection.h). Internal to calibration/mirror_reflection.cc.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <opencv2/core/mat.hpp>
+#include <optional>
 #include <vector>
 
 #include "calibration/camera.h"
@@ -14,6 +16,8 @@
 #include "calibration/sphere_geometry.h"
 
 namespace pif::mirror_detail {
+
+constexpr double kHingeRadPerUnit = 1.0 * M_PI / 180;  // a hinged table's turn per unit of p[2]
 
 // The first distance t in (0, t_max) at which the ray o + t u (u unit) enters a sphere; false if
 // it does not.
@@ -35,14 +39,33 @@ struct SphereFrame {
   Eigen::Vector3d c0, e1, e2, u0;
   double d0 = 0, f = 0, r = 0;
 
-  SphereFrame(const Eigen::Vector3d& guess, double radius, double focal_px)
-      : c0(guess), d0(guess.norm()), f(focal_px), r(radius) {
+  Plane plane;                      // the table (for a hinge: turned by p[2] about it)
+  std::optional<TableHinge> hinge;  // the table may turn about this line
+
+  SphereFrame(const Eigen::Vector3d& guess, double radius, double focal_px,
+              const Plane& table = Plane(), const std::optional<TableHinge>& table_hinge = {})
+      : c0(guess), d0(guess.norm()), f(focal_px), r(radius), plane(table), hinge(table_hinge) {
     u0 = guess / d0;
     e1 = (Eigen::Vector3d::UnitX() - u0.x() * u0).normalized();
     e2 = u0.cross(e1);
   }
   Eigen::Vector3d Centre(const Eigen::Vector3d& p) const {
     return c0 + (d0 / f) * (p[0] * e1 + p[1] * e2) - (d0 * d0 / (f * r)) * p[2] * u0;
+  }
+  // The sphere and the table of parameters p: without a hinge, the centre moved and the table
+  // as given; with one, p[2] turns the table about the hinge by p[2] * kHingeRadPerUnit and the
+  // sphere rests on it, its centre on the view ray through the moved image centre.
+  void Pose(const Eigen::Vector3d& p, Eigen::Vector3d* c, Plane* table) const {
+    if (!hinge) {
+      *c = Centre(p);
+      *table = plane;
+      return;
+    }
+    const Eigen::Vector3d axis = (hinge->b_in_cam - hinge->a_in_cam).normalized();
+    table->normal_in_cam = Eigen::AngleAxisd(p[2] * kHingeRadPerUnit, axis) * plane.normal_in_cam;
+    table->distance = -table->normal_in_cam.dot(hinge->a_in_cam);
+    const Eigen::Vector3d u = (c0 + (d0 / f) * (p[0] * e1 + p[1] * e2)).normalized();
+    *c = (r - table->distance) / table->normal_in_cam.dot(u) * u;
   }
   // The parameters of a centre (to first order).
   Eigen::Vector3d Params(const Eigen::Vector3d& c) const {
@@ -71,12 +94,11 @@ enum class Sees { kTable, kReflectedTable, kRoom, kUnknown };
 class Predictor {
  public:
   Predictor(const Camera& camera, const std::vector<cv::Mat>& frames, const Eigen::Vector3d& guess,
-            double radius, const Plane& plane, const std::vector<OccludingSphere>& others,
-            const MirrorReflectionOptions& o)
+            double radius, const Plane& plane, const std::optional<TableHinge>& hinge,
+            const std::vector<OccludingSphere>& others, const MirrorReflectionOptions& o)
       : camera_(camera),
         frames_(frames),
-        frame_(guess, radius, camera.fx_px),
-        plane_(plane),
+        frame_(guess, radius, camera.fx_px, plane, hinge),
         others_(others),
         o_(o) {
     centre_px_ = ProjectToPixel(camera, guess);
@@ -120,7 +142,7 @@ class Predictor {
   }
 
   // What subsample `s` sees for the sphere centred at `c`, and where to read it.
-  Sees Trace(const Subsample& s, const Eigen::Vector3d& c, Tap* tap) const {
+  Sees Trace(const Subsample& s, const Eigen::Vector3d& c, const Plane& table, Tap* tap) const {
     const Eigen::Vector3d o = Eigen::Vector3d::Zero();
     double t;
     if (!RayHitsSphere(o, s.ray_in_cam, c, frame_.r, 1e9, &t)) {
@@ -129,9 +151,9 @@ class Predictor {
     const Eigen::Vector3d p = t * s.ray_in_cam;
     const Eigen::Vector3d n = (p - c) / frame_.r;
     const Eigen::Vector3d v = s.ray_in_cam - 2 * s.ray_in_cam.dot(n) * n;
-    const double nv = plane_.normal_in_cam.dot(v);
+    const double nv = table.normal_in_cam.dot(v);
     if (nv >= -1e-9) return Sees::kRoom;  // never meets the table
-    const double dist = (-plane_.distance - plane_.normal_in_cam.dot(p)) / nv;
+    const double dist = (-table.distance - table.normal_in_cam.dot(p)) / nv;
     if (!(dist > 0)) return Sees::kRoom;
     const Eigen::Vector3d q = p + dist * v;
     for (const OccludingSphere& other : others_) {
@@ -161,14 +183,16 @@ class Predictor {
   void Predict(const Eigen::Vector3d& p, Eigen::MatrixXd* a, Eigen::MatrixXd* m,
                std::vector<char>* valid) const {
     const int nf = static_cast<int>(frames_.size()), np = pixel_count();
-    const Eigen::Vector3d c = frame_.Centre(p);
+    Eigen::Vector3d c;
+    Plane table;
+    frame_.Pose(p, &c, &table);
     const double w = 1.0 / (o_.subsamples * o_.subsamples);
     a->setZero(np, nf);
     m->setZero(np, nf);
     if (valid) valid->assign(np, 1);
     Tap tap;
     for (const Subsample& s : subs_) {
-      const Sees sees = Trace(s, c, &tap);
+      const Sees sees = Trace(s, c, table, &tap);
       if (sees == Sees::kUnknown && valid) (*valid)[s.pixel] = 0;
       if (sees == Sees::kTable) {
         for (int f = 0; f < nf; ++f) (*a)(s.pixel, f) -= w * Read(tap, f);
@@ -245,7 +269,6 @@ class Predictor {
   const Camera& camera_;
   const std::vector<cv::Mat>& frames_;
   SphereFrame frame_;
-  Plane plane_;
   std::vector<OccludingSphere> others_;
   MirrorReflectionOptions o_;
   Eigen::Vector2d centre_px_;

@@ -100,6 +100,7 @@ struct Search {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   Eigen::Vector3d std_px = Eigen::Vector3d::Zero();
   Eigen::Vector3d center_in_cam = Eigen::Vector3d::Zero();
+  Plane table;
   Cost best;
   double rms = 0;
   int pixels = 0, evaluations = 0;
@@ -107,10 +108,11 @@ struct Search {
 
 std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::Mat>& frames,
                                    const Eigen::Vector3d& guess, double radius, const Plane& plane,
+                                   const std::optional<TableHinge>& hinge,
                                    const std::vector<OccludingSphere>& others,
                                    const MirrorReflectionOptions& options, double first_step,
                                    std::string* why) {
-  Predictor pred(camera, frames, guess, radius, plane, others, options);
+  Predictor pred(camera, frames, guess, radius, plane, hinge, others, options);
   Eigen::MatrixXd a, m;
   std::vector<char> valid;
   pred.Predict(Eigen::Vector3d::Zero(), &a, &m, &valid);
@@ -160,7 +162,7 @@ std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::M
           if (c.value < best.value) best = c, p = q, moved = true;
         }
       }
-      if (p.norm() > options.max_shift_px) {
+      if (p.head<2>().norm() > options.max_shift_px) {
         *why = "the reflection fit found no minimum within " +
                std::to_string(options.max_shift_px) + " px of the outline";
         return std::nullopt;
@@ -186,20 +188,18 @@ std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::M
   }
   p += shift;
   best = cost(p);
-  out.center_in_cam = pred.frame().Centre(p);
+  pred.frame().Pose(p, &out.center_in_cam, &out.table);
   out.rms = std::sqrt(best.value / std::max(1.0, w.sum()));
   return out;
 }
 
 }  // namespace
 
-std::optional<MirrorReflectionFit> FitMirrorByReflection(const Camera& camera,
-                                                         const std::vector<cv::Mat>& all_frames,
-                                                         const Eigen::Vector3d& guess_center_in_cam,
-                                                         double radius, const Plane& plane,
-                                                         const std::vector<OccludingSphere>& others,
-                                                         const MirrorReflectionOptions& given,
-                                                         std::string* why) {
+std::optional<MirrorReflectionFit> FitMirrorByReflection(
+    const Camera& camera, const std::vector<cv::Mat>& all_frames,
+    const Eigen::Vector3d& guess_center_in_cam, double radius, const Plane& plane,
+    const std::vector<OccludingSphere>& others, const MirrorReflectionOptions& given,
+    std::string* why, const std::optional<TableHinge>& hinge) {
   MirrorReflectionOptions options = given;
   std::string bad;
   if (!options.Check(&bad)) throw std::invalid_argument("FitMirrorByReflection: " + bad);
@@ -235,15 +235,17 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(const Camera& camera,
   // on one side, so the search is run again around its result until it stays. A guess a pixel
   // off can settle in a false minimum, so the search starts from the guess and from points
   // around it (with fewer subsamples), and the lowest mean cost per pixel and frame wins.
-  const auto settle = [&](Eigen::Vector3d centre, const MirrorReflectionOptions& o,
+  const auto settle = [&](Eigen::Vector3d centre, Plane table, const MirrorReflectionOptions& o,
                           double first_step, MirrorReflectionFit* fit) -> bool {
     for (int round = 0; round < o.max_rounds; ++round) {
       const auto s =
-          SearchAround(camera, frames, centre, radius, plane, others, o, first_step, why);
+          SearchAround(camera, frames, centre, radius, table, hinge, others, o, first_step, why);
       if (!s) return false;
       fit->evaluations += s->evaluations;
       centre = s->center_in_cam;
+      table = s->table;
       fit->center_in_cam = centre;
+      fit->table = table;
       fit->std_px = s->std_px;
       fit->reflectance = s->best.reflectance;
       fit->rms = s->rms;
@@ -255,13 +257,13 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(const Camera& camera,
     }
     return true;
   };
-  const SphereFrame guess_frame(guess_center_in_cam, radius, camera.fx_px);
+  const SphereFrame guess_frame(guess_center_in_cam, radius, camera.fx_px, plane, hinge);
   std::vector<Eigen::Vector3d> starts = {Eigen::Vector3d::Zero()};
   if (options.start_spread_px > 0) {
-    for (int axis = 0; axis < 2; ++axis) {
+    for (int axis = 0; axis < (hinge ? 3 : 2); ++axis) {
       for (double sign : {1.0, -1.0}) {
         Eigen::Vector3d p = Eigen::Vector3d::Zero();
-        p[axis] = sign * options.start_spread_px;
+        p[axis] = sign * (axis == 2 ? options.start_turn_deg : options.start_spread_px);
         starts.push_back(p);
       }
     }
@@ -275,14 +277,18 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(const Camera& camera,
   std::vector<Eigen::Vector3d> settled;
   for (const Eigen::Vector3d& start : starts) {
     MirrorReflectionFit f;
-    if (!settle(guess_frame.Centre(start), coarse, coarse.first_step_px, &f)) continue;
+    Eigen::Vector3d centre;
+    Plane table;
+    guess_frame.Pose(start, &centre, &table);
+    if (!settle(centre, table, coarse, coarse.first_step_px, &f)) continue;
     evaluations += f.evaluations;
     settled.push_back(f.center_in_cam);
     if (f.mean_cost < best.mean_cost) best = f;
   }
   if (!std::isfinite(best.mean_cost)) return std::nullopt;
   MirrorReflectionFit fit;
-  if (!settle(best.center_in_cam, options, 4 * options.final_step_px, &fit)) return std::nullopt;
+  if (!settle(best.center_in_cam, best.table, options, 4 * options.final_step_px, &fit))
+    return std::nullopt;
   fit.evaluations += evaluations;
   const Eigen::Vector3d centre = fit.center_in_cam;
   // The curvature's deviation assumes independent pixels; the spread of the starts that settled

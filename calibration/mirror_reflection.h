@@ -39,6 +39,7 @@ struct MirrorReflectionOptions {
   double max_shift_px = 2.5;      // the result may move at most this far from the guess, pixels
   double start_spread_px = 0.8;   // searches also start this far from the guess in x and y
                                   // (0: from the guess only), pixels...
+  double start_turn_deg = 1.5;    // with a hinge, also from the table turned this much
   int coarse_subsamples = 4;      // ...with this many subsamples per axis, the best refined
   double same_minimum_px = 0.3;   // starts settling this close to the result found the same
                                   // minimum (their spread enters the deviation), pixels
@@ -62,6 +63,13 @@ struct OccludingSphere {
   double radius = 0;                                        // metres
 };
 
+// A line on the table (two points of it, e.g. where two other spheres touch it) about which the
+// fit may turn the table, when the table is known only from the spheres.
+struct TableHinge {
+  Eigen::Vector3d a_in_cam = Eigen::Vector3d::Zero();  // metres, on the plane given
+  Eigen::Vector3d b_in_cam = Eigen::Vector3d::UnitX();
+};
+
 // The mirror found by FitMirrorByReflection.
 struct MirrorReflectionFit {
   Eigen::Vector3d center_in_cam = Eigen::Vector3d::Zero();  // metres (radius as given)
@@ -69,6 +77,7 @@ struct MirrorReflectionFit {
                                                      // apparent radius, pixels: the larger of
                                                      // the cost's curvature and the starts'
                                                      // spread
+  Plane table;                                       // the table (turned about the hinge)
   double reflectance = 0;                            // R fitted
   double rms = 0;                                    // weighted residual RMS, image units
   int pixels = 0;                                    // pixels used
@@ -80,16 +89,15 @@ struct MirrorReflectionFit {
 
 // Fits the mirror sphere of radius `radius` (metres) near `guess_center_in_cam` in `frames`
 // (CV_32FC1, linear up to an offset or made so by options.to_linear, one static camera, the
-// light moving), with the table
-// `plane` and the `others` spheres. nullopt with `why` when the frames cannot say (too few
-// frames or usable pixels, no variation, no minimum within max_shift_px). Throws
-// std::invalid_argument for bad options or frame types.
-std::optional<MirrorReflectionFit> FitMirrorByReflection(const Camera& camera,
-                                                         const std::vector<cv::Mat>& frames,
-                                                         const Eigen::Vector3d& guess_center_in_cam,
-                                                         double radius, const Plane& plane,
-                                                         const std::vector<OccludingSphere>& others,
-                                                         const MirrorReflectionOptions& options,
-                                                         std::string* why);
+// light moving), with the table `plane` and the `others` spheres. With a `hinge`, the table may
+// turn about it and the sphere rests on the table (the third parameter turns the table instead of
+// sizing the sphere). nullopt with `why` when the frames cannot say (too few frames or usable
+// pixels, no variation, no minimum within max_shift_px). Throws std::invalid_argument for bad
+// options or frame types.
+std::optional<MirrorReflectionFit> FitMirrorByReflection(
+    const Camera& camera, const std::vector<cv::Mat>& frames,
+    const Eigen::Vector3d& guess_center_in_cam, double radius, const Plane& plane,
+    const std::vector<OccludingSphere>& others, const MirrorReflectionOptions& options,
+    std::string* why, const std::optional<TableHinge>& hinge = std::nullopt);
 
 }  // namespace pif

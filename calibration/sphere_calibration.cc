@@ -190,7 +190,8 @@ RigSphere OrthographicSphere(const Camera& camera, const Ellipse& e, const Spher
 // any mirror changed; a mirror that cannot be fitted keeps its edges, with a note saying why.
 bool OutlineMirrorsByReflection(const Camera& camera, const std::vector<cv::Mat>& frames,
                                 const std::vector<SphereGuess>& guesses,
-                                const SphereCalibrationOptions& options, const Plane& plane,
+                                const SphereCalibrationOptions& options,
+                                const std::optional<TableHinge>& hinge, Plane* plane,
                                 const std::vector<SphereState>& states,
                                 std::vector<std::vector<Eigen::Vector2d>>* edges,
                                 SphereCalibration* out) {
@@ -203,8 +204,8 @@ bool OutlineMirrorsByReflection(const Camera& camera, const std::vector<cv::Mat>
     }
     std::string why;
     const auto fit =
-        FitMirrorByReflection(camera, frames, states[i].center_in_cam, states[i].radius, plane,
-                              others, options.reflection, &why);
+        FitMirrorByReflection(camera, frames, states[i].center_in_cam, states[i].radius, *plane,
+                              others, options.reflection, &why, hinge);
     if (!fit) {
       if (out->reflection[i]) continue;  // an earlier pass's outline stays
       out->notes.push_back(Name(i) + " (mirror): outline from its silhouette only; the " +
@@ -214,9 +215,28 @@ bool OutlineMirrorsByReflection(const Camera& camera, const std::vector<cv::Mat>
     (*edges)[i] = SphereSilhouettePoints(camera, fit->center_in_cam, states[i].radius,
                                          static_cast<int>((*edges)[i].size()));
     out->reflection[i] = fit;
+    if (hinge) *plane = fit->table;  // the table turned with the mirror resting on it
     changed = true;
   }
   return changed;
+}
+
+// When the plane leans on a mirror (two other spheres of known radius rest on it), the line
+// through where they touch it: the mirror's reflection fit may turn the table about it.
+std::optional<TableHinge> Hinge(const std::vector<SphereGuess>& guesses,
+                                const std::vector<SphereState>& states, const Plane& plane) {
+  std::vector<Eigen::Vector3d> feet;
+  for (size_t i = 0; i < guesses.size(); ++i) {
+    if (!guesses[i].radius || !guesses[i].on_plane || guesses[i].kind == RigSphereKind::kMirror)
+      continue;
+    const Eigen::Vector3d& c = states[i].center_in_cam;
+    feet.push_back(c - (plane.normal_in_cam.dot(c) + plane.distance) * plane.normal_in_cam);
+  }
+  if (feet.size() != 2) return std::nullopt;
+  TableHinge h;
+  h.a_in_cam = feet[0];
+  h.b_in_cam = feet[1];
+  return h;
 }
 
 // Adds to a sphere's centre covariance the reflection fit's lateral deviation (and, when the
@@ -338,8 +358,11 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
   // when the plane leans on the mirror).
   const int passes = refine.plane_mode == PlaneMode::kNone ? 0 : plane_without_mirrors ? 1 : 2;
   for (int pass = 0; options.mirror_reflection && pass < passes; ++pass) {
-    if (!OutlineMirrorsByReflection(camera, frames, guesses, options, plane_state, states, &edges,
-                                    out)) {
+    const std::optional<TableHinge> hinge = plane_without_mirrors || !options.mirror_hinge
+                                                ? std::nullopt
+                                                : Hinge(guesses, states, plane_state);
+    if (!OutlineMirrorsByReflection(camera, frames, guesses, options, hinge, &plane_state, states,
+                                    &edges, out)) {
       break;
     }
     out->summary = RefineSpheres(camera, edges, refine, &states, &plane_state);

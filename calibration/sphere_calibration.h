@@ -37,10 +37,13 @@ struct SphereCalibrationOptions {
                             // (FindMirrorRim) around the visible outline; best with
                             // rim.reflectance given (estimated, it is biased towards 1 on synth)
   MirrorRimOptions rim;     // ...with these options (rays: edge.rays)
-  bool mirror_reflection = true;         // with the table plane known, a mirror's outline from its
-                                         // reflection of the table (FitMirrorByReflection), and the
-                                         // spheres refined again with it
-  MirrorReflectionOptions reflection;    // ...with these options
+  bool mirror_reflection = true;       // with the table plane known, a mirror's outline from its
+                                       // reflection of the table (FitMirrorByReflection), and the
+                                       // spheres refined again with it
+  MirrorReflectionOptions reflection;  // ...with these options
+  bool mirror_hinge = true;  // when the plane leans on the mirror (two other spheres of known
+                             // radius), the reflection fit also turns the table about their
+                             // contacts
   bool solve_mirror_erosion = true;      // a mirror's depth from the plane when the other spheres
                                          // (>= 3 of known radius) or a board give it
   double candidate_relative_peak = 0.2;  // edge candidates reach this fraction of a line's peak

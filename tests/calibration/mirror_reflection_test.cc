@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
 
@@ -93,6 +95,36 @@ TEST(MirrorReflection, FindsTheMirrorFromAGuessAPixelOff) {
   EXPECT_GT(fit->std_px.head<2>().minCoeff(), 0);
   EXPECT_GT(fit->pixels, 300);
   RecordProperty("centre_err_px", std::to_string(err));
+}
+
+// Where the plane is known only from the spheres, the fit may turn it about a hinge (two other
+// spheres' contacts): from a table 1.5 degrees off it finds the mirror and most of the turn.
+TEST(MirrorReflection, TurnsTheTableAboutAHinge) {
+  // Measured 0.23 deg from 1.5 deg off, the mirror alone (the bench, where CalibrateSpheres then
+  // refines all spheres, gives 0.07-0.18 deg); the issue asks 0.1 of the whole calibration.
+  constexpr double kPlaneTolDeg = 0.3;
+  const MirrorCapture& c = Capture();
+  const Eigen::Vector3d n = c.plane.normal_in_cam;
+  const Eigen::Vector3d foot = c.mirror.center_in_cam - c.mirror.radius * n;
+  const Eigen::Vector3d along = n.cross(Eigen::Vector3d::UnitZ()).normalized();
+  TableHinge hinge;  // a line on the table 0.15 m from the mirror's foot
+  hinge.a_in_cam = foot + 0.15 * n.cross(along) - 0.1 * along;
+  hinge.b_in_cam = hinge.a_in_cam + 0.2 * along;
+  Plane tilted;
+  tilted.normal_in_cam = Eigen::AngleAxisd(1.5 * M_PI / 180, along) * n;
+  tilted.distance = -tilted.normal_in_cam.dot(hinge.a_in_cam);
+  const Eigen::Vector3d guess = Perturbed(c.camera, c.mirror, 0.4, 0.3, 0);
+  std::string why;
+  const auto fit = FitMirrorByReflection(c.camera, c.frames, guess, c.mirror.radius, tilted, {},
+                                         MirrorReflectionOptions(), &why, hinge);
+  ASSERT_TRUE(fit) << why;
+  const double plane_err_deg =
+      std::acos(std::clamp(fit->table.normal_in_cam.dot(n), -1.0, 1.0)) * 180 / M_PI;
+  EXPECT_LT(plane_err_deg, kPlaneTolDeg);
+  const Eigen::Vector2d truth = OutlineCentre(c.camera, c.mirror.center_in_cam, c.mirror.radius);
+  EXPECT_LT((OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm(),
+            kCentreTolPx);
+  RecordProperty("hinge_plane_err_deg", std::to_string(plane_err_deg));
 }
 
 TEST(MirrorReflection, GammaFramesAreLinearisedFirst) {
