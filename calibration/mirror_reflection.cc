@@ -302,7 +302,11 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
     spread2 += q.cwiseAbs2();
     ++same;
   }
-  if (same > 1) fit.std_px = fit.std_px.cwiseMax((spread2 / (same - 1)).cwiseSqrt());
+  if (same > 1) {
+    const Eigen::Vector3d spread = (spread2 / (same - 1)).cwiseSqrt();
+    fit.std_px.head<2>() = fit.std_px.head<2>().cwiseMax(spread.head<2>());
+    if (!hinge) fit.std_px.z() = std::max(fit.std_px.z(), spread.z());  // else a turn, degrees
+  }
   const Eigen::Vector2d moved =
       ProjectToPixel(camera, centre) - ProjectToPixel(camera, guess_center_in_cam);
   if (moved.norm() > options.max_shift_px) {

@@ -74,9 +74,10 @@ struct TableHinge {
 struct MirrorReflectionFit {
   Eigen::Vector3d center_in_cam = Eigen::Vector3d::Zero();  // metres (radius as given)
   Eigen::Vector3d std_px = Eigen::Vector3d::Zero();  // std of the image centre (x, y) and of the
-                                                     // apparent radius, pixels: the larger of
-                                                     // the cost's curvature and the starts'
-                                                     // spread
+                                                     // apparent radius, pixels (with a hinge:
+                                                     // of the table's turn, degrees): the
+                                                     // larger of the cost's curvature and the
+                                                     // starts' spread
   Plane table;                                       // the table (turned about the hinge)
   double reflectance = 0;                            // R fitted
   double rms = 0;                                    // weighted residual RMS, image units
