@@ -78,7 +78,7 @@ class Renderer {
   // Slow reference of one traced pixel: TraceSample() at its centre, or for a silhouette pixel
   // the mean of TraceSample() over EdgeSampleOffset(0..kEdgeSamples-1).
   Eigen::Vector3d TracePixel(int x, int y, const Lighting& lighting) const;
-  // True if pixel (x, y) is supersampled (a silhouette pixel).
+  // True if pixel (x, y) is supersampled (a silhouette pixel, or near a strong mirror's rim).
   bool IsEdgePixel(int x, int y) const;
   // Silhouette pixels are supersampled with this many rays (a 2-D Hammersley point set).
   static constexpr int kEdgeSamples = 64;
