@@ -67,10 +67,20 @@ struct SphereFrame {
     const Eigen::Vector3d u = (c0 + (d0 / f) * (p[0] * e1 + p[1] * e2)).normalized();
     *c = (r - table->distance) / table->normal_in_cam.dot(u) * u;
   }
-  // The parameters of a centre (to first order).
+  // The parameters of a centre, without a hinge (the inverse of Centre).
   Eigen::Vector3d Params(const Eigen::Vector3d& c) const {
     const Eigen::Vector3d dc = c - c0;
     return {dc.dot(e1) * f / d0, dc.dot(e2) * f / d0, -dc.dot(u0) * f * r / (d0 * d0)};
+  }
+  // The parameters of a sphere and its table (the inverse of Pose): with a hinge, the image
+  // centre's shift and the table's turn about the hinge from `plane`.
+  Eigen::Vector3d ParamsOf(const Eigen::Vector3d& c, const Plane& table) const {
+    if (!hinge) return Params(c);
+    const Eigen::Vector3d v = c * (d0 / c.dot(u0)) - c0;  // on c's ray, as deep as c0 along u0
+    const Eigen::Vector3d axis = (hinge->b_in_cam - hinge->a_in_cam).normalized();
+    const double turn_rad = std::atan2(plane.normal_in_cam.cross(table.normal_in_cam).dot(axis),
+                                       plane.normal_in_cam.dot(table.normal_in_cam));
+    return {v.dot(e1) * f / d0, v.dot(e2) * f / d0, turn_rad / kHingeRadPerUnit};
   }
 };
 

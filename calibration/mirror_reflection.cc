@@ -106,44 +106,69 @@ struct Search {
   int pixels = 0, evaluations = 0;
 };
 
+// The robust cost of hypotheses over one band of pixels: the predictor with its unusable pixels
+// dropped and the Cauchy scale fixed, from the pixels wholly outside the first rim (the frames'
+// noise and the table's extrapolation, whatever the hypothesis). Costs of one objective compare;
+// costs of two (other pixels, another scale) do not.
+class Objective {
+ public:
+  Objective(const Camera& camera, const std::vector<cv::Mat>& frames, const Eigen::Vector3d& guess,
+            double radius, const Plane& plane, const std::optional<TableHinge>& hinge,
+            const std::vector<OccludingSphere>& others, const MirrorReflectionOptions& options)
+      : pred_(camera, frames, guess, radius, plane, hinge, others, options) {
+    std::vector<char> valid;
+    pred_.Predict(Eigen::Vector3d::Zero(), &a_, &m_, &valid);
+    pred_.KeepPixels(valid);
+    if (pred_.pixel_count() < options.min_pixels) return;
+    pred_.Predict(Eigen::Vector3d::Zero(), &a_, &m_, nullptr);
+    std::vector<int> outside;
+    for (int i = 0; i < pred_.pixel_count(); ++i) {
+      if (pred_.RimDistancePx(pred_.pixels()[i].cast<double>()) > options.scale_outside_px)
+        outside.push_back(i);
+    }
+    sigma_ = options.cauchy_sigmas * ResidualScale(a_, m_);
+    if (outside.size() >= 20) {
+      Eigen::MatrixXd ao(outside.size(), a_.cols()), mo(outside.size(), a_.cols());
+      for (size_t k = 0; k < outside.size(); ++k)
+        ao.row(k) = a_.row(outside[k]), mo.row(k) = m_.row(outside[k]);
+      sigma_ = options.cauchy_sigmas * ResidualScale(ao, mo);
+    }
+  }
+  // Whether enough pixels are usable (else the cost means nothing).
+  bool usable(const MirrorReflectionOptions& options) const {
+    return pred_.pixel_count() >= options.min_pixels;
+  }
+  // The cost of parameters p (of the predictor's frame).
+  Cost operator()(const Eigen::Vector3d& p) {
+    ++evaluations;
+    pred_.Predict(p, &a_, &m_, nullptr);
+    return CauchyCost(a_, m_, sigma_, &w_);
+  }
+  const Predictor& predictor() const { return pred_; }
+  double weight_sum() const { return w_.sum(); }  // of the last cost's residuals
+  int residuals() const { return static_cast<int>(a_.size()); }
+  int evaluations = 0;
+
+ private:
+  Predictor pred_;
+  Eigen::MatrixXd a_, m_, w_;
+  double sigma_ = 1;
+};
+
 std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::Mat>& frames,
                                    const Eigen::Vector3d& guess, double radius, const Plane& plane,
                                    const std::optional<TableHinge>& hinge,
                                    const std::vector<OccludingSphere>& others,
                                    const MirrorReflectionOptions& options, double first_step,
                                    std::string* why) {
-  Predictor pred(camera, frames, guess, radius, plane, hinge, others, options);
-  Eigen::MatrixXd a, m;
-  std::vector<char> valid;
-  pred.Predict(Eigen::Vector3d::Zero(), &a, &m, &valid);
-  pred.KeepPixels(valid);
-  if (pred.pixel_count() < options.min_pixels) {
+  Objective cost(camera, frames, guess, radius, plane, hinge, others, options);
+  const Predictor& pred = cost.predictor();
+  if (!cost.usable(options)) {
     *why = "only " + std::to_string(pred.pixel_count()) + " usable pixels around the mirror";
     return std::nullopt;
   }
   Search out;
   out.pixels = pred.pixel_count();
-  Eigen::MatrixXd w;
-  pred.Predict(Eigen::Vector3d::Zero(), &a, &m, nullptr);
-  // The scale from the pixels wholly outside the rim: the frames' noise and the table's
-  // extrapolation, whatever the guess.
-  std::vector<int> outside;
-  for (int i = 0; i < pred.pixel_count(); ++i) {
-    if (pred.RimDistancePx(pred.pixels()[i].cast<double>()) > options.scale_outside_px)
-      outside.push_back(i);
-  }
-  double sigma = options.cauchy_sigmas * ResidualScale(a, m);
-  if (outside.size() >= 20) {
-    Eigen::MatrixXd ao(outside.size(), a.cols()), mo(outside.size(), a.cols());
-    for (size_t k = 0; k < outside.size(); ++k)
-      ao.row(k) = a.row(outside[k]), mo.row(k) = m.row(outside[k]);
-    sigma = options.cauchy_sigmas * ResidualScale(ao, mo);
-  }
-  const auto cost = [&](const Eigen::Vector3d& p) {
-    ++out.evaluations;
-    pred.Predict(p, &a, &m, nullptr);
-    return CauchyCost(a, m, sigma, &w);
-  };
   Eigen::Vector3d& p = out.p;
   Cost& best = out.best;
   best = cost(p);
@@ -171,7 +196,7 @@ std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::M
   }
   // A parabola per axis: the sub-step minimum and the curvature (the standard deviation).
   const double h = 2 * options.final_step_px;
-  const double dof = std::max(1.0, static_cast<double>(a.size()) - 4 - pred.pixel_count());
+  const double dof = std::max(1.0, static_cast<double>(cost.residuals()) - 4 - out.pixels);
   const double s2 = best.value / dof;
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();
   for (int axis = 0; axis < 3; ++axis) {
@@ -189,8 +214,32 @@ std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::M
   p += shift;
   best = cost(p);
   pred.frame().Pose(p, &out.center_in_cam, &out.table);
-  out.rms = std::sqrt(best.value / std::max(1.0, w.sum()));
+  out.rms = std::sqrt(best.value / std::max(1.0, cost.weight_sum()));
+  out.evaluations = cost.evaluations;
   return out;
+}
+
+// The candidate of lowest cost over one band laid around their mean centre, with one Cauchy
+// scale: each search's own band and scale followed its result, so their costs do not compare.
+MirrorReflectionFit BestCandidate(const Camera& camera, const std::vector<cv::Mat>& frames,
+                                  double radius, const Plane& plane,
+                                  const std::optional<TableHinge>& hinge,
+                                  const std::vector<OccludingSphere>& others,
+                                  const MirrorReflectionOptions& options,
+                                  const std::vector<MirrorReflectionFit>& candidates) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const MirrorReflectionFit& c : candidates) mean += c.center_in_cam / candidates.size();
+  Objective judge(camera, frames, mean, radius, plane, hinge, others, options);
+  size_t best = 0;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const Eigen::Vector3d p =
+        judge.predictor().frame().ParamsOf(candidates[i].center_in_cam, candidates[i].table);
+    // Without enough pixels in the common band, each search's own cost is all there is.
+    const double c = judge.usable(options) ? judge(p).value : candidates[i].mean_cost;
+    if (c < best_cost) best_cost = c, best = i;
+  }
+  return candidates[best];
 }
 
 }  // namespace
@@ -271,10 +320,8 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   MirrorReflectionOptions coarse = options;
   coarse.subsamples = std::min(options.subsamples, options.coarse_subsamples);
   coarse.final_step_px = std::max(options.final_step_px, 0.04);
-  MirrorReflectionFit best;
-  best.mean_cost = std::numeric_limits<double>::infinity();
   int evaluations = 0;
-  std::vector<Eigen::Vector3d> settled;
+  std::vector<MirrorReflectionFit> candidates;
   for (const Eigen::Vector3d& start : starts) {
     MirrorReflectionFit f;
     Eigen::Vector3d centre;
@@ -282,10 +329,13 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
     guess_frame.Pose(start, &centre, &table);
     if (!settle(centre, table, coarse, coarse.first_step_px, &f)) continue;
     evaluations += f.evaluations;
-    settled.push_back(f.center_in_cam);
-    if (f.mean_cost < best.mean_cost) best = f;
+    candidates.push_back(f);
   }
-  if (!std::isfinite(best.mean_cost)) return std::nullopt;
+  if (candidates.empty()) return std::nullopt;
+  const MirrorReflectionFit best =
+      BestCandidate(camera, frames, radius, plane, hinge, others, options, candidates);
+  std::vector<Eigen::Vector3d> settled;
+  for (const MirrorReflectionFit& c : candidates) settled.push_back(c.center_in_cam);
   MirrorReflectionFit fit;
   if (!settle(best.center_in_cam, best.table, options, 4 * options.final_step_px, &fit))
     return std::nullopt;
