@@ -207,7 +207,6 @@ bool OutlineMirrorsByReflection(const Camera& camera, const std::vector<cv::Mat>
         FitMirrorByReflection(camera, frames, states[i].center_in_cam, states[i].radius, *plane,
                               others, options.reflection, &why, hinge);
     if (!fit) {
-      if (out->reflection[i]) continue;  // an earlier pass's outline stays
       out->notes.push_back(Name(i) + " (mirror): outline from its silhouette only; the " +
                            "reflection fit did not apply: " + why);
       continue;
@@ -354,20 +353,19 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
   if (!out->summary.usable()) {
     return Status::Internal("sphere refinement did not converge: " + out->summary.message);
   }
-  // With the plane, a mirror's outline from its reflection of the table, then all again (twice
-  // when the plane leans on the mirror).
-  const int passes = refine.plane_mode == PlaneMode::kNone ? 0 : plane_without_mirrors ? 1 : 2;
-  for (int pass = 0; options.mirror_reflection && pass < passes; ++pass) {
+  // With the plane, a mirror's outline from its reflection of the table, then all again. Once:
+  // where the plane leans on the mirror a second round gave worse planes on the bench (seeds 1-7:
+  // 0.011-0.107 deg, one round 0.011-0.092).
+  if (options.mirror_reflection && refine.plane_mode != PlaneMode::kNone) {
     const std::optional<TableHinge> hinge = plane_without_mirrors || !options.mirror_hinge
                                                 ? std::nullopt
                                                 : Hinge(guesses, states, plane_state);
-    if (!OutlineMirrorsByReflection(camera, frames, guesses, options, hinge, &plane_state, states,
-                                    &edges, out)) {
-      break;
-    }
-    out->summary = RefineSpheres(camera, edges, refine, &states, &plane_state);
-    if (!out->summary.usable()) {
-      return Status::Internal("sphere refinement did not converge: " + out->summary.message);
+    if (OutlineMirrorsByReflection(camera, frames, guesses, options, hinge, &plane_state, states,
+                                   &edges, out)) {
+      out->summary = RefineSpheres(camera, edges, refine, &states, &plane_state);
+      if (!out->summary.usable()) {
+        return Status::Internal("sphere refinement did not converge: " + out->summary.message);
+      }
     }
   }
   for (size_t i = 0; i < states.size(); ++i) {
