@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "calibration/image_io.h"
+#include "calibration/mirror_prediction.h"
 #include "calibration/sphere_fit.h"
 #include "synth/synthetic_source.h"
 #include "synth/truth.h"
@@ -125,6 +126,31 @@ TEST(MirrorReflection, TurnsTheTableAboutAHinge) {
   EXPECT_LT((OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm(),
             kCentreTolPx);
   RecordProperty("hinge_plane_err_deg", std::to_string(plane_err_deg));
+}
+
+// The multi-start candidates are compared in one frame of parameters: ParamsOf inverts Pose,
+// with a hinge (image shift and turn) and without (image shift and apparent radius).
+TEST(MirrorReflection, ParamsOfInvertsPose) {
+  constexpr double kTol = 1e-9;  // closed-form inverse: only rounding
+  const Eigen::Vector3d guess(-0.12, -0.05, 0.62);
+  const double radius = 0.03, focal_px = 1400;
+  Plane table;
+  table.normal_in_cam = Eigen::Vector3d(0, -0.6, -0.8);
+  table.distance = -table.normal_in_cam.dot(guess - radius * table.normal_in_cam);
+  TableHinge hinge;  // a line on the table beside the sphere
+  hinge.a_in_cam = guess - radius * table.normal_in_cam + Eigen::Vector3d(0.1, 0.04, -0.03);
+  const Eigen::Vector3d along = table.normal_in_cam.cross(Eigen::Vector3d::UnitZ()).normalized();
+  hinge.b_in_cam = hinge.a_in_cam + 0.2 * along;
+  for (const auto& h : {std::optional<TableHinge>(), std::optional<TableHinge>(hinge)}) {
+    const mirror_detail::SphereFrame frame(guess, radius, focal_px, table, h);
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.7, -0.4, 1.2), Eigen::Vector3d(-1.5, 2, -3),
+                                     Eigen::Vector3d(0, 0, 0)}) {
+      Eigen::Vector3d c;
+      Plane turned;
+      frame.Pose(p, &c, &turned);
+      EXPECT_LT((frame.ParamsOf(c, turned) - p).norm(), kTol) << p.transpose();
+    }
+  }
 }
 
 TEST(MirrorReflection, GammaFramesAreLinearisedFirst) {
