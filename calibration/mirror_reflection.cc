@@ -283,7 +283,7 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   // The band is laid around the guess; a guess off by a fraction of a pixel leaves more pixels
   // on one side, so the search is run again around its result until it stays. A guess a pixel
   // off can settle in a false minimum, so the search starts from the guess and from points
-  // around it (with fewer subsamples), and the lowest mean cost per pixel and frame wins.
+  // around it (with fewer subsamples), and the lowest cost on one common band wins.
   const auto settle = [&](Eigen::Vector3d centre, Plane table, const MirrorReflectionOptions& o,
                           double first_step, MirrorReflectionFit* fit) -> bool {
     for (int round = 0; round < o.max_rounds; ++round) {
