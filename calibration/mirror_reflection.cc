@@ -119,7 +119,8 @@ class Objective {
     std::vector<char> valid;
     pred_.Predict(Eigen::Vector3d::Zero(), &a_, &m_, &valid);
     pred_.KeepPixels(valid);
-    if (pred_.pixel_count() < options.min_pixels) return;
+    usable_ = pred_.pixel_count() >= options.min_pixels;
+    if (!usable_) return;
     pred_.Predict(Eigen::Vector3d::Zero(), &a_, &m_, nullptr);
     std::vector<int> outside;
     for (int i = 0; i < pred_.pixel_count(); ++i) {
@@ -135,9 +136,7 @@ class Objective {
     }
   }
   // Whether enough pixels are usable (else the cost means nothing).
-  bool usable(const MirrorReflectionOptions& options) const {
-    return pred_.pixel_count() >= options.min_pixels;
-  }
+  bool usable() const { return usable_; }
   // The cost of parameters p (of the predictor's frame).
   Cost operator()(const Eigen::Vector3d& p) {
     ++evaluations;
@@ -153,6 +152,7 @@ class Objective {
   Predictor pred_;
   Eigen::MatrixXd a_, m_, w_;
   double sigma_ = 1;
+  bool usable_ = false;
 };
 
 std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::Mat>& frames,
@@ -163,7 +163,7 @@ std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::M
                                    std::string* why) {
   Objective cost(camera, frames, guess, radius, plane, hinge, others, options);
   const Predictor& pred = cost.predictor();
-  if (!cost.usable(options)) {
+  if (!cost.usable()) {
     *why = "only " + std::to_string(pred.pixel_count()) + " usable pixels around the mirror";
     return std::nullopt;
   }
@@ -236,7 +236,7 @@ MirrorReflectionFit BestCandidate(const Camera& camera, const std::vector<cv::Ma
     const Eigen::Vector3d p =
         judge.predictor().frame().ParamsOf(candidates[i].center_in_cam, candidates[i].table);
     // Without enough pixels in the common band, each search's own cost is all there is.
-    const double c = judge.usable(options) ? judge(p).value : candidates[i].mean_cost;
+    const double c = judge.usable() ? judge(p).value : candidates[i].mean_cost;
     if (c < best_cost) best_cost = c, best = i;
   }
   return candidates[best];
@@ -334,8 +334,6 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   if (candidates.empty()) return std::nullopt;
   const MirrorReflectionFit best =
       BestCandidate(camera, frames, radius, plane, hinge, others, options, candidates);
-  std::vector<Eigen::Vector3d> settled;
-  for (const MirrorReflectionFit& c : candidates) settled.push_back(c.center_in_cam);
   MirrorReflectionFit fit;
   if (!settle(best.center_in_cam, best.table, options, 4 * options.final_step_px, &fit))
     return std::nullopt;
@@ -346,8 +344,8 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   const SphereFrame final_frame(centre, radius, camera.fx_px);
   Eigen::Vector3d spread2 = Eigen::Vector3d::Zero();
   int same = 0;
-  for (const Eigen::Vector3d& c : settled) {
-    const Eigen::Vector3d q = final_frame.Params(c);
+  for (const MirrorReflectionFit& c : candidates) {
+    const Eigen::Vector3d q = final_frame.Params(c.center_in_cam);
     if (q.head<2>().norm() > options.same_minimum_px) continue;
     spread2 += q.cwiseAbs2();
     ++same;

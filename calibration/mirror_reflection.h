@@ -30,7 +30,7 @@ namespace pif {
 // Options of FitMirrorByReflection.
 struct MirrorReflectionOptions {
   double band_in_px = 6.0;        // pixels whose centre is at most this inside the rim (the
-                                  // bench's best plane; 3 and 12 worse, 8 alike)...
+                                  // bench's best plane; 3 and 12 worse, 8 close)...
   double band_out_px = 1.5;       // ...or this outside it are predicted (the first guess's rim)
   double clean_px = 2.0;          // the table is read directly this far beyond the first rim;
                                   // nearer it is extrapolated along the radial line

@@ -102,7 +102,7 @@ TEST(MirrorReflection, FindsTheMirrorFromAGuessAPixelOff) {
 // spheres' contacts): from a table 1.5 degrees off it finds the mirror and most of the turn.
 TEST(MirrorReflection, TurnsTheTableAboutAHinge) {
   // Measured 0.22 deg from 1.5 deg off, the mirror alone (the bench, where CalibrateSpheres then
-  // refines all spheres, gives 0.01-0.11 deg); the issue asks 0.1 of the whole calibration.
+  // refines all spheres, gives 0.01-0.09 deg); the issue asks 0.1 of the whole calibration.
   constexpr double kPlaneTolDeg = 0.3;
   const MirrorCapture& c = Capture();
   const Eigen::Vector3d n = c.plane.normal_in_cam;
