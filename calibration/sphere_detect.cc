@@ -91,6 +91,20 @@ std::pair<double, double> RingStats(const cv::Mat& img, const Eigen::Vector2d& c
   return {m, std::sqrt(std::max(0.0, s2 / n - m * m))};
 }
 
+// The `q` quantile (0..1) of `img` over the disc |p - c| < r; 0 if the disc holds no pixel.
+double DiscQuantile(const cv::Mat& img, const Eigen::Vector2d& c, double r, double q) {
+  std::vector<float> v;
+  for (int y = std::max(0, int(c.y() - r)); y <= std::min(img.rows - 1, int(c.y() + r)); ++y) {
+    for (int x = std::max(0, int(c.x() - r)); x <= std::min(img.cols - 1, int(c.x() + r)); ++x) {
+      if (std::hypot(x - c.x(), y - c.y()) < r) v.push_back(img.at<float>(y, x));
+    }
+  }
+  if (v.empty()) return 0;
+  const size_t k = static_cast<size_t>(q * (v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
 // The kind a sphere's appearance in the median image suggests: a matte white sphere is brighter
 // than the table around it and smooth, a glossy black one dark and smooth, a mirror textured;
 // anything else (a coloured diffuse ball) is unknown.
@@ -98,15 +112,21 @@ RigSphereKind Classify(const cv::Mat& median, const Ellipse& e) {
   const double r = 0.5 * (e.semi_major_px + e.semi_minor_px);
   const auto [in_mean, in_std] = RingStats(median, e.center_px, 0, 0.85 * r);
   const double ring_mean = RingStats(median, e.center_px, 1.15 * r, 1.5 * r).first;
-  // Glossy black: far darker than the table around it, and its reflections (a few per cent of the
-  // room) leave it smooth next to the table's brightness. A mirror reflects the room at near full
-  // strength: about as bright as its surroundings, or busy when dark.
-  if (in_mean < 0.35 * ring_mean && in_std < 0.3 * ring_mean) return RigSphereKind::kGlossyBlack;
   // A mirror shows the room's edges compressed: a busy interior (large Laplacian), where shading
   // across a matte or coloured ball is smooth.
   cv::Mat lap;
   cv::Laplacian(median, lap, CV_32F, 3);
   const double lap_mean = RingStats(cv::abs(lap), e.center_px, 0, 0.85 * r).first;
+  // Glossy black: nine in ten of its pixels far darker than the table around it (it reflects a
+  // few per cent of the room; a highlight the median kept covers a few pixels) and smooth, where
+  // a mirror shows the room compressed, busy at the table's contrast. Bench seeds 1-24, relative
+  // to the table: glossy black 90th percentile 0.13-0.33, mean |Laplacian| 0.05-0.25; the mirror's
+  // Laplacian 0.63-3.2 (its 90th percentile went down to 0.13); the dimmest coloured ball's 90th
+  // percentile 0.88. (A mean and std over the disc failed when the median kept a highlight.)
+  if (DiscQuantile(median, e.center_px, 0.85 * r, 0.9) < 0.45 * ring_mean &&
+      lap_mean < 0.4 * ring_mean) {
+    return RigSphereKind::kGlossyBlack;
+  }
   if (lap_mean > 0.8 * in_mean) return RigSphereKind::kMirror;
   if (in_mean > 1.2 * ring_mean && in_std < 0.6 * in_mean) return RigSphereKind::kMatteWhite;
   return RigSphereKind::kUnknown;
