@@ -10,6 +10,7 @@ pif_add_library(pif_calibration
     radiometry.cc
     rig.cc
     robust_outline.cc
+    silhouette_arcs.cc
     sphere_calibration.cc
     sphere_detect.cc
     sphere_fit.cc

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "calibration/silhouette_arcs.h"
 #include "calibration/sphere_residuals.h"
 #include "calibration/table_plane.h"
 
@@ -10,12 +11,13 @@ namespace pif {
 
 bool SphereCalibrationOptions::Check(std::string* why) const {
   if (!edge.Check(why) || !refine.Check(why) || !limb.Check(why) || !rim.Check(why) ||
-      !reflection.Check(why)) {
+      !reflection.Check(why) || !arc_trim.Check(why)) {
     return false;
   }
   if (outline_iterations < 1) return *why = "sphere.outline_iterations must be >= 1", false;
   if (!(final_search_px > 0)) return *why = "sphere.final_search_px must be > 0", false;
   if (!(outlier_sampson_px > 0)) return *why = "sphere.outlier_sampson_px must be > 0", false;
+  if (!(poor_fit_rms_px > 0)) return *why = "sphere.poor_fit_rms_px must be > 0", false;
   if (!(min_edge_fraction > 0 && min_edge_fraction <= 1)) {
     return *why = "sphere.min_edge_fraction must be in (0, 1]", false;
   }
@@ -349,9 +351,27 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     states[i] = *s;
   }
   Plane plane_state = plane.value_or(Plane());
-  out->summary = RefineSpheres(camera, edges, refine, &states, &plane_state);
+  std::vector<Eigen::Vector2d> centers_px;
+  std::vector<bool> trim;
+  for (size_t i = 0; i < guesses.size(); ++i) {
+    centers_px.push_back(outlines[i].center_px);
+    trim.push_back(guesses[i].kind != RigSphereKind::kMirror);  // a mirror's edges are replaced
+  }
+  const std::vector<int> min_points(
+      guesses.size(), static_cast<int>(std::ceil(options.min_edge_fraction * options.edge.rays)));
+  std::vector<int> dropped;
+  out->summary =
+      RefineWithoutDisagreeingArcs(camera, centers_px, trim, min_points, refine, options.arc_trim,
+                                   &edges, &states, &plane_state, &dropped);
   if (!out->summary.usable()) {
     return Status::Internal("sphere refinement did not converge: " + out->summary.message);
+  }
+  for (size_t i = 0; i < guesses.size(); ++i) {
+    if (dropped[i] == 0) continue;
+    out->notes.push_back(Name(i) + ": " + std::to_string(dropped[i]) + " of " +
+                         std::to_string(dropped[i] + edges[i].size()) +
+                         " edge points left out, an arc that disagreed with the rest of its "
+                         "outline (a shadow or reflection as dark as its rim)");
   }
   // With the plane, a mirror's outline from its reflection of the table, then all again. Once:
   // where the plane leans on the mirror a second round gave worse planes on the bench (seeds 1-7:
@@ -389,6 +409,13 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
       sum2 += r * r;
     }
     s.fit_rms_px = std::sqrt(sum2 / edges[i].size());
+    if (s.fit_rms_px > options.poor_fit_rms_px) {
+      out->notes.push_back(Name(i) + ": its outline fits poorly (rms " +
+                           std::to_string(s.fit_rms_px) +
+                           " px), so its position is unsure: the light never showed its rim "
+                           "against the table all around; add frames lit from the front and the "
+                           "sides, or give a mask");
+    }
     out->spheres.push_back(s);
   }
   if (refine.plane_mode != PlaneMode::kNone) {

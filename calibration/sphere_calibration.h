@@ -13,6 +13,7 @@
 #include "calibration/mirror_rim.h"
 #include "calibration/rig.h"
 #include "calibration/robust_outline.h"
+#include "calibration/silhouette_arcs.h"
 #include "calibration/sphere_fit.h"
 
 namespace pif {
@@ -56,12 +57,16 @@ struct SphereCalibrationOptions {
                                      // robust (MAD) residual deviations are cut...
   double limb_outlier_min_px = 0.3;  // ...but never closer than this, pixels
   SphereRefineOptions refine;        // the joint Ceres refinement
+  ArcTrimOptions arc_trim;           // arcs of a shaded sphere's edges that disagree with the
+                                     // rest of its fitted outline are left out (silhouette_arcs.h)
   int outline_iterations = 2;        // edge search / ellipse fit rounds before the 3-D fit
   double final_search_px = 2.0;      // half-length of the search lines after the first round
   double outlier_sampson_px = 1.0;   // edge points farther than this from the fitted ellipse drop
   double min_edge_fraction = 0.35;   // of the search lines that must find the edge (the rest may
                                      // face a shadow as dark as the sphere)
   double min_gap_px = 2.0;           // two outlines closer than this are "touching"
+  double poor_fit_rms_px = 0.25;     // a sphere's final edge RMS above this gets a note (a rim
+                                     // seen all around fits to 0.02-0.1 px on the bench)
 
   bool Check(std::string* why) const;
 };
