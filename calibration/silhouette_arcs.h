@@ -20,7 +20,7 @@ struct ArcTrimOptions {
   bool enabled = true;                // false: every edge point is kept
   int sectors = 24;                   // the outline's angular sectors (about the image centre)
   double outlier_px = 0.25;           // a sector whose median residual exceeds this disagrees
-  double max_dropped_fraction = 0.4;  // at most this fraction of a sphere's points is dropped
+  double max_dropped_fraction = 0.4;  // the widest arc tried, a fraction of the sectors
   int min_arc_sectors = 2;            // the narrowest arc tried, sectors
   double min_ratio = 5;               // the arc's median residual at least this many times the
                                       // rest's median |residual| (its noise)
