@@ -337,6 +337,7 @@ class BenchCalibrationCommand : public Command {
         CalibrateSpheres(true_cam, frames, guesses, SphereCalibrationOptions(), std::nullopt, &cal);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit failed: " + st.message());
     j["sphere_fit_s"] = Seconds(t0);
+    j["sphere_fit_notes"] = cal.notes;
     if (!options_.review.empty()) {
       st = WritePng(options_.review, DrawSphereReview(PixelMedian(frames), true_cam, cal.spheres));
       if (!st.ok()) return st;
@@ -366,6 +367,7 @@ class BenchCalibrationCommand : public Command {
                           &cal_board);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit (board plane): " + st.message());
     j["sphere_fit_s_board_plane"] = Seconds(t0);
+    j["sphere_fit_notes_board_plane"] = cal_board.notes;
     const Errors e_board = Measure(truth, match, cal_board);
     // The baseline of the same run: the mirror from its silhouette only (no reflection fit).
     SphereCalibrationOptions silhouette_only;

@@ -410,11 +410,14 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     }
     s.fit_rms_px = std::sqrt(sum2 / edges[i].size());
     if (s.fit_rms_px > options.poor_fit_rms_px) {
-      out->notes.push_back(Name(i) + ": its outline fits poorly (rms " +
-                           std::to_string(s.fit_rms_px) +
-                           " px), so its position is unsure: the light never showed its rim "
-                           "against the table all around; add frames lit from the front and the "
-                           "sides, or give a mask");
+      const bool mirror = s.kind == RigSphereKind::kMirror;
+      out->notes.push_back(
+          Name(i) + ": its outline fits poorly (rms " + std::to_string(s.fit_rms_px) +
+          " px), so its position is unsure: " +
+          (mirror ? "a mirror's silhouette is faint; put a board on the table (--keep-table) so "
+                    "its outline comes from its reflection of the table, or give a mask"
+                  : "the light never showed its rim against the table all around; add frames "
+                    "lit from the front and the sides, or give a mask"));
     }
     out->spheres.push_back(s);
   }
