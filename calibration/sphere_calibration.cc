@@ -288,10 +288,15 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     edges.push_back(CollectSphereEdges(frames, options, &e, guesses[i].kind));
     const double needed = options.min_edge_fraction * options.edge.rays;
     if (edges.back().size() < needed) {
-      return Status::InvalidInput(Name(i) + ": silhouette edge found on only " +
-                                  std::to_string(edges.back().size()) + " of " +
-                                  std::to_string(options.edge.rays) +
-                                  " search lines; improve contrast against the table or the mask");
+      const Ellipse& g = guesses[i].outline_px;
+      return Status::InvalidInput(
+          Name(i) + " (at pixel " + std::to_string(int(std::lround(g.center_px.x()))) + ", " +
+          std::to_string(int(std::lround(g.center_px.y()))) + ", radius " +
+          std::to_string(int(std::lround(g.semi_major_px))) +
+          " px): silhouette edge found on only " + std::to_string(edges.back().size()) + " of " +
+          std::to_string(options.edge.rays) +
+          " search lines; if it is no sphere, give a mask or --guess without it, else improve its "
+          "contrast against the table");
     }
     outlines.push_back(e);
   }
