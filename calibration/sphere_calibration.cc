@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "calibration/silhouette_arcs.h"
-#include "calibration/sphere_residuals.h"
 #include "calibration/table_plane.h"
 
 namespace pif {
@@ -281,13 +280,14 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
   if (!layout.ok()) return layout;
 
   // Edges and outlines.
+  const int min_edge_points =
+      static_cast<int>(std::ceil(options.min_edge_fraction * options.edge.rays));
   std::vector<std::vector<Eigen::Vector2d>> edges;
   std::vector<Ellipse> outlines;
   for (size_t i = 0; i < guesses.size(); ++i) {
     Ellipse e = guesses[i].outline_px;
     edges.push_back(CollectSphereEdges(frames, options, &e, guesses[i].kind));
-    const double needed = options.min_edge_fraction * options.edge.rays;
-    if (edges.back().size() < needed) {
+    if (static_cast<int>(edges.back().size()) < min_edge_points) {
       const Ellipse& g = guesses[i].outline_px;
       return Status::InvalidInput(
           Name(i) + " (at pixel " + std::to_string(int(std::lround(g.center_px.x()))) + ", " +
@@ -362,8 +362,7 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     centers_px.push_back(outlines[i].center_px);
     trim.push_back(guesses[i].kind != RigSphereKind::kMirror);  // a mirror's edges are replaced
   }
-  const std::vector<int> min_points(
-      guesses.size(), static_cast<int>(std::ceil(options.min_edge_fraction * options.edge.rays)));
+  const std::vector<int> min_points(guesses.size(), min_edge_points);
   std::vector<int> dropped;
   out->summary =
       RefineWithoutDisagreeingArcs(camera, centers_px, trim, min_points, refine, options.arc_trim,
@@ -407,12 +406,7 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     s.radius_std = states[i].radius_std;
     s.ellipse = SphereImageEllipse(camera.K(), s.center_in_cam, s.radius).value_or(outlines[i]);
     double sum2 = 0;
-    for (const auto& p : edges[i]) {
-      double r;
-      SilhouetteResidual(PixelToRay(camera, p).dir_in_cam, camera.fx_px)(s.center_in_cam.data(),
-                                                                         &s.radius, &r);
-      sum2 += r * r;
-    }
+    for (double r : SilhouetteResiduals(camera, states[i], edges[i])) sum2 += r * r;
     s.fit_rms_px = std::sqrt(sum2 / edges[i].size());
     if (s.fit_rms_px > options.poor_fit_rms_px) {
       const bool mirror = s.kind == RigSphereKind::kMirror;
