@@ -128,7 +128,7 @@ Eigen::Isometry3d BoardPoseInView(const Camera& cam, const BoardSpec& b, Rng* rn
 
 // Debug (PIF_CAL_BENCH_DEBUG): per 15-degree sector of each sphere, the mean signed offset of the
 // collected edge points from the true distorted silhouette (outward positive) and their count.
-void PrintEdgeOffsets(const SceneTruth& truth, const std::vector<int>& match,
+void PrintEdgeOffsets(const SceneTruth& truth, const Camera& camera, const std::vector<int>& match,
                       const std::vector<cv::Mat>& frames, const std::vector<SphereGuess>& guesses,
                       std::ostream& out) {
   for (size_t k = 0; k < guesses.size(); ++k) {
@@ -141,7 +141,7 @@ void PrintEdgeOffsets(const SceneTruth& truth, const std::vector<int>& match,
       debug_options.rim.reflectance = std::atof(std::getenv("PIF_CAL_BENCH_RIM"));
     }
     const std::vector<Eigen::Vector2d> pts =
-        CollectSphereEdges(frames, debug_options, &e, guesses[k].kind);
+        CollectSphereEdges(frames, debug_options, &e, guesses[k].kind, &camera);
     std::vector<double> sum(24, 0);
     std::vector<int> n(24, 0);
     for (const Eigen::Vector2d& p : pts) {
@@ -344,7 +344,7 @@ class BenchCalibrationCommand : public Command {
     }
     Errors e = Measure(truth, match, cal);
     if (std::getenv("PIF_CAL_BENCH_DEBUG"))
-      PrintEdgeOffsets(truth, match, frames, guesses, ctx.out);
+      PrintEdgeOffsets(truth, true_cam, match, frames, guesses, ctx.out);
     // The same with every radius known: the plane then comes from the spheres other than the
     // mirror, and the mirror's outline erosion is solved for.
     std::vector<SphereGuess> all_known = guesses;

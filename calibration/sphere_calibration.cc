@@ -25,19 +25,67 @@ bool SphereCalibrationOptions::Check(std::string* why) const {
 
 namespace {
 
-// The points of an ellipse fit with outliers cut twice: at options.outlier_sampson_px, then at
+// The outline through `points` (distorted pixels): with a perspective `camera`, the silhouette of
+// a sphere (its cone: 3 parameters) refined alone on them, as the ellipse through it; without one,
+// the ellipse (5 parameters). `residual_px` receives each point's distance from it, pixels. False
+// when no outline fits. The cone cannot bend to absorb an arc of edges off the rim (a shadow's
+// border): an ellipse stretches towards it (bench seed 14: 23.1 x 20.7 px for a 21.0 x 20.8 rim).
+bool FitOutline(const std::vector<Eigen::Vector2d>& points, const Camera* camera,
+                const SphereRefineOptions& refine, Ellipse* outline,
+                std::vector<double>* residual_px) {
+  residual_px->clear();
+  if (!camera || camera->projection != Projection::kPerspective) {
+    const std::optional<Ellipse> fit = FitEllipseDirect(points);
+    if (!fit) return false;
+    *outline = *fit;
+    for (const auto& p : points) residual_px->push_back(EllipseSampsonDistance(*fit, p));
+    return true;
+  }
+  constexpr double kNominalRadiusM = 0.025;  // the cone is the same for any radius
+  const std::optional<SphereState> start = InitialSphere(*camera, points, kNominalRadiusM, nullptr);
+  if (!start) return false;
+  SphereRefineOptions alone = refine;
+  alone.plane_mode = PlaneMode::kNone;
+  alone.compute_covariance = false;
+  std::vector<SphereState> sphere = {*start};
+  Plane unused;
+  if (!RefineSpheres(*camera, {points}, alone, &sphere, &unused).usable()) return false;
+  constexpr int kOutlinePoints = 90;
+  const std::optional<Ellipse> fit = FitEllipseDirect(
+      SphereSilhouettePoints(*camera, sphere[0].center_in_cam, sphere[0].radius, kOutlinePoints));
+  if (!fit) return false;
+  *outline = *fit;
+  for (double r : SilhouetteResiduals(*camera, sphere[0], points)) {
+    residual_px->push_back(std::abs(r));
+  }
+  return true;
+}
+
+// The points within `cut_px` of their outline (FitOutline), the outline re-fitted to them; empty
+// when a fit fails. `outline` becomes the last fit.
+std::vector<Eigen::Vector2d> CutAndRefit(std::vector<Eigen::Vector2d> points, double cut_px,
+                                         const Camera* camera, const SphereRefineOptions& refine,
+                                         Ellipse* outline) {
+  std::vector<double> residual;
+  if (!FitOutline(points, camera, refine, outline, &residual)) return {};
+  std::vector<Eigen::Vector2d> kept;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (residual[i] <= cut_px) kept.push_back(points[i]);
+  }
+  if (!FitOutline(kept, camera, refine, outline, &residual)) return {};
+  return kept;
+}
+
+// The points of an outline fit with outliers cut twice: at options.outlier_sampson_px, then at
 // limb_outlier_sigmas robust standard deviations (MAD) of the residuals, never below
 // limb_outlier_min_px; `outline` becomes the final fit (unchanged when a fit fails).
-std::vector<Eigen::Vector2d> RobustEllipsePoints(std::vector<Eigen::Vector2d> points,
+std::vector<Eigen::Vector2d> RobustOutlinePoints(std::vector<Eigen::Vector2d> points,
                                                  const SphereCalibrationOptions& options,
-                                                 Ellipse* outline) {
+                                                 const Camera* camera, Ellipse* outline) {
   double cut = options.outlier_sampson_px;
   for (int round = 0; round < 3; ++round) {
-    const std::optional<Ellipse> fit = FitEllipseDirect(points);
-    if (!fit) return {};
-    *outline = *fit;
     std::vector<double> residual;
-    for (const auto& p : points) residual.push_back(EllipseSampsonDistance(*fit, p));
+    if (!FitOutline(points, camera, options.refine, outline, &residual)) return {};
     if (round > 0) {
       std::vector<double> sorted = residual;
       std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
@@ -51,7 +99,8 @@ std::vector<Eigen::Vector2d> RobustEllipsePoints(std::vector<Eigen::Vector2d> po
     if (kept.size() == points.size() && round > 0) break;
     points = std::move(kept);
   }
-  if (const std::optional<Ellipse> refit = FitEllipseDirect(points)) *outline = *refit;
+  std::vector<double> residual;
+  FitOutline(points, camera, options.refine, outline, &residual);
   return points;
 }
 
@@ -82,7 +131,8 @@ std::vector<Eigen::Vector2d> MirrorRimEdges(const std::vector<cv::Mat>& frames,
 
 std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& frames,
                                                 const SphereCalibrationOptions& options,
-                                                Ellipse* guess, RigSphereKind kind) {
+                                                Ellipse* guess, RigSphereKind kind,
+                                                const Camera* camera) {
   EdgeOptions edge = options.edge;
   if (kind == RigSphereKind::kMirror) {
     edge.search_px = std::max(edge.search_px, options.mirror_search_rel * guess->semi_major_px);
@@ -113,16 +163,9 @@ std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& fram
         i = j;
       }
     }
-    const std::optional<Ellipse> fit = FitEllipseDirect(points);
-    if (!fit) return {};
-    std::vector<Eigen::Vector2d> kept;
-    for (const auto& p : points) {
-      if (EllipseSampsonDistance(*fit, p) <= options.outlier_sampson_px) kept.push_back(p);
-    }
-    points = std::move(kept);
-    const std::optional<Ellipse> refit = FitEllipseDirect(points);
-    if (!refit) return {};
-    *guess = *refit;
+    points =
+        CutAndRefit(std::move(points), options.outlier_sampson_px, camera, options.refine, guess);
+    if (points.empty()) return {};
     edge.search_px = std::min(edge.search_px, options.final_search_px);
     edge.step_px = std::min(edge.step_px, edge.search_px);
   }
@@ -133,7 +176,7 @@ std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& fram
     for (const LimbEdgePoint& p : FindLimbEdges(frames, *guess, options.limb)) {
       points.push_back(p.point_px);
     }
-    points = RobustEllipsePoints(std::move(points), options, guess);
+    points = RobustOutlinePoints(std::move(points), options, camera, guess);
   }
   return points;
 }
@@ -286,7 +329,8 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
   std::vector<Ellipse> outlines;
   for (size_t i = 0; i < guesses.size(); ++i) {
     Ellipse e = guesses[i].outline_px;
-    edges.push_back(CollectSphereEdges(frames, options, &e, guesses[i].kind));
+    edges.push_back(CollectSphereEdges(frames, options, &e, guesses[i].kind,
+                                       options.cone_outline ? &camera : nullptr));
     if (static_cast<int>(edges.back().size()) < min_edge_points) {
       const Ellipse& g = guesses[i].outline_px;
       return Status::InvalidInput(

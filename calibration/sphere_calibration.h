@@ -59,14 +59,16 @@ struct SphereCalibrationOptions {
   SphereRefineOptions refine;        // the joint Ceres refinement
   ArcTrimOptions arc_trim;           // arcs of a shaded sphere's edges that disagree with the
                                      // rest of its fitted outline are left out (silhouette_arcs.h)
-  int outline_iterations = 2;        // edge search / ellipse fit rounds before the 3-D fit
-  double final_search_px = 2.0;      // half-length of the search lines after the first round
-  double outlier_sampson_px = 1.0;   // edge points farther than this from the fitted ellipse drop
-  double min_edge_fraction = 0.35;   // of the search lines that must find the edge (the rest may
-                                     // face a shadow as dark as the sphere)
-  double min_gap_px = 2.0;           // two outlines closer than this are "touching"
-  double poor_fit_rms_px = 0.25;     // a sphere's final edge RMS above this gets a note (a rim
-                                     // seen all around fits to 0.02-0.1 px on the bench)
+  bool cone_outline = true;      // the outlines collected around each guess are the silhouettes of
+                                 // spheres under the camera (3 parameters), not free ellipses (5)
+  int outline_iterations = 2;    // edge search / ellipse fit rounds before the 3-D fit
+  double final_search_px = 2.0;  // half-length of the search lines after the first round
+  double outlier_sampson_px = 1.0;  // edge points farther than this from the fitted ellipse drop
+  double min_edge_fraction = 0.35;  // of the search lines that must find the edge (the rest may
+                                    // face a shadow as dark as the sphere)
+  double min_gap_px = 2.0;          // two outlines closer than this are "touching"
+  double poor_fit_rms_px = 0.25;    // a sphere's final edge RMS above this gets a note (a rim
+                                    // seen all around fits to 0.02-0.1 px on the bench)
 
   bool Check(std::string* why) const;
 };
@@ -96,10 +98,13 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
 // well-supported one), later rounds take on each line the candidate nearest to the outline and
 // re-fit it; with `limb_model` (not for a mirror) a last round fits the limb profile model on
 // every line around that outline. Returns the edge points and updates `guess` to the final ellipse
-// fitted to them (distorted pixels). The points left after the outlier cut, possibly few.
+// fitted to them (distorted pixels). The points left after the outlier cut, possibly few. With a
+// perspective `camera` every outline is a sphere's (3 parameters, FitOutline) instead of a free
+// ellipse (5), so an arc of edges off the rim cannot stretch it.
 std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& frames,
                                                 const SphereCalibrationOptions& options,
                                                 Ellipse* guess,
-                                                RigSphereKind kind = RigSphereKind::kUnknown);
+                                                RigSphereKind kind = RigSphereKind::kUnknown,
+                                                const Camera* camera = nullptr);
 
 }  // namespace pif
