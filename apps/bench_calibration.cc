@@ -311,8 +311,13 @@ class BenchCalibrationCommand : public Command {
     // Detection and sphere calibration with the true camera.
     t0 = std::chrono::steady_clock::now();
     std::vector<DetectedSphere> found;
-    Status st = DetectSpheres(frames, cv::Mat(), SphereDetectOptions(), &found);
+    // As `pif calibrate spheres` with one --radius-mm value per sphere: it knows their number.
+    SphereDetectOptions detect;
+    detect.max_spheres = static_cast<int>(truth.spheres.size());
+    int dropped = 0;
+    Status st = DetectSpheres(frames, cv::Mat(), detect, &found, &dropped);
     if (!st.ok()) return Status(st.code(), "bench: detection failed: " + st.message());
+    j["detect_candidates_dropped"] = dropped;
     j["detect_s"] = Seconds(t0);
     j["spheres_true"] = truth.spheres.size();
     j["spheres_found"] = found.size();

@@ -295,6 +295,8 @@ struct SpheresOptions {
   std::vector<std::string> guess;   // approximate spheres "x,y,r" (pixels), one per sphere
   std::string review;               // PNG with the fitted outlines drawn
   bool keep_table = false;          // hold the rig's table plane (e.g. from a board) fixed
+  int spheres = 0;                  // how many spheres the scene holds; 0: as many values as
+                                    // --radius-mm or --kinds has (if more than one), else any
   bool json = false;                // print JSON
   SphereDetectOptions detect;       // detection
   SphereCalibrationOptions fit;     // edges and refinement
@@ -306,6 +308,7 @@ struct SpheresOptions {
       if (!(r >= 0)) return *why = "--radius-mm values must be >= 0 (0: unknown)", false;
     }
     if (!guess.empty() && !mask.empty()) return *why = "give --mask or --guess, not both", false;
+    if (spheres < 0) return *why = "--spheres must be >= 0 (0: from --radius-mm or --kinds)", false;
     return detect.Check(why) && fit.Check(why);
   }
 };
@@ -353,6 +356,10 @@ class CalibrateSpheresCommand : public Command {
                     "approximate sphere x,y,r in pixels (repeat per sphere; instead of --mask)");
     app->add_option("--review", o.review, "write a review PNG with the fitted outlines");
     app->add_flag("--keep-table", o.keep_table, "hold the rig's table plane fixed");
+    app->add_option("--spheres", o.spheres,
+                    "how many spheres the scene holds (the best candidates are kept); "
+                    "0: one per --radius-mm or --kinds value when several are given")
+        ->capture_default_str();
     app->add_option("--min-radius-px", o.detect.min_radius_px, "smallest sphere radius, px")
         ->capture_default_str();
     app->add_option("--max-radius-px", o.detect.max_radius_px, "largest sphere radius, px (0 auto)")
@@ -383,7 +390,11 @@ class CalibrateSpheresCommand : public Command {
       if (!st.ok()) return st;
     }
     std::vector<DetectedSphere> found;
-    st = DetectSpheres(frames, mask, options_.detect, &found);
+    SphereDetectOptions detect = options_.detect;
+    const int expected = ExpectedSpheres();
+    if (expected > 0) detect.max_spheres = expected;
+    int dropped = 0;
+    st = DetectSpheres(frames, mask, detect, &found, &dropped);
     if (!st.ok()) return st;
     std::vector<SphereGuess> guesses;
     st = MakeGuesses(found, &guesses);
@@ -401,6 +412,13 @@ class CalibrateSpheresCommand : public Command {
     }
     st = CalibrateSpheres(rig.camera, frames, guesses, fit, known_plane, &cal);
     if (!st.ok()) return st;
+    if (dropped > 0) {
+      cal.notes.push_back("detection: " + std::to_string(dropped) +
+                          " weaker candidate(s) left out, the scene holds " +
+                          std::to_string(expected) +
+                          " spheres (--spheres, or one per --radius-mm value); check the review "
+                          "image shows the right ones");
+    }
     rig.spheres = cal.spheres;
     if (cal.table) rig.table = cal.table;
     st = WriteRig(options_.rig, rig);
@@ -415,6 +433,13 @@ class CalibrateSpheresCommand : public Command {
   }
 
  private:
+  // The number of spheres the user says the scene holds; 0: not said.
+  int ExpectedSpheres() const {
+    if (options_.spheres > 0) return options_.spheres;
+    const size_t listed = std::max(options_.radius_mm.size(), options_.kinds.size());
+    return listed > 1 ? static_cast<int>(listed) : 0;
+  }
+
   Status MakeGuesses(const std::vector<DetectedSphere>& found, std::vector<SphereGuess>* guesses) {
     const size_t n = found.size();
     if (options_.radius_mm.size() != 1 && options_.radius_mm.size() != n) {

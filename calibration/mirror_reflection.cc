@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "calibration/mirror_prediction.h"
+#include "pif/util/format.h"
 
 namespace pif {
 
@@ -189,7 +190,7 @@ std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::M
       }
       if (p.head<2>().norm() > options.max_shift_px) {
         *why = "the reflection fit found no minimum within " +
-               std::to_string(options.max_shift_px) + " px of the outline";
+               FormatFixed(options.max_shift_px, 1) + " px of the outline";
         return std::nullopt;
       }
     }
@@ -358,7 +359,7 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   const Eigen::Vector2d moved =
       ProjectToPixel(camera, centre) - ProjectToPixel(camera, guess_center_in_cam);
   if (moved.norm() > options.max_shift_px) {
-    *why = "the reflection fit found no minimum within " + std::to_string(options.max_shift_px) +
+    *why = "the reflection fit found no minimum within " + FormatFixed(options.max_shift_px, 1) +
            " px of the outline";
     return std::nullopt;
   }

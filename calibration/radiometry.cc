@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/photo.hpp>
 
+#include "pif/util/format.h"
 #include "pif/util/random.h"
 
 namespace pif {
@@ -286,7 +287,7 @@ Status BlackLevelFromDarkFrames(const std::vector<cv::Mat>& frames, Response* re
     const double mean = sum[c] / n;
     if (mean > kMaxDark) {
       return Status::InvalidInput("black level: the dark frames are not dark (mean " +
-                                  std::to_string(mean) + " of full scale); cap the lens");
+                                  FormatFixed(mean, 3) + " of full scale); cap the lens");
     }
     response->black_level[c] = mean;
     response->black_level_std[c] = std::sqrt(std::max(0.0, sum2[c] / n - mean * mean));

@@ -5,6 +5,7 @@
 
 #include "calibration/silhouette_arcs.h"
 #include "calibration/table_plane.h"
+#include "pif/util/format.h"
 
 namespace pif {
 
@@ -455,7 +456,7 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     if (s.fit_rms_px > options.poor_fit_rms_px) {
       const bool mirror = s.kind == RigSphereKind::kMirror;
       out->notes.push_back(
-          Name(i) + ": its outline fits poorly (rms " + std::to_string(s.fit_rms_px) +
+          Name(i) + ": its outline fits poorly (rms " + FormatFixed(s.fit_rms_px, 2) +
           " px), so its position is unsure: " +
           (mirror ? "a mirror's silhouette is faint; put a board on the table (--keep-table) so "
                     "its outline comes from its reflection of the table, or give a mask"

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
+#include "pif/util/format.h"
+
 namespace pif {
 
 bool SphereDetectOptions::Check(std::string* why) const {
@@ -47,7 +49,7 @@ Status CheckFrameExposure(const cv::Mat& gray, const std::string& name) {
   const size_t p99 = static_cast<size_t>(0.99 * (v.size() - 1));
   std::nth_element(v.begin(), v.begin() + p99, v.end());
   if (v[p99] < kBlackMax) {
-    return Status::InvalidInput(name + " is black (99th percentile " + std::to_string(v[p99]) +
+    return Status::InvalidInput(name + " is black (99th percentile " + FormatFixed(v[p99], 3) +
                                 " of full scale); open the exposure or remove the lens cap");
   }
   const double clipped = cv::countNonZero(gray >= kClipped) / static_cast<double>(gray.total());
@@ -169,7 +171,8 @@ bool Verify(const std::vector<std::vector<cv::Mat>>& images, const Eigen::Vector
 }  // namespace
 
 Status DetectSpheres(const std::vector<cv::Mat>& frames, const cv::Mat& mask,
-                     const SphereDetectOptions& options, std::vector<DetectedSphere>* spheres) {
+                     const SphereDetectOptions& options, std::vector<DetectedSphere>* spheres,
+                     int* dropped) {
   std::string why;
   if (!options.Check(&why)) return Status::InvalidInput(why);
   if (frames.empty()) return Status::InvalidInput("no frames to detect spheres in");
@@ -265,6 +268,7 @@ Status DetectSpheres(const std::vector<cv::Mat>& frames, const cv::Mat& mask,
     if (!same) distinct.push_back(d);
   }
   found = std::move(distinct);
+  if (dropped) *dropped = std::max(0, static_cast<int>(found.size()) - options.max_spheres);
   if (static_cast<int>(found.size()) > options.max_spheres) found.resize(options.max_spheres);
   std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) {
     return a.outline_px.center_px.x() < b.outline_px.center_px.x();

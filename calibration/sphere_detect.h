@@ -17,7 +17,8 @@ namespace pif {
 struct SphereDetectOptions {
   double min_radius_px = 10;       // smallest sphere radius searched, pixels
   double max_radius_px = 0;        // largest; 0: a quarter of the shorter image side
-  int max_spheres = 8;             // at most this many spheres are returned
+  int max_spheres = 8;             // at most this many spheres are returned: the best
+                                   // candidates (edge fraction less fit RMS)
   double min_edge_fraction = 0.7;  // a candidate needs its edge on this fraction of search lines
   double max_fit_rms_px = 0.6;     // ...and its edge points within this RMS of an ellipse
   int hough_votes = 20;            // accumulator threshold of the Hough transform
@@ -40,9 +41,12 @@ cv::Mat PixelMax(const std::vector<cv::Mat>& frames);
 // Finds the spheres in `frames` (CV_32FC1, values in [0, 1], one static camera), sorted left to
 // right. `mask` (CV_8UC1, non-zero where spheres are, or empty) guides the search: one sphere per
 // connected region. InvalidInput, one line: no sphere found (or none in a mask region), a sphere
-// cut by the image border, two spheres touching, a mask of the wrong size.
+// cut by the image border, two spheres touching, a mask of the wrong size. `dropped`, when given,
+// receives how many distinct candidates beyond options.max_spheres were left out (the weakest:
+// the table's texture, a reflection inside a mirror), before the touching check.
 Status DetectSpheres(const std::vector<cv::Mat>& frames, const cv::Mat& mask,
-                     const SphereDetectOptions& options, std::vector<DetectedSphere>* spheres);
+                     const SphereDetectOptions& options, std::vector<DetectedSphere>* spheres,
+                     int* dropped = nullptr);
 
 // A BGR 8-bit review image: `gray` (CV_32FC1 in [0, 1]) with each sphere's exact distorted
 // silhouette drawn in green, its centre's projection as a red cross and its number.

@@ -176,6 +176,33 @@ TEST(CalibrateCli, SpheresEndToEnd) {
   EXPECT_TRUE(std::filesystem::exists(dir + "/review.png"));
 }
 
+// The user says how many spheres the scene holds (--spheres, or one --radius-mm value per
+// sphere): detection keeps that many of its best candidates and the report says it left some out.
+TEST(CalibrateCli, SpheresCountKeepsTheBestCandidates) {
+  const std::string dir = TempDir("count");
+  Rig rig;
+  rig.camera = testing::TestCamera();
+  ASSERT_TRUE(WriteRig(dir + "/rig.json", rig).ok());
+  const std::string a = WriteSphereImage(rig.camera, dir + "/a.png", 4);
+  for (const std::vector<std::string>& count :
+       {std::vector<std::string>{"--radius-mm", "25", "--spheres", "2"},
+        std::vector<std::string>{"--radius-mm", "25,25"}}) {
+    std::vector<std::string> args = {"calibrate",       "spheres",  "--rig",
+                                     dir + "/rig.json", "--images", a};
+    args.insert(args.end(), count.begin(), count.end());
+    const Result r = RunCli(args);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("1 weaker candidate(s) left out"), std::string::npos) << r.out;
+    Rig back;
+    ASSERT_TRUE(ReadRig(dir + "/rig.json", &back).ok());
+    EXPECT_EQ(back.spheres.size(), 2u);
+  }
+  const Result bad = RunCli({"calibrate", "spheres", "--rig", dir + "/rig.json", "--images", a,
+                             "--radius-mm", "25", "--spheres", "-1"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--spheres must be >= 0"), std::string::npos) << bad.err;
+}
+
 // Approximate positions (a few pixels and 20 % of the radius off) guide the detection to exactly
 // the spheres guessed; a malformed guess is one clear line.
 TEST(CalibrateCli, SpheresFromGuesses) {

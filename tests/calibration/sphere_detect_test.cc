@@ -39,5 +39,21 @@ TEST(SphereDetect, GlossyBlackWithAStillHighlightIsNotAMirror) {
   EXPECT_EQ(found[1].kind, RigSphereKind::kGlossyBlack);
 }
 
+// At most max_spheres are returned, the best ones, and the caller learns how many were left out.
+TEST(SphereDetect, KeepsTheBestMaxSpheres) {
+  const Camera camera = testing::TestCamera();
+  SphereDetectOptions options;
+  options.max_spheres = 1;
+  std::vector<DetectedSphere> found;
+  int dropped = -1;
+  ASSERT_TRUE(DetectSpheres(Frames(camera, 5), cv::Mat(), options, &found, &dropped).ok());
+  EXPECT_EQ(found.size(), 1u);
+  EXPECT_EQ(dropped, 1);
+  options.max_spheres = 8;
+  ASSERT_TRUE(DetectSpheres(Frames(camera, 5), cv::Mat(), options, &found, &dropped).ok());
+  EXPECT_EQ(found.size(), 2u);
+  EXPECT_EQ(dropped, 0);
+}
+
 }  // namespace
 }  // namespace pif
