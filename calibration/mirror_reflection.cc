@@ -19,6 +19,8 @@ bool MirrorReflectionOptions::Check(std::string* why) const {
   if (!(max_shift_px > 0)) return *why = "max_shift_px must be > 0", false;
   if (!(cauchy_sigmas > 0)) return *why = "cauchy_sigmas must be > 0", false;
   if (!(clip_level > 0)) return *why = "clip_level must be > 0", false;
+  if (!(scan_turn_deg >= 0)) return *why = "scan_turn_deg must be >= 0", false;
+  if (!(scan_step_deg > 0)) return *why = "scan_step_deg must be > 0", false;
   if (!(start_spread_px >= 0) || coarse_subsamples < 1 || !(same_minimum_px > 0))
     return *why = "start_spread_px >= 0, coarse_subsamples >= 1, same_minimum_px > 0", false;
   if (max_rounds < 1 || !(settled_px > 0)) return *why = "max_rounds >= 1, settled_px > 0", false;
@@ -243,6 +245,28 @@ MirrorReflectionFit BestCandidate(const Camera& camera, const std::vector<cv::Ma
   return candidates[best];
 }
 
+// The table's turn about `hinge` (degrees, p[2]) of lowest cost over options.scan_turn_deg on
+// either side, in options.scan_step_deg steps, the image centre held, on the guess's band: the
+// first plane leans on the mirror's eroded silhouette and lies several degrees off (bench: 3-7,
+// seed 19 14), farther than the pattern search reliably travels. 0 when the scan is off or the
+// band has too few pixels.
+double ScanTurn(const Camera& camera, const std::vector<cv::Mat>& frames,
+                const Eigen::Vector3d& guess, double radius, const Plane& plane,
+                const TableHinge& hinge, const std::vector<OccludingSphere>& others,
+                const MirrorReflectionOptions& options) {
+  if (!(options.scan_turn_deg > 0)) return 0;
+  Objective scan(camera, frames, guess, radius, plane, hinge, others, options);
+  if (!scan.usable()) return 0;
+  double best_turn = 0, best_cost = scan(Eigen::Vector3d::Zero()).value;
+  const int steps = static_cast<int>(std::floor(options.scan_turn_deg / options.scan_step_deg));
+  for (int k = -steps; k <= steps; ++k) {
+    const double turn = k * options.scan_step_deg;
+    const double c = scan(Eigen::Vector3d(0, 0, turn)).value;
+    if (c < best_cost) best_cost = c, best_turn = turn;
+  }
+  return best_turn;
+}
+
 }  // namespace
 
 std::optional<MirrorReflectionFit> FitMirrorByReflection(
@@ -308,19 +332,23 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
     return true;
   };
   const SphereFrame guess_frame(guess_center_in_cam, radius, camera.fx_px, plane, hinge);
+  MirrorReflectionOptions coarse = options;
+  coarse.subsamples = std::min(options.subsamples, options.coarse_subsamples);
+  coarse.final_step_px = std::max(options.final_step_px, 0.04);
+  const double scanned_turn =
+      hinge ? ScanTurn(camera, frames, guess_center_in_cam, radius, plane, *hinge, others, coarse)
+            : 0.0;
   std::vector<Eigen::Vector3d> starts = {Eigen::Vector3d::Zero()};
+  if (scanned_turn != 0) starts.push_back(Eigen::Vector3d(0, 0, scanned_turn));
   if (options.start_spread_px > 0) {
     for (int axis = 0; axis < (hinge ? 3 : 2); ++axis) {
       for (double sign : {1.0, -1.0}) {
-        Eigen::Vector3d p = Eigen::Vector3d::Zero();
-        p[axis] = sign * (axis == 2 ? options.start_turn_deg : options.start_spread_px);
+        Eigen::Vector3d p(0, 0, scanned_turn);
+        p[axis] += sign * (axis == 2 ? options.start_turn_deg : options.start_spread_px);
         starts.push_back(p);
       }
     }
   }
-  MirrorReflectionOptions coarse = options;
-  coarse.subsamples = std::min(options.subsamples, options.coarse_subsamples);
-  coarse.final_step_px = std::max(options.final_step_px, 0.04);
   int evaluations = 0;
   std::vector<MirrorReflectionFit> candidates;
   for (const Eigen::Vector3d& start : starts) {

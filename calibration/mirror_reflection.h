@@ -41,6 +41,10 @@ struct MirrorReflectionOptions {
   double start_spread_px = 0.8;   // searches also start this far from the guess in x and y
                                   // (0: from the guess only), pixels...
   double start_turn_deg = 1.5;    // with a hinge, also from the table turned this much
+                                  // about the turn a first scan found lowest:
+  double scan_turn_deg = 16;      // the scan's reach on either side of the given table (0: no
+                                  // scan), degrees...
+  double scan_step_deg = 1;       // ...and its step
   int coarse_subsamples = 4;      // ...with this many subsamples per axis, the best refined
   double same_minimum_px = 0.3;   // starts settling this close to the result found the same
                                   // minimum (their spread enters the deviation), pixels
