@@ -20,6 +20,9 @@ bool MirrorReflectionOptions::Check(std::string* why) const {
   if (!(cauchy_sigmas > 0)) return *why = "cauchy_sigmas must be > 0", false;
   if (!(clip_level > 0)) return *why = "clip_level must be > 0", false;
   if (!(scan_turn_deg >= 0)) return *why = "scan_turn_deg must be >= 0", false;
+  if (!(max_clipped_fraction >= 0 && max_clipped_fraction <= 1)) {
+    return *why = "max_clipped_fraction must be in [0, 1]", false;
+  }
   if (!(scan_step_deg > 0)) return *why = "scan_step_deg must be > 0", false;
   if (!(start_spread_px >= 0) || coarse_subsamples < 1 || !(same_minimum_px > 0))
     return *why = "start_spread_px >= 0, coarse_subsamples >= 1, same_minimum_px > 0", false;
@@ -245,6 +248,29 @@ MirrorReflectionFit BestCandidate(const Camera& camera, const std::vector<cv::Ma
   return candidates[best];
 }
 
+// Whether more than options.max_clipped_fraction of the pixels about the rim of the guessed
+// sphere (within its band, measured in the image) reach options.clip_level in `frame`.
+bool ClipsAroundRim(const Camera& camera, const cv::Mat& frame, const Eigen::Vector3d& guess,
+                    double radius, const MirrorReflectionOptions& options) {
+  const Eigen::Vector2d c = ProjectToPixel(camera, guess);
+  const double rho = camera.fx_px * std::tan(std::asin(std::min(1.0, radius / guess.norm())));
+  const double outer = rho + options.band_out_px, inner = rho - options.band_in_px;
+  const int x0 = std::max(0, static_cast<int>(c.x() - outer)),
+            x1 = std::min(frame.cols - 1, static_cast<int>(c.x() + outer) + 1);
+  const int y0 = std::max(0, static_cast<int>(c.y() - outer)),
+            y1 = std::min(frame.rows - 1, static_cast<int>(c.y() + outer) + 1);
+  int band = 0, clipped = 0;
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x) {
+      const double d = std::hypot(x - c.x(), y - c.y());
+      if (d < inner || d > outer) continue;
+      ++band;
+      clipped += frame.at<float>(y, x) >= options.clip_level;
+    }
+  }
+  return clipped > options.max_clipped_fraction * band;
+}
+
 // The table's turn about `hinge` (degrees, p[2]) of lowest cost over options.scan_turn_deg on
 // either side, in options.scan_step_deg steps, the image centre held, on the guess's band: the
 // first plane leans on the mirror's eroded silhouette and lies several degrees off (bench: 3-7,
@@ -281,10 +307,19 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
     if (f.type() != CV_32FC1 || f.size() != all_frames[0].size())
       throw std::invalid_argument("FitMirrorByReflection: frames must be CV_32FC1, one size");
   }
+  if (!(radius > 0) || !(guess_center_in_cam.z() > radius)) {
+    *why = "the mirror's guess is not in front of the camera";
+    return std::nullopt;
+  }
+  // Frames that saturate around the rim (the light close by) would drop every pixel: left out.
+  std::vector<const cv::Mat*> unclipped;
+  for (const cv::Mat& f : all_frames) {
+    if (!ClipsAroundRim(camera, f, guess_center_in_cam, radius, options)) unclipped.push_back(&f);
+  }
   std::vector<cv::Mat> frames;  // at most max_frames, evenly spread over the capture, linear
-  const size_t n = std::min(all_frames.size(), static_cast<size_t>(options.max_frames));
+  const size_t n = std::min(unclipped.size(), static_cast<size_t>(options.max_frames));
   for (size_t i = 0; i < n; ++i) {
-    const cv::Mat& f = all_frames[i * all_frames.size() / n];
+    const cv::Mat& f = *unclipped[i * unclipped.size() / n];
     if (!options.to_linear) {
       frames.push_back(f);
       continue;
@@ -298,11 +333,8 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   }
   if (options.to_linear) options.clip_level = options.to_linear(options.clip_level);
   if (static_cast<int>(frames.size()) < options.min_frames) {
-    *why = "too few frames for the reflection fit (" + std::to_string(frames.size()) + ")";
-    return std::nullopt;
-  }
-  if (!(radius > 0) || !(guess_center_in_cam.z() > radius)) {
-    *why = "the mirror's guess is not in front of the camera";
+    *why = "too few frames for the reflection fit (" + std::to_string(frames.size()) + ", and " +
+           std::to_string(all_frames.size() - unclipped.size()) + " saturated around the mirror)";
     return std::nullopt;
   }
   // The band is laid around the guess; a guess off by a fraction of a pixel leaves more pixels

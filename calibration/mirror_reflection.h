@@ -29,33 +29,35 @@ namespace pif {
 
 // Options of FitMirrorByReflection.
 struct MirrorReflectionOptions {
-  double band_in_px = 6.0;        // pixels whose centre is at most this inside the rim (the
-                                  // bench's best plane; 3 and 12 worse, 8 close)...
-  double band_out_px = 1.5;       // ...or this outside it are predicted (the first guess's rim)
-  double clean_px = 2.0;          // the table is read directly this far beyond the first rim;
-                                  // nearer it is extrapolated along the radial line
-  int subsamples = 8;             // per pixel axis, for the mean over a pixel's square
-  double first_step_px = 0.5;     // first step of the pattern search, pixels
-  double final_step_px = 0.01;    // it stops below this step, pixels
-  double max_shift_px = 2.5;      // the result may move at most this far from the guess, pixels
-  double start_spread_px = 0.8;   // searches also start this far from the guess in x and y
-                                  // (0: from the guess only), pixels...
-  double start_turn_deg = 1.5;    // with a hinge, also from the table turned this much
-                                  // about the turn a first scan found lowest:
-  double scan_turn_deg = 16;      // the scan's reach on either side of the given table (0: no
-                                  // scan), degrees...
-  double scan_step_deg = 1;       // ...and its step
-  int coarse_subsamples = 4;      // ...with this many subsamples per axis, the best refined
-  double same_minimum_px = 0.3;   // starts settling this close to the result found the same
-                                  // minimum (their spread enters the deviation), pixels
-  int max_rounds = 4;             // searches, each with the band laid around the last result...
-  double settled_px = 0.03;       // ...until one moves the image centre less than this, pixels
-  double cauchy_sigmas = 3.0;     // Cauchy scale, robust (MAD) deviations of the residuals of
-  double scale_outside_px = 0.7;  // the pixels this far outside the first rim (noise only)
-  double clip_level = 0.98;       // pixels reaching this in any frame are not used
-  int max_frames = 24;            // more frames than this: this many, evenly spread
-  int min_frames = 3;             // fewer frames than this: no fit (the light must move)
-  int min_pixels = 100;           // fewer usable pixels than this: no fit
+  double band_in_px = 6.0;            // pixels whose centre is at most this inside the rim (the
+                                      // bench's best plane; 3 and 12 worse, 8 close)...
+  double band_out_px = 1.5;           // ...or this outside it are predicted (the first guess's rim)
+  double clean_px = 2.0;              // the table is read directly this far beyond the first rim;
+                                      // nearer it is extrapolated along the radial line
+  int subsamples = 8;                 // per pixel axis, for the mean over a pixel's square
+  double first_step_px = 0.5;         // first step of the pattern search, pixels
+  double final_step_px = 0.01;        // it stops below this step, pixels
+  double max_shift_px = 2.5;          // the result may move at most this far from the guess, pixels
+  double start_spread_px = 0.8;       // searches also start this far from the guess in x and y
+                                      // (0: from the guess only), pixels...
+  double start_turn_deg = 1.5;        // with a hinge, also from the table turned this much
+                                      // about the turn a first scan found lowest:
+  double scan_turn_deg = 16;          // the scan's reach on either side of the given table (0: no
+                                      // scan), degrees...
+  double scan_step_deg = 1;           // ...and its step
+  int coarse_subsamples = 4;          // ...with this many subsamples per axis, the best refined
+  double same_minimum_px = 0.3;       // starts settling this close to the result found the same
+                                      // minimum (their spread enters the deviation), pixels
+  int max_rounds = 4;                 // searches, each with the band laid around the last result...
+  double settled_px = 0.03;           // ...until one moves the image centre less than this, pixels
+  double cauchy_sigmas = 3.0;         // Cauchy scale, robust (MAD) deviations of the residuals of
+  double scale_outside_px = 0.7;      // the pixels this far outside the first rim (noise only)
+  double clip_level = 0.98;           // pixels reaching this in any frame are not used...
+  double max_clipped_fraction = 0.1;  // ...and frames in which more than this fraction of the
+                                      // band does (the light close by) are left out
+  int max_frames = 24;                // more frames than this: this many, evenly spread
+  int min_frames = 3;                 // fewer frames than this: no fit (the light must move)
+  int min_pixels = 100;               // fewer usable pixels than this: no fit
   std::function<double(double)> to_linear;  // frame value -> linear exposure (the camera's
                                             // response); empty: the frames are linear already
 

@@ -188,6 +188,35 @@ TEST(MirrorReflection, TooFewFramesOrNoChangeSayWhy) {
   EXPECT_NE(why.find("does not change"), std::string::npos) << why;
 }
 
+// A frame in which the light, close by, saturates the table around the mirror would drop every
+// pixel (each is used only if unclipped in all frames): such frames are left out (bench seed 4 at
+// 24 frames: "only 0 usable pixels" before).
+TEST(MirrorReflection, FramesSaturatedAroundTheMirrorAreLeftOut) {
+  const MirrorCapture& c = Capture();
+  std::vector<cv::Mat> frames = c.frames;
+  for (int k = 0; k < 2; ++k)
+    frames.push_back(cv::Mat(c.frames[0].size(), CV_32FC1, cv::Scalar(1)));
+  std::string why;
+  MirrorReflectionOptions keep_all;
+  keep_all.max_clipped_fraction = 1;
+  EXPECT_FALSE(FitMirrorByReflection(c.camera, frames, c.mirror.center_in_cam, c.mirror.radius,
+                                     c.plane, {}, keep_all, &why));
+  EXPECT_NE(why.find("usable pixels"), std::string::npos) << why;
+  const auto fit = FitMirrorByReflection(c.camera, frames, c.mirror.center_in_cam, c.mirror.radius,
+                                         c.plane, {}, MirrorReflectionOptions(), &why);
+  ASSERT_TRUE(fit) << why;
+  const Eigen::Vector2d truth = OutlineCentre(c.camera, c.mirror.center_in_cam, c.mirror.radius);
+  EXPECT_LT((OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm(),
+            kCentreTolPx);
+  // Too few frames left: the reason names the saturated ones.
+  const std::vector<cv::Mat> mostly_bright = {c.frames[0], c.frames[1], frames.back(),
+                                              frames.back()};
+  EXPECT_FALSE(FitMirrorByReflection(c.camera, mostly_bright, c.mirror.center_in_cam,
+                                     c.mirror.radius, c.plane, {}, MirrorReflectionOptions(),
+                                     &why));
+  EXPECT_NE(why.find("2 saturated around the mirror"), std::string::npos) << why;
+}
+
 TEST(MirrorReflection, BadOptionsAndFramesThrow) {
   const MirrorCapture& c = Capture();
   MirrorReflectionOptions o;
