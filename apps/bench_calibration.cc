@@ -505,7 +505,9 @@ class BenchCalibrationCommand : public Command {
         cal_known.summary.BriefReport() + "; " + cal_known.summary.message;
     j["sphere_center_std_mm"] = e.center_std_mm;
     j["note"] =
-        "errors are the worst over the spheres; the matte_white radius is solved from the "
+        "errors are the worst over the spheres; detection keeps as many spheres as the scene "
+        "holds (as `pif calibrate spheres` with one --radius-mm value per sphere; "
+        "detect_candidates_dropped counts the rest); the matte_white radius is solved from the "
         "table plane of the others; *_calibrated_camera use the board calibration; "
         "*_board_plane: the plane from a chessboard lying on the table (PnP, true camera), held "
         "fixed; *_radii_known: every radius given (the plane from the non-mirror spheres, the "

@@ -161,6 +161,10 @@ class Objective {
   bool usable_ = false;
 };
 
+// The parameters searched: the image centre, and the apparent radius (or with a hinge the
+// table's turn) unless the sphere rests on a known table.
+int Axes(const MirrorReflectionOptions& options) { return options.rest_on_table ? 2 : 3; }
+
 std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::Mat>& frames,
                                    const Eigen::Vector3d& guess, double radius, const Plane& plane,
                                    const std::optional<TableHinge>& hinge,
@@ -185,7 +189,7 @@ std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::M
   for (double step = first_step; step >= options.final_step_px; step /= 2) {
     for (bool moved = true; moved;) {
       moved = false;
-      for (int axis = 0; axis < 3; ++axis) {
+      for (int axis = 0; axis < Axes(options); ++axis) {
         for (double sign : {1.0, -1.0}) {
           Eigen::Vector3d q = p;
           q[axis] += sign * step;
@@ -205,7 +209,7 @@ std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::M
   const double dof = std::max(1.0, static_cast<double>(cost.residuals()) - 4 - out.pixels);
   const double s2 = best.value / dof;
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-  for (int axis = 0; axis < 3; ++axis) {
+  for (int axis = 0; axis < Axes(options); ++axis) {
     Eigen::Vector3d q = p;
     q[axis] += h;
     const double up = cost(q).value;
@@ -299,7 +303,7 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
     const Camera& camera, const std::vector<cv::Mat>& all_frames,
     const Eigen::Vector3d& guess_center_in_cam, double radius, const Plane& plane,
     const std::vector<OccludingSphere>& others, const MirrorReflectionOptions& given,
-    std::string* why, const std::optional<TableHinge>& hinge) {
+    std::string* why, const std::optional<TableHinge>& given_hinge) {
   MirrorReflectionOptions options = given;
   std::string bad;
   if (!options.Check(&bad)) throw std::invalid_argument("FitMirrorByReflection: " + bad);
@@ -310,6 +314,16 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   if (!(radius > 0) || !(guess_center_in_cam.z() > radius)) {
     *why = "the mirror's guess is not in front of the camera";
     return std::nullopt;
+  }
+  // Resting on a known table: a hinge through the sphere's foot, its turn held at 0, poses it.
+  std::optional<TableHinge> hinge = given_hinge;
+  if (hinge) options.rest_on_table = false;
+  if (options.rest_on_table) {
+    const Eigen::Vector3d& n = plane.normal_in_cam;
+    TableHinge foot;
+    foot.a_in_cam = guess_center_in_cam - (n.dot(guess_center_in_cam) + plane.distance) * n;
+    foot.b_in_cam = foot.a_in_cam + n.unitOrthogonal() * radius;
+    hinge = foot;
   }
   // Frames that saturate around the rim (the light close by) would drop every pixel: left out.
   std::vector<const cv::Mat*> unclipped;
@@ -368,12 +382,13 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   coarse.subsamples = std::min(options.subsamples, options.coarse_subsamples);
   coarse.final_step_px = std::max(options.final_step_px, 0.04);
   const double scanned_turn =
-      hinge ? ScanTurn(camera, frames, guess_center_in_cam, radius, plane, *hinge, others, coarse)
-            : 0.0;
+      hinge && !options.rest_on_table
+          ? ScanTurn(camera, frames, guess_center_in_cam, radius, plane, *hinge, others, coarse)
+          : 0.0;
   std::vector<Eigen::Vector3d> starts = {Eigen::Vector3d::Zero()};
   if (scanned_turn != 0) starts.push_back(Eigen::Vector3d(0, 0, scanned_turn));
   if (options.start_spread_px > 0) {
-    for (int axis = 0; axis < (hinge ? 3 : 2); ++axis) {
+    for (int axis = 0; axis < (hinge && !options.rest_on_table ? 3 : 2); ++axis) {
       for (double sign : {1.0, -1.0}) {
         Eigen::Vector3d p(0, 0, scanned_turn);
         p[axis] += sign * (axis == 2 ? options.start_turn_deg : options.start_spread_px);

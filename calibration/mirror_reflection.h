@@ -42,6 +42,8 @@ struct MirrorReflectionOptions {
                                       // (0: from the guess only), pixels...
   double start_turn_deg = 1.5;        // with a hinge, also from the table turned this much
                                       // about the turn a first scan found lowest:
+  bool rest_on_table = false;         // without a hinge: the sphere rests on the plane given and
+                                      // only its image centre is searched (its depth follows)
   double scan_turn_deg = 16;          // the scan's reach on either side of the given table (0: no
                                       // scan), degrees...
   double scan_step_deg = 1;           // ...and its step

@@ -247,10 +247,13 @@ bool OutlineMirrorsByReflection(const Camera& camera, const std::vector<cv::Mat>
     for (size_t j = 0; j < states.size(); ++j) {
       if (j != i) others.push_back({states[j].center_in_cam, states[j].radius});
     }
+    MirrorReflectionOptions reflection = options.reflection;
+    reflection.rest_on_table = options.mirror_rests_on_known_table && !hinge &&
+                               states[i].on_plane && states[i].radius_known;
     std::string why;
     const auto fit =
         FitMirrorByReflection(camera, frames, states[i].center_in_cam, states[i].radius, *plane,
-                              others, options.reflection, &why, hinge);
+                              others, reflection, &why, hinge);
     if (!fit) {
       out->notes.push_back(Name(i) + " (mirror): outline from its silhouette only; the " +
                            "reflection fit did not apply: " + why);

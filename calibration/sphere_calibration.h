@@ -45,6 +45,10 @@ struct SphereCalibrationOptions {
   bool mirror_hinge = true;  // when the plane leans on the mirror (two other spheres of known
                              // radius), the reflection fit also turns the table about their
                              // contacts
+  bool mirror_rests_on_known_table = true;  // where the plane does not lean on the mirror (a
+                                            // board, or >= 3 other spheres), its reflection fit
+                                            // searches only its image centre, the depth
+                                            // following from the plane (rest_on_table)
   bool solve_mirror_erosion = true;      // a mirror's depth from the plane when the other spheres
                                          // (>= 3 of known radius) or a board give it
   double candidate_relative_peak = 0.2;  // edge candidates reach this fraction of a line's peak

@@ -98,6 +98,28 @@ TEST(MirrorReflection, FindsTheMirrorFromAGuessAPixelOff) {
   RecordProperty("centre_err_px", std::to_string(err));
 }
 
+// With the table known (a board) the mirror rests on it: only its image centre is searched and its
+// depth follows from the plane (bench board route: seed 9's mirror 0.324 -> 0.051 px, seed 13's
+// 0.148 -> 0.055 px against the 3-parameter search).
+TEST(MirrorReflection, RestsOnAKnownTable) {
+  constexpr double kOnPlaneTolM = 1e-9;  // posed on the plane in closed form: only rounding
+  const MirrorCapture& c = Capture();
+  const Eigen::Vector3d guess = Perturbed(c.camera, c.mirror, 0.7, -0.6, -0.5);
+  MirrorReflectionOptions options;
+  options.rest_on_table = true;
+  std::string why;
+  const auto fit =
+      FitMirrorByReflection(c.camera, c.frames, guess, c.mirror.radius, c.plane, {}, options, &why);
+  ASSERT_TRUE(fit) << why;
+  const Eigen::Vector2d truth = OutlineCentre(c.camera, c.mirror.center_in_cam, c.mirror.radius);
+  EXPECT_LT((OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm(),
+            kCentreTolPx);
+  const double height = c.plane.normal_in_cam.dot(fit->center_in_cam) + c.plane.distance;
+  EXPECT_NEAR(height, c.mirror.radius, kOnPlaneTolM);
+  EXPECT_NEAR(fit->table.normal_in_cam.dot(c.plane.normal_in_cam), 1.0, 1e-12);  // not turned
+  EXPECT_EQ(fit->std_px.z(), 0);  // the third parameter is not searched
+}
+
 // Where the plane is known only from the spheres, the fit may turn it about a hinge (two other
 // spheres' contacts): from a table 1.5 degrees off it finds the mirror and most of the turn.
 TEST(MirrorReflection, TurnsTheTableAboutAHinge) {
