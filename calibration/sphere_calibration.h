@@ -67,7 +67,7 @@ struct SphereCalibrationOptions {
                                  // spheres under the camera (3 parameters), not free ellipses (5)
   int outline_iterations = 2;    // edge search / ellipse fit rounds before the 3-D fit
   double final_search_px = 2.0;  // half-length of the search lines after the first round
-  double outlier_sampson_px = 1.0;  // edge points farther than this from the fitted ellipse drop
+  double outlier_sampson_px = 1.0;  // edge points farther than this from the fitted outline drop
   double min_edge_fraction = 0.35;  // of the search lines that must find the edge (the rest may
                                     // face a shadow as dark as the sphere)
   double min_gap_px = 2.0;          // two outlines closer than this are "touching"
