@@ -51,8 +51,7 @@ HardCapture Capture(uint64_t path_seed) {
     c.frames.push_back(FrameToGray(capture.RenderFrame(i * kStride)));
   c.truth = ComputeSceneTruth(capture.renderer());
   c.camera = CameraFromSynth(c.truth.camera);
-  c.table.normal_in_cam = scene.cam_from_table.linear().col(2);
-  c.table.distance = -c.table.normal_in_cam.dot(scene.cam_from_table.translation());
+  c.table = PlaneFromBoardPose(scene.cam_from_table, 0);  // the table frame's z = 0
   SphereDetectOptions detect;
   detect.max_spheres = static_cast<int>(c.truth.spheres.size());
   std::vector<DetectedSphere> found;

@@ -10,6 +10,7 @@
 #include "calibration/image_io.h"
 #include "calibration/mirror_prediction.h"
 #include "calibration/sphere_fit.h"
+#include "calibration/table_plane.h"
 #include "synth/synthetic_source.h"
 #include "synth/truth.h"
 #include "synth_camera.h"
@@ -51,8 +52,7 @@ const MirrorCapture& Capture() {
       out.frames.push_back(FrameToGray(capture.RenderFrame(i * kStride)));
     out.truth = ComputeSceneTruth(capture.renderer());
     out.camera = CameraFromSynth(out.truth.camera);
-    out.plane.normal_in_cam = scene.cam_from_table.linear().col(2);
-    out.plane.distance = -out.plane.normal_in_cam.dot(scene.cam_from_table.translation());
+    out.plane = PlaneFromBoardPose(scene.cam_from_table, 0);  // the table frame's z = 0
     out.mirror = out.truth.spheres.at(0);
     return out;
   }();
