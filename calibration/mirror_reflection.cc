@@ -29,6 +29,8 @@ bool MirrorReflectionOptions::Check(std::string* why) const {
   if (max_rounds < 1 || !(settled_px > 0)) return *why = "max_rounds >= 1, settled_px > 0", false;
   if (max_frames < min_frames) return *why = "max_frames must be >= min_frames", false;
   if (min_frames < 2 || min_pixels < 1) return *why = "min_frames >= 2, min_pixels >= 1", false;
+  if (!(min_reflectance >= 0 && min_reflectance < 1))
+    return *why = "min_reflectance must be in [0, 1)", false;
   return true;
 }
 
@@ -436,6 +438,12 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   if (moved.norm() > options.max_shift_px) {
     *why = "the reflection fit found no minimum within " + FormatFixed(options.max_shift_px, 1) +
            " px of the outline";
+    return std::nullopt;
+  }
+  if (fit.reflectance < options.min_reflectance) {
+    *why = "its best match reflects only " + FormatFixed(100 * fit.reflectance, 0) +
+           " % of the table (a mirror ball: over 50 %), so the outline found is not its rim "
+           "(perhaps a reflection inside it); give the mirror's outline (--guess x,y,r or a mask)";
     return std::nullopt;
   }
   fit.center_in_cam = centre;

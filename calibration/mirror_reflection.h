@@ -57,6 +57,10 @@ struct MirrorReflectionOptions {
   double clip_level = 0.98;           // pixels reaching this in any frame are not used...
   double max_clipped_fraction = 0.1;  // ...and frames in which more than this fraction of the
                                       // band does (the light close by) are left out
+  double min_reflectance = 0.2;       // a fit reflecting less of the table than this is no fit:
+                                      // a chrome or steel ball reflects 0.5-0.9 (the bench
+                                      // 0.8-0.9), a false minimum next to nothing (bench seed 24
+                                      // at 24 frames, the outline 5 px inside the rim: 0.02)
   int max_frames = 24;                // more frames than this: this many, evenly spread
   int min_frames = 3;                 // fewer frames than this: no fit (the light must move)
   int min_pixels = 100;               // fewer usable pixels than this: no fit
@@ -102,8 +106,8 @@ struct MirrorReflectionFit {
 // light moving), with the table `plane` and the `others` spheres. With a `hinge`, the table may
 // turn about it and the sphere rests on the table (the third parameter turns the table instead of
 // sizing the sphere). nullopt with `why` when the frames cannot say (too few frames or usable
-// pixels, no variation, no minimum within max_shift_px). Throws std::invalid_argument for bad
-// options or frame types.
+// pixels, no variation, no minimum within max_shift_px, a best match that reflects less than
+// min_reflectance of the table). Throws std::invalid_argument for bad options or frame types.
 std::optional<MirrorReflectionFit> FitMirrorByReflection(
     const Camera& camera, const std::vector<cv::Mat>& frames,
     const Eigen::Vector3d& guess_center_in_cam, double radius, const Plane& plane,

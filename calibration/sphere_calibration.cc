@@ -257,6 +257,11 @@ bool OutlineMirrorsByReflection(const Camera& camera, const std::vector<cv::Mat>
     if (!fit) {
       out->notes.push_back(Name(i) + " (mirror): outline from its silhouette only; the " +
                            "reflection fit did not apply: " + why);
+      if (hinge) {  // the plane leans on the faint silhouette
+        out->notes.push_back("the table plane leans on " + Name(i) +
+                             "'s faint silhouette and may be degrees off: put a board on the "
+                             "table (--keep-table), or give the mirror's outline");
+      }
       continue;
     }
     (*edges)[i] = SphereSilhouettePoints(camera, fit->center_in_cam, states[i].radius,

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <opencv2/core.hpp>
+#include <string>
+#include <vector>
 
 #include "calibration/image_io.h"
 #include "calibration/sphere_calibration.h"
@@ -22,6 +24,7 @@ namespace {
 constexpr double kCentreTolPx = 0.1;   // the targets: a sphere's image centre...
 constexpr double kNormalTolDeg = 0.1;  // ...and the table's normal
 constexpr int kFrames = 9;             // as `pif bench calibration`
+constexpr double kWrongDeg = 10;       // a table this far off is plainly wrong, degrees
 constexpr int kStride = 60;            // light path frames between two of them (2 s at 30 fps)
 
 // A bench capture: the frames, the truth, and the detected spheres as guesses (radii known
@@ -43,11 +46,11 @@ struct HardCapture {
   }
 };
 
-HardCapture Capture(uint64_t path_seed) {
+HardCapture Capture(uint64_t path_seed, int frames = kFrames) {
   const Scene scene = DefaultScene();
-  SyntheticCapture capture(scene, kFrames * kStride, path_seed);
+  SyntheticCapture capture(scene, frames * kStride, path_seed);
   HardCapture c;
-  for (int i = 0; i < kFrames; ++i)
+  for (int i = 0; i < frames; ++i)
     c.frames.push_back(FrameToGray(capture.RenderFrame(i * kStride)));
   c.truth = ComputeSceneTruth(capture.renderer());
   c.camera = CameraFromSynth(c.truth.camera);
@@ -131,6 +134,37 @@ TEST(HardLightPaths, AMirrorFarOffIsFoundByScanningTheTurn) {
   EXPECT_LT(plane_deg[true], kNormalTolDeg);
   EXPECT_LT(mirror_px[true], kCentreTolPx);
   EXPECT_GT(plane_deg[false], 10 * kNormalTolDeg);
+}
+
+// Whether one of `notes` contains `text`.
+bool Says(const std::vector<std::string>& notes, const std::string& text) {
+  for (const std::string& n : notes) {
+    if (n.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
+// Seed 24 with 24 frames (at 9 it meets every target): the mirror's outline locks onto a
+// reflection 5 px inside its rim, farther than the turn scan and the 2.5 px search reach. The
+// reflection fit then settled in a false minimum that reflects 2 % of the table, and the table
+// came out 22 degrees off without a word. A fit reflecting less than min_reflectance is refused,
+// and the notes say the mirror and the table are unsure.
+TEST(HardLightPaths, AFalseMirrorMatchIsRefusedWithANote) {
+  const HardCapture c = Capture(24, 24);
+  for (bool guard : {false, true}) {
+    SphereCalibrationOptions options;
+    if (!guard) options.reflection.min_reflectance = 0;
+    SphereCalibration cal;
+    const Status st = CalibrateSpheres(c.camera, c.frames, c.guesses, options, std::nullopt, &cal);
+    ASSERT_TRUE(st.ok()) << st.message();
+    ASSERT_TRUE(cal.table);
+    const double plane_deg = PlaneNormalAngleDeg(cal.table->plane, c.table);
+    std::printf("min_reflectance %s: table %.3f deg off, %zu notes\n", guard ? "0.2" : "0",
+                plane_deg, cal.notes.size());
+    EXPECT_GT(plane_deg, kWrongDeg);  // both: the faint silhouette cannot place the table
+    EXPECT_EQ(Says(cal.notes, "reflects only"), guard);
+    EXPECT_EQ(Says(cal.notes, "the table plane leans on"), guard);
+  }
 }
 
 }  // namespace

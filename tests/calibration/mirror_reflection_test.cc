@@ -239,6 +239,21 @@ TEST(MirrorReflection, FramesSaturatedAroundTheMirrorAreLeftOut) {
   EXPECT_NE(why.find("2 saturated around the mirror"), std::string::npos) << why;
 }
 
+// A best match reflecting less than min_reflectance of the table is a false minimum (bench seed 24
+// at 24 frames: 2 %), not a mirror: refused with the reason. Here the bar is set above the synth
+// chrome's 0.9 so the true fit falls under it.
+TEST(MirrorReflection, AMatchReflectingTooLittleIsRefused) {
+  const MirrorCapture& c = Capture();
+  MirrorReflectionOptions options;
+  options.min_reflectance = 0.99;
+  std::string why;
+  EXPECT_FALSE(FitMirrorByReflection(c.camera, c.frames, c.mirror.center_in_cam, c.mirror.radius,
+                                     c.plane, {}, options, &why));
+  EXPECT_NE(why.find("reflects only"), std::string::npos) << why;
+  options.min_reflectance = 1;
+  EXPECT_FALSE(options.Check(&why));
+}
+
 TEST(MirrorReflection, BadOptionsAndFramesThrow) {
   const MirrorCapture& c = Capture();
   MirrorReflectionOptions o;
