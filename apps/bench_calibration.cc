@@ -488,6 +488,7 @@ class BenchCalibrationCommand : public Command {
         CharucoCalibration(truth, true_cam, options_.views, options_.board_noise, options_.seed));
     j["charuco_calib_s"] = Seconds(t0);
     j["plane_normal_deg_err"] = e.normal_deg;
+    j["plane_normal_std_deg"] = cal.table ? cal.table->normal_std_deg : 0.0;  // as reported
     j["camera_rms_px"] = cam_cal.camera.rms_px;
     j["sphere_center_mm_err_calibrated_camera"] = e2.center_mm;
     j["radius_rel_err_calibrated_camera"] = e2.radius_rel;

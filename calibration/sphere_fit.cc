@@ -29,6 +29,7 @@ bool SphereRefineOptions::Check(std::string* why) const {
   if (!(huber_px > 0)) return *why = "sphere.huber_px must be > 0", false;
   if (!(contact_sigma_m > 0)) return *why = "sphere.contact_sigma_m must be > 0", false;
   if (max_iterations < 1) return *why = "sphere.max_iterations must be >= 1", false;
+  if (!(outline_bias_px >= 0)) return *why = "sphere.outline_bias_px must be >= 0", false;
   return true;
 }
 
@@ -284,20 +285,21 @@ SphereRefineSummary RefineSpheres(const Camera& camera,
   const bool use_plane = options.plane_mode != PlaneMode::kNone && resting > 0;
   std::vector<std::vector<Eigen::Vector3d>> rays(spheres->size());
   SphereRefineSummary summary;
+  // Per sphere whose erosion is not solved, a shared bias of its edge points: 0 and held in the
+  // solve, integrated out in the covariance (options.outline_bias_px).
+  std::vector<double> bias(spheres->size(), 0.0);
+  std::vector<char> eroding(spheres->size(), 0);
   for (size_t i = 0; i < spheres->size(); ++i) {
     SphereState& s = (*spheres)[i];
+    eroding[i] = s.erosion_free && use_plane && s.on_plane && s.radius_known;
+    double* shift = eroding[i] ? &s.erosion_px : &bias[i];
     for (const auto& p : edges_px[i]) {
       rays[i].push_back(PixelToRay(camera, p).dir_in_cam);
-      if (s.erosion_free && use_plane && s.on_plane && s.radius_known) {
-        problem.AddResidualBlock(ErodedSilhouetteResidual::Create(rays[i].back(), camera.fx_px),
-                                 new ceres::HuberLoss(options.huber_px), s.center_in_cam.data(),
-                                 &s.radius, &s.erosion_px);
-      } else {
-        problem.AddResidualBlock(SilhouetteResidual::Create(rays[i].back(), camera.fx_px),
-                                 new ceres::HuberLoss(options.huber_px), s.center_in_cam.data(),
-                                 &s.radius);
-      }
+      problem.AddResidualBlock(ErodedSilhouetteResidual::Create(rays[i].back(), camera.fx_px),
+                               new ceres::HuberLoss(options.huber_px), s.center_in_cam.data(),
+                               &s.radius, shift);
     }
+    if (!eroding[i] && problem.HasParameterBlock(shift)) problem.SetParameterBlockConstant(shift);
     summary.edge_points += static_cast<int>(edges_px[i].size());
     if (!problem.HasParameterBlock(&s.radius)) {
       throw std::invalid_argument("RefineSpheres: a sphere has no edge points");
@@ -335,7 +337,7 @@ SphereRefineSummary RefineSpheres(const Camera& camera,
     for (const auto& ray : rays[i]) {
       double r;
       SilhouetteResidual(ray, camera.fx_px)(s.center_in_cam.data(), &s.radius, &r);
-      if (problem.HasParameterBlock(&s.erosion_px)) r += s.erosion_px;
+      if (eroding[i]) r += s.erosion_px;
       if (std::abs(r) > 3 * options.huber_px) {
         ++summary.outliers;
       } else {
@@ -349,6 +351,17 @@ SphereRefineSummary RefineSpheres(const Camera& camera,
   summary.noise_sigma_px = inliers > params ? std::sqrt(sum2 / (inliers - params)) : 0;
   if (!options.compute_covariance || !summary.converged) return summary;
 
+  // The outlines' shared biases: free with their prior (whitened as the residuals are, by the
+  // noise level that scales the covariance), so the covariance integrates them out.
+  if (options.outline_bias_px > 0 && summary.noise_sigma_px > 0) {
+    for (size_t i = 0; i < spheres->size(); ++i) {
+      if (eroding[i] || !problem.HasParameterBlock(&bias[i])) continue;
+      problem.SetParameterBlockVariable(&bias[i]);
+      problem.AddResidualBlock(
+          GaussianPrior::Create(options.outline_bias_px / summary.noise_sigma_px), nullptr,
+          &bias[i]);
+    }
+  }
   ceres::Covariance::Options cov_options;
   cov_options.algorithm_type = ceres::DENSE_SVD;
   cov_options.null_space_rank = -1;

@@ -62,6 +62,24 @@ struct ErodedSilhouetteResidual {
   SilhouetteResidual silhouette_;
 };
 
+// A zero-mean prior on one parameter: value / sigma. Parameters: value[1].
+struct GaussianPrior {
+  explicit GaussianPrior(double sigma) : inv_sigma_(1.0 / sigma) {}
+
+  template <typename T>
+  bool operator()(const T* value, T* residual) const {
+    residual[0] = value[0] * inv_sigma_;
+    return true;
+  }
+
+  static ceres::CostFunction* Create(double sigma) {
+    return new ceres::AutoDiffCostFunction<GaussianPrior, 1, 1>(new GaussianPrior(sigma));
+  }
+
+ private:
+  double inv_sigma_;
+};
+
 // A sphere resting on the table plane n . x = -h: its centre is r above the plane,
 // (n . C + h - r) / sigma. Parameters: normal_in_cam[3] (unit, on a SphereManifold), distance[1],
 // centre_in_cam[3], radius[1].

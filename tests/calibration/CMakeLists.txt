@@ -20,3 +20,5 @@ pif_add_test(calibration radiometry SRCS radiometry_test.cc DEPS pif_calibration
 pif_add_test(calibration limb_edge SRCS limb_edge_test.cc DEPS pif_calibration)
 pif_add_test(calibration hard_light_paths SRCS hard_light_paths_test.cc DEPS pif_calibration pif_synth)
 pif_add_test(calibration charuco SRCS charuco_test.cc DEPS pif_calibration pif_synth)
+pif_add_test(calibration sphere_covariance SRCS sphere_covariance_test.cc
+  DEPS pif_calibration_testing)
