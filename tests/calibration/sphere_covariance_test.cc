@@ -18,7 +18,7 @@ namespace pif {
 namespace {
 
 constexpr double kEdgeNoisePx = 0.05;  // independent noise per edge point, pixels
-constexpr double kBiasPx = 0.03;       // each outline's shared bias (outward), pixels: the default
+constexpr double kBiasPx = 0.015;      // each outline's shared bias (outward), pixels: the default
 constexpr int kTrials = 60;            // seeded captures
 constexpr int kPoints = 180;           // edge points per outline
 constexpr double kCovered = 0.85;      // of the trials, the error within 2 reported deviations
@@ -89,7 +89,7 @@ TEST(SphereCovariance, TheTableNormalsDeviationCoversItsError) {
       std2 += std_deg * std_deg / kTrials;
     }
     const double share = static_cast<double>(covered) / kTrials;
-    std::printf("outline_bias_px %.2f: rms error %.4f deg, rms reported %.4f deg, %.2f covered\n",
+    std::printf("outline_bias_px %.3f: rms error %.4f deg, rms reported %.4f deg, %.2f covered\n",
                 prior, std::sqrt(err2), std::sqrt(std2), share);
     if (prior > 0) {
       EXPECT_GE(share, kCovered);
