@@ -18,6 +18,7 @@ bool SphereCalibrationOptions::Check(std::string* why) const {
   if (!(final_search_px > 0)) return *why = "sphere.final_search_px must be > 0", false;
   if (!(outlier_sampson_px > 0)) return *why = "sphere.outlier_sampson_px must be > 0", false;
   if (!(poor_fit_rms_px > 0)) return *why = "sphere.poor_fit_rms_px must be > 0", false;
+  if (!(unsure_plane_deg > 0)) return *why = "sphere.unsure_plane_deg must be > 0", false;
   if (!(min_edge_fraction > 0 && min_edge_fraction <= 1)) {
     return *why = "sphere.min_edge_fraction must be in (0, 1]", false;
   }
@@ -482,6 +483,14 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     t.normal_std_deg = out->summary.plane_normal_std_rad * 180 / M_PI;
     t.distance_std = out->summary.plane_distance_std;
     t.source = known_plane ? "board" : "spheres";
+    if (!known_plane && t.normal_std_deg > options.unsure_plane_deg) {
+      out->notes.push_back(
+          "the table plane from the spheres is known to +-" + FormatFixed(t.normal_std_deg, 2) +
+          " deg (each sphere's depth from its outline to about a millimetre); for " +
+          FormatFixed(options.unsure_plane_deg, 2) +
+          " deg or better, lay a board on the table (pif calibrate camera --table-board, then "
+          "--keep-table)");
+    }
     out->table = t;
   }
   return Status::Ok();

@@ -73,6 +73,8 @@ struct SphereCalibrationOptions {
   double min_gap_px = 2.0;          // two outlines closer than this are "touching"
   double poor_fit_rms_px = 0.25;    // a sphere's final edge RMS above this gets a note (a rim
                                     // seen all around fits to 0.02-0.1 px on the bench)
+  double unsure_plane_deg = 0.1;    // a table from the spheres whose normal's deviation is above
+                                    // this gets a note pointing to a board (the target)
 
   bool Check(std::string* why) const;
 };

@@ -99,6 +99,37 @@ TEST(SphereCalibration, RecoversCentresRadiusAndPlane) {
   EXPECT_EQ(cal.table->source, "spheres");
 }
 
+// Whether a note points the user to a board on the table.
+bool PointsToABoard(const SphereCalibration& cal) {
+  for (const std::string& n : cal.notes) {
+    if (n.find("lay a board on the table") != std::string::npos) return true;
+  }
+  return false;
+}
+
+// A table from the spheres whose normal's deviation exceeds unsure_plane_deg gets a note pointing
+// to a board; below it, or with the board's plane, none.
+TEST(SphereCalibration, AnUnsureTableGetsANote) {
+  const Scene s = MakeScene();
+  const std::vector<cv::Mat> frames = Render(s, 2, 7);
+  SphereCalibration cal;
+  ASSERT_TRUE(CalibrateSpheres(s.camera, frames, Guesses(s, false), {}, std::nullopt, &cal).ok());
+  ASSERT_TRUE(cal.table);
+  const double std_deg = cal.table->normal_std_deg;
+  ASSERT_GT(std_deg, 0);
+  for (double factor : {0.5, 2.0}) {
+    SphereCalibrationOptions options;
+    options.unsure_plane_deg = factor * std_deg;
+    ASSERT_TRUE(
+        CalibrateSpheres(s.camera, frames, Guesses(s, false), options, std::nullopt, &cal).ok());
+    EXPECT_EQ(PointsToABoard(cal), factor < 1) << factor;
+  }
+  SphereCalibrationOptions options;
+  options.unsure_plane_deg = 0.5 * std_deg;
+  ASSERT_TRUE(CalibrateSpheres(s.camera, frames, Guesses(s, false), options, s.table, &cal).ok());
+  EXPECT_FALSE(PointsToABoard(cal));
+}
+
 TEST(SphereCalibration, BadInputIsNamed) {
   const Scene s = MakeScene();
   const std::vector<cv::Mat> frames = Render(s, 1, 8);
