@@ -12,6 +12,7 @@
 #include <ostream>
 
 #include "apps/command.h"
+#include "apps/synth_camera.h"
 #include "calibration/board.h"
 #include "calibration/image_io.h"
 #include "calibration/mirror_reflection.h"
@@ -51,18 +52,6 @@ struct BenchCalibrationOptions {
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-Camera FromModel(const CameraModel& m) {
-  Camera c;
-  c.width_px = m.width;
-  c.height_px = m.height;
-  c.fx_px = m.fx;
-  c.fy_px = m.fy;
-  c.cx_px = m.cx;
-  c.cy_px = m.cy;
-  c.distortion = {m.k1, m.k2, m.p1, m.p2, m.k3};
-  return c;
 }
 
 // A synth board view as an 8-bit camera image: radiance scaled so white is 85 % of full scale,
@@ -306,7 +295,7 @@ class BenchCalibrationCommand : public Command {
       const Eigen::Vector3d l = capture.FrameTruthOf(i * stride).light_in_table;
       j["light_in_table"].push_back({l.x(), l.y(), l.z()});
     }
-    const Camera true_cam = FromModel(truth.camera);
+    const Camera true_cam = CameraFromSynth(truth.camera);
 
     // Detection and sphere calibration with the true camera.
     t0 = std::chrono::steady_clock::now();

@@ -6,11 +6,11 @@
 #include <cstdio>
 #include <opencv2/core.hpp>
 
+#include "apps/synth_camera.h"
 #include "calibration/board.h"
 #include "pif/util/random.h"
 #include "synth/board.h"
 #include "synth/scene.h"
-#include "synth_camera.h"
 
 namespace pif {
 namespace {

@@ -10,13 +10,13 @@
 #include <string>
 #include <vector>
 
+#include "apps/synth_camera.h"
 #include "calibration/image_io.h"
 #include "calibration/sphere_calibration.h"
 #include "calibration/sphere_detect.h"
 #include "calibration/table_plane.h"
 #include "synth/synthetic_source.h"
 #include "synth/truth.h"
-#include "synth_camera.h"
 
 namespace pif {
 namespace {

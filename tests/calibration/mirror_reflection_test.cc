@@ -7,13 +7,13 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 
+#include "apps/synth_camera.h"
 #include "calibration/image_io.h"
 #include "calibration/mirror_prediction.h"
 #include "calibration/sphere_fit.h"
 #include "calibration/table_plane.h"
 #include "synth/synthetic_source.h"
 #include "synth/truth.h"
-#include "synth_camera.h"
 
 namespace pif {
 namespace {

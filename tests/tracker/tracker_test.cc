@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "apps/synth_camera.h"
 #include "synth/synthetic_source.h"
 #include "tracker/light_solver.h"
 #include "tracker/tracker.h"
@@ -42,10 +43,7 @@ Scene TestScene() {
 
 TrackerSetup SetupOf(const SceneTruth& t) {
   TrackerSetup s;
-  const CameraModel& m = t.camera;
-  s.camera.width_px = m.width, s.camera.height_px = m.height;
-  s.camera.fx_px = m.fx, s.camera.fy_px = m.fy, s.camera.cx_px = m.cx, s.camera.cy_px = m.cy;
-  s.camera.distortion = {m.k1, m.k2, m.p1, m.p2, m.k3};
+  s.camera = CameraFromSynth(t.camera);
   for (const SphereTruth& st : t.spheres)
     s.spheres.push_back({st.name, {st.center_in_cam, st.radius}});
   return s;

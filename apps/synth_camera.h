@@ -1,5 +1,6 @@
 #pragma once
-// The calibration Camera of a synth CameraModel (tests only: calibration does not know synth).
+// The calibration Camera of a synth CameraModel: the glue between two layers that do not know each
+// other (the bench, tests).
 
 #include "calibration/camera.h"
 #include "synth/camera_model.h"
