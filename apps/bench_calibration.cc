@@ -399,6 +399,8 @@ class BenchCalibrationCommand : public Command {
            {"kind", RigSphereKindName(rs.kind)},
            {"center_px_err", px_err(cal)},
            {"center_mm_err", mm_err(cal)},
+           {"center_depth_mm_signed",  // distance from the camera, fitted - true (+: too far)
+            (cal.spheres[k].center_in_cam.norm() - t.center_in_cam.norm()) * 1e3},
            {"center_mm_err_radii_known", mm_err(cal_known)},
            {"center_px_err_board_plane", px_err(cal_board)},
            {"center_mm_err_board_plane", mm_err(cal_board)},
