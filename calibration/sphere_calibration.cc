@@ -486,7 +486,8 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     if (!known_plane && t.normal_std_deg > options.unsure_plane_deg) {
       out->notes.push_back(
           "the table plane from the spheres is known to +-" + FormatFixed(t.normal_std_deg, 2) +
-          " deg (each sphere's depth from its outline to about a millimetre); for " +
+          " deg (it rests on the spheres' depths from their outlines, each good to a fraction of a "
+          "millimetre); for " +
           FormatFixed(options.unsure_plane_deg, 2) +
           " deg or better, lay a board on the table (pif calibrate camera --table-board, then "
           "--keep-table)");
