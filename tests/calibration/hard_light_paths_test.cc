@@ -80,6 +80,16 @@ HardCapture Capture(uint64_t path_seed, int frames = kFrames) {
   return c;
 }
 
+// The capture's spheres calibrated with `options` (the table from the spheres); a failure is a
+// test failure, and the table must be there.
+SphereCalibration Calibrated(const HardCapture& c, const SphereCalibrationOptions& options) {
+  SphereCalibration cal;
+  const Status st = CalibrateSpheres(c.camera, c.frames, c.guesses, options, std::nullopt, &cal);
+  EXPECT_TRUE(st.ok()) << st.message();
+  EXPECT_TRUE(cal.table);
+  return cal;
+}
+
 // How far a fitted sphere's outline centre lies from the truth's, pixels.
 double CentreErrorPx(const HardCapture& c, const SphereCalibration& cal, int k) {
   const SphereTruth& t = c.truth.spheres[c.truth_of[k]];
@@ -100,9 +110,8 @@ TEST(HardLightPaths, OverheadLightDoesNotStretchTheMatteOutline) {
   for (bool cone : {false, true}) {
     SphereCalibrationOptions options;
     options.cone_outline = cone;
-    SphereCalibration cal;
-    const Status st = CalibrateSpheres(c.camera, c.frames, c.guesses, options, std::nullopt, &cal);
-    ASSERT_TRUE(st.ok()) << st.message();
+    const SphereCalibration cal = Calibrated(c, options);
+    ASSERT_EQ(cal.spheres.size(), c.guesses.size());
     error_px[cone] = CentreErrorPx(c, cal, matte);
     std::printf("cone_outline %d: the matte sphere's centre %.3f px off\n", cone, error_px[cone]);
   }
@@ -122,9 +131,7 @@ TEST(HardLightPaths, AMirrorFarOffIsFoundByScanningTheTurn) {
   for (bool scan : {false, true}) {
     SphereCalibrationOptions options;
     if (!scan) options.reflection.scan_turn_deg = 0;
-    SphereCalibration cal;
-    const Status st = CalibrateSpheres(c.camera, c.frames, c.guesses, options, std::nullopt, &cal);
-    ASSERT_TRUE(st.ok()) << st.message();
+    const SphereCalibration cal = Calibrated(c, options);
     ASSERT_TRUE(cal.table);
     plane_deg[scan] = PlaneNormalAngleDeg(cal.table->plane, c.table);
     mirror_px[scan] = CentreErrorPx(c, cal, mirror);
@@ -154,9 +161,7 @@ TEST(HardLightPaths, AFalseMirrorMatchIsRefusedWithANote) {
   for (bool guard : {false, true}) {
     SphereCalibrationOptions options;
     if (!guard) options.reflection.min_reflectance = 0;
-    SphereCalibration cal;
-    const Status st = CalibrateSpheres(c.camera, c.frames, c.guesses, options, std::nullopt, &cal);
-    ASSERT_TRUE(st.ok()) << st.message();
+    const SphereCalibration cal = Calibrated(c, options);
     ASSERT_TRUE(cal.table);
     const double plane_deg = PlaneNormalAngleDeg(cal.table->plane, c.table);
     std::printf("min_reflectance %s: table %.3f deg off, %zu notes\n", guard ? "0.2" : "0",
