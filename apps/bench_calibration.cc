@@ -38,6 +38,7 @@ struct BenchCalibrationOptions {
   uint64_t seed = 1;          // light path, sensor noise and board poses
   double board_noise = 0.01;  // board images: Gaussian noise sigma, fraction of full scale
   bool json = false;          // print JSON
+  bool channel_clip = true;   // clipped-channel masks for the limb fit (the CLI's behaviour)
   std::string review;         // optional review PNG of the sphere fit (true camera)
 
   bool Check(std::string* why) const {
@@ -266,6 +267,9 @@ class BenchCalibrationCommand : public Command {
         ->capture_default_str();
     app->add_option("--review", o.review, "write a review PNG of the sphere fit");
     app->add_flag("--json", o.json, "print JSON");
+    app->add_option("--channel-clip", o.channel_clip,
+                    "keep pixels with a clipped colour channel out of the limb fit (1) or not (0)")
+        ->capture_default_str();
   }
 
   Status Run(CommandContext& ctx) override {
@@ -285,9 +289,11 @@ class BenchCalibrationCommand : public Command {
     // A calibration capture: frames spread over the light path, so shadows and highlights move.
     const int stride = options_.stride;  // frames of the path between calibration frames
     SyntheticCapture capture(scene, options_.frames * stride, options_.seed);
-    std::vector<cv::Mat> frames(options_.frames);
-    ParallelFor(options_.frames, 0,
-                [&](int i) { frames[i] = FrameToGray(capture.RenderFrame(i * stride)); });
+    std::vector<cv::Mat> frames(options_.frames), clipped(options_.frames);
+    ParallelFor(options_.frames, 0, [&](int i) {
+      frames[i] = FrameToGray(capture.RenderFrame(i * stride), &clipped[i]);
+    });
+    const std::vector<cv::Mat>* clip_masks = options_.channel_clip ? &clipped : nullptr;
     const SceneTruth truth = ComputeSceneTruth(capture.renderer());
     j["render_s"] = Seconds(t0);
     j["light_in_table"] = Json::array();
@@ -327,8 +333,8 @@ class BenchCalibrationCommand : public Command {
     j["kinds_right"] = kinds_right;
     t0 = std::chrono::steady_clock::now();
     SphereCalibration cal;
-    st =
-        CalibrateSpheres(true_cam, frames, guesses, SphereCalibrationOptions(), std::nullopt, &cal);
+    st = CalibrateSpheres(true_cam, frames, guesses, SphereCalibrationOptions(), std::nullopt, &cal,
+                          clip_masks);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit failed: " + st.message());
     j["sphere_fit_s"] = Seconds(t0);
     j["sphere_fit_notes"] = cal.notes;
@@ -346,7 +352,7 @@ class BenchCalibrationCommand : public Command {
       all_known[k].radius = truth.spheres[match[k]].radius;
     SphereCalibration cal_known;
     st = CalibrateSpheres(true_cam, frames, all_known, SphereCalibrationOptions(), std::nullopt,
-                          &cal_known);
+                          &cal_known, clip_masks);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit (radii known): " + st.message());
     const Errors e_known = Measure(truth, match, cal_known);
     // The user's other way to the table: a chessboard lying on it, its pose by PnP, the plane
@@ -358,7 +364,7 @@ class BenchCalibrationCommand : public Command {
     if (!board_plane) return Status::Internal("bench: the board on the table was not found");
     t0 = std::chrono::steady_clock::now();
     st = CalibrateSpheres(true_cam, frames, guesses, SphereCalibrationOptions(), board_plane,
-                          &cal_board);
+                          &cal_board, clip_masks);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit (board plane): " + st.message());
     j["sphere_fit_s_board_plane"] = Seconds(t0);
     j["sphere_fit_notes_board_plane"] = cal_board.notes;
@@ -369,7 +375,7 @@ class BenchCalibrationCommand : public Command {
     SphereCalibration cal_board_silhouette;
     t0 = std::chrono::steady_clock::now();
     st = CalibrateSpheres(true_cam, frames, guesses, silhouette_only, board_plane,
-                          &cal_board_silhouette);
+                          &cal_board_silhouette, clip_masks);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit (silhouette only): " + st.message());
     j["sphere_fit_s_board_plane_silhouette_only"] = Seconds(t0);
     // The mirror's rim fitted with its reflection model (FindMirrorRim), its reflectance given
@@ -379,9 +385,11 @@ class BenchCalibrationCommand : public Command {
     rim_options.mirror_reflection = false;
     rim_options.rim.reflectance = MaterialOfKind(SphereKind::kMirror).mirror;
     SphereCalibration cal_rim, cal_rim_board;
-    st = CalibrateSpheres(true_cam, frames, guesses, rim_options, std::nullopt, &cal_rim);
+    st = CalibrateSpheres(true_cam, frames, guesses, rim_options, std::nullopt, &cal_rim,
+                          clip_masks);
     if (st.ok())
-      st = CalibrateSpheres(true_cam, frames, guesses, rim_options, board_plane, &cal_rim_board);
+      st = CalibrateSpheres(true_cam, frames, guesses, rim_options, board_plane, &cal_rim_board,
+                            clip_masks);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit (mirror rim): " + st.message());
     j["spheres"] = Json::array();
     for (size_t k = 0; k < cal.spheres.size(); ++k) {
@@ -463,7 +471,7 @@ class BenchCalibrationCommand : public Command {
                                       std::abs(cam_cal.camera.fy_px / true_cam.fy_px - 1));
     SphereCalibration cal2;
     st = CalibrateSpheres(cam_cal.camera, frames, guesses, SphereCalibrationOptions(), std::nullopt,
-                          &cal2);
+                          &cal2, clip_masks);
     if (!st.ok())
       return Status(st.code(), "bench: sphere fit (calibrated camera): " + st.message());
     const Errors e2 = Measure(truth, match, cal2);

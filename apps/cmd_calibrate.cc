@@ -44,17 +44,19 @@ Status LoadRig(const std::string& path, bool must_exist, Rig* rig) {
   return Status::Ok();
 }
 
-// Reads grey frames, checking each one's exposure.
-Status ReadFrames(const std::vector<std::string>& paths, std::vector<cv::Mat>* frames) {
+// Reads grey frames, checking each one's exposure, and with `clipped` their clipped-channel masks.
+Status ReadFrames(const std::vector<std::string>& paths, std::vector<cv::Mat>* frames,
+                  std::vector<cv::Mat>* clipped = nullptr) {
   for (const std::string& p : paths) {
-    cv::Mat g;
-    Status st = ReadGrayImage(p, &g);
+    cv::Mat g, c;
+    Status st = ReadGrayImage(p, &g, clipped ? &c : nullptr);
     if (st.ok()) st = CheckFrameExposure(g, p);
     if (!st.ok()) return st;
     if (!frames->empty() && g.size() != frames->front().size()) {
       return Status::InvalidInput(p + " differs in size from the first frame; use one camera");
     }
     frames->push_back(g);
+    if (clipped) clipped->push_back(c);
   }
   return Status::Ok();
 }
@@ -373,8 +375,8 @@ class CalibrateSpheresCommand : public Command {
     Rig rig;
     Status st = LoadRig(options_.rig, true, &rig);
     if (!st.ok()) return st;
-    std::vector<cv::Mat> frames;
-    st = ReadFrames(options_.images, &frames);
+    std::vector<cv::Mat> frames, clipped;  // grey frames; where a colour channel clipped
+    st = ReadFrames(options_.images, &frames, &clipped);
     if (!st.ok()) return st;
     st = CheckImageSize(rig, frames[0].cols, frames[0].rows);
     if (!st.ok()) return Status(st.code(), options_.images[0] + ": " + st.message());
@@ -410,7 +412,7 @@ class CalibrateSpheresCommand : public Command {
       const Response response = rig.response;  // the mirror's reflection fit needs linear frames
       fit.reflection.to_linear = [response](double code) { return response.ToLinear(code); };
     }
-    st = CalibrateSpheres(rig.camera, frames, guesses, fit, known_plane, &cal);
+    st = CalibrateSpheres(rig.camera, frames, guesses, fit, known_plane, &cal, &clipped);
     if (!st.ok()) return st;
     if (dropped > 0) {
       cal.notes.push_back("detection: " + std::to_string(dropped) +

@@ -1,5 +1,6 @@
 #include "calibration/image_io.h"
 
+#include <cstdint>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -16,7 +17,19 @@ Status ReadRawImage(const std::string& path, cv::Mat* image) {
   return Status::Ok();
 }
 
-Status ReadGrayImage(const std::string& path, cv::Mat* gray) {
+namespace {
+
+// 255 where a channel of `raw` (8 or 16 bits) is at its type's maximum, else 0.
+cv::Mat ClippedChannels(const cv::Mat& raw) {
+  cv::Mat per_pixel_max;
+  cv::reduce(raw.reshape(1, raw.rows * raw.cols), per_pixel_max, 1, cv::REDUCE_MAX);
+  const double top = raw.depth() == CV_8U ? 255 : 65535;
+  return per_pixel_max.reshape(1, raw.rows) >= top;
+}
+
+}  // namespace
+
+Status ReadGrayImage(const std::string& path, cv::Mat* gray, cv::Mat* clipped) {
   cv::Mat raw;
   Status st = ReadRawImage(path, &raw);
   if (!st.ok()) return st;
@@ -28,6 +41,9 @@ Status ReadGrayImage(const std::string& path, cv::Mat* gray) {
   } else if (raw.depth() != CV_32F) {
     return Status::InvalidInput(path + ": unsupported pixel type (use 8/16-bit or float)");
   }
+  if (clipped) {
+    *clipped = raw.depth() == CV_32F ? cv::Mat::zeros(raw.size(), CV_8UC1) : ClippedChannels(raw);
+  }
   cv::Mat f;
   raw.convertTo(f, CV_32F, scale);
   if (f.channels() == 3) {
@@ -38,13 +54,20 @@ Status ReadGrayImage(const std::string& path, cv::Mat* gray) {
   return Status::Ok();
 }
 
-cv::Mat FrameToGray(const Frame& frame) {
+cv::Mat FrameToGray(const Frame& frame, cv::Mat* clipped) {
   cv::Mat gray(frame.height, frame.width, CV_32FC1, cv::Scalar(0));
+  if (clipped) *clipped = cv::Mat::zeros(frame.height, frame.width, CV_8UC1);
   const float scale = 1.0f / (frame.max_value() * frame.channels);
+  const int top = frame.max_value();
   for (int c = 0; c < frame.channels; ++c) {
     const uint16_t* p = frame.pixels.data() + c * frame.plane_size();
     float* g = gray.ptr<float>();
     for (size_t i = 0; i < frame.plane_size(); ++i) g[i] += p[i] * scale;
+    if (!clipped) continue;
+    uint8_t* m = clipped->ptr<uint8_t>();
+    for (size_t i = 0; i < frame.plane_size(); ++i) {
+      if (p[i] >= top) m[i] = 255;
+    }
   }
   return gray;
 }

@@ -10,12 +10,15 @@
 namespace pif {
 
 // Reads an image file as CV_32FC1 in [0, 1] (colour averaged; 8-bit / 255, 16-bit / 65535, float
-// as is). NotFound / InvalidInput naming the path.
-Status ReadGrayImage(const std::string& path, cv::Mat* gray);
+// as is). With `clipped`, also a CV_8UC1 mask, 255 where an 8/16-bit channel is at its type's
+// maximum (that channel clipped, so the mean is not linear in light; none for float).
+// NotFound / InvalidInput naming the path.
+Status ReadGrayImage(const std::string& path, cv::Mat* gray, cv::Mat* clipped = nullptr);
 // Reads an image file unchanged (depth and channels kept), for the response fit.
 Status ReadRawImage(const std::string& path, cv::Mat* image);
-// A frame as CV_32FC1 in [0, 1]: the channels averaged, divided by the bit depth's maximum.
-cv::Mat FrameToGray(const Frame& frame);
+// A frame as CV_32FC1 in [0, 1]: the channels averaged, divided by the bit depth's maximum. With
+// `clipped`, also a CV_8UC1 mask, 255 where a channel is at that maximum (clipped).
+cv::Mat FrameToGray(const Frame& frame, cv::Mat* clipped = nullptr);
 // Writes a BGR or grey 8-bit image as PNG, atomically.
 Status WritePng(const std::string& path, const cv::Mat& image);
 

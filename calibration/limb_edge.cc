@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 namespace pif {
 
@@ -66,6 +67,7 @@ bool LimbEdgeOptions::Check(std::string* why) const {
     return *why = "limb.grid_px must be in (0, search_px]", false;
   }
   if (!(saturated > 0)) return *why = "limb.saturated must be > 0", false;
+  if (!(clip_guard_px >= 0)) return *why = "limb.clip_guard_px must be >= 0", false;
   if (min_side_pixels < 3) return *why = "limb.min_side_pixels must be >= 3", false;
   if (!(min_std_px > 0 && max_std_px > min_std_px)) {
     return *why = "limb: need 0 < min_std_px < max_std_px", false;
@@ -289,16 +291,34 @@ bool LineBand(const cv::Size& size, const Eigen::Matrix3d& conic, const Eigen::V
   return true;
 }
 
-// One frame's values on a band, clipped pixels left out.
-void BandValues(const cv::Mat& frame, const std::vector<BandPixel>& band, double saturated,
-                std::vector<double>* u_px, std::vector<double>* value) {
-  u_px->clear(), value->clear();
+// One frame's values on a band, pixels at or above the saturation level left out; the distances
+// of those and of the pixels marked in `clipped` (a colour channel clipped) in `clipped_u_px`.
+void BandValues(const cv::Mat& frame, const cv::Mat* clipped, const std::vector<BandPixel>& band,
+                double saturated, std::vector<double>* u_px, std::vector<double>* value,
+                std::vector<double>* clipped_u_px) {
+  u_px->clear(), value->clear(), clipped_u_px->clear();
   for (const BandPixel& b : band) {
     const float v = frame.at<float>(b.y, b.x);
-    if (!(v < saturated)) continue;
+    const bool over = !(v < saturated);
+    if (over || (clipped && clipped->at<uint8_t>(b.y, b.x) != 0)) clipped_u_px->push_back(b.u_px);
+    if (over) continue;
     u_px->push_back(b.u_px);
     value->push_back(v);
   }
+}
+
+// True when pixels with a clipped channel lie within `guard_px` beyond the rim at `rim_px` and
+// none within it inside: the pixels across the rim then mix a level above the clip with one below,
+// and their mean is not linear in the rim's position (a dark sphere before a table clipping in red
+// reads eroded: bench seed 20, 0.04-0.07 px). Clipped on both sides, the channel is flat across the
+// rim.
+bool ClippedBeyondRimOnly(const std::vector<double>& clipped_u_px, double rim_px, double guard_px) {
+  bool inside = false, outside = false;
+  for (double u : clipped_u_px) {
+    if (std::abs(u - rim_px) >= guard_px) continue;
+    (u < rim_px ? inside : outside) = true;
+  }
+  return outside && !inside;
 }
 
 }  // namespace
@@ -308,15 +328,20 @@ namespace {
 // One frame's accepted fit on one line.
 struct FrameRim {
   double offset_px, weight, step;
+  bool clipped_beyond;  // a colour channel clips beyond the rim only (ClippedBeyondRimOnly)
 };
 
-// The line's rim from its frames' fits whose step reaches `min_step`: inverse-variance mean of
-// those near the weighted median. False when none is left.
+// The line's rim from its frames' fits whose step reaches `min_step`, those with a channel
+// clipped beyond the rim only when no other is left: inverse-variance mean of those near the
+// weighted median. False when none is left.
 bool CombineFrames(const std::vector<FrameRim>& fits, double min_step, double* offset_px,
                    double* std_px, int* used) {
+  bool clean = false;
+  for (const FrameRim& f : fits) clean |= std::abs(f.step) >= min_step && !f.clipped_beyond;
   std::vector<std::pair<double, double>> kept;
   for (const FrameRim& f : fits) {
-    if (std::abs(f.step) >= min_step) kept.emplace_back(f.offset_px, f.weight);
+    if (std::abs(f.step) >= min_step && !(clean && f.clipped_beyond))
+      kept.emplace_back(f.offset_px, f.weight);
   }
   if (kept.empty()) return false;
   const double median = WeightedMedian(kept);
@@ -334,12 +359,16 @@ bool CombineFrames(const std::vector<FrameRim>& fits, double min_step, double* o
 }  // namespace
 
 std::vector<LimbEdgePoint> FindLimbEdges(const std::vector<cv::Mat>& frames, const Ellipse& outline,
-                                         const LimbEdgeOptions& options) {
+                                         const LimbEdgeOptions& options,
+                                         const std::vector<cv::Mat>* clipped) {
+  if (clipped && clipped->size() != frames.size()) {
+    throw std::invalid_argument("FindLimbEdges: one clip mask per frame");
+  }
   const Eigen::Matrix3d conic = outline.Conic();
   std::vector<std::optional<LimbProfileBasis>> bases(kAngleBins);
   std::vector<std::vector<FrameRim>> lines(options.rays);
   std::vector<Eigen::Vector2d> origin(options.rays), normal(options.rays);
-  std::vector<double> u_px, value, line_steps;
+  std::vector<double> u_px, value, clipped_u_px, line_steps;
   std::vector<BandPixel> band;
   const int stride =
       std::max<int>(1, (frames.size() + options.max_frames - 1) / options.max_frames);
@@ -353,7 +382,8 @@ std::vector<LimbEdgePoint> FindLimbEdges(const std::vector<cv::Mat>& frames, con
     if (frames.empty() || !LineBand(frames[0].size(), conic, p0, n, options, &band)) continue;
     for (size_t fi = 0; fi < frames.size(); fi += stride) {
       if (frames[fi].size() != frames[0].size()) continue;  // the band is in frame 0's pixels
-      BandValues(frames[fi], band, options.saturated, &u_px, &value);
+      BandValues(frames[fi], clipped ? &(*clipped)[fi] : nullptr, band, options.saturated, &u_px,
+                 &value, &clipped_u_px);
       if (value.empty() || *std::max_element(value.begin(), value.end()) -
                                    *std::min_element(value.begin(), value.end()) <
                                options.min_step) {
@@ -364,7 +394,9 @@ std::vector<LimbEdgePoint> FindLimbEdges(const std::vector<cv::Mat>& frames, con
         continue;
       }
       const double s = std::max(fit->std_px, options.min_std_px);
-      lines[k].push_back({fit->offset_px, 1 / (s * s), fit->step});
+      lines[k].push_back(
+          {fit->offset_px, 1 / (s * s), fit->step,
+           ClippedBeyondRimOnly(clipped_u_px, fit->offset_px, options.clip_guard_px)});
       strongest = std::max(strongest, std::abs(fit->step));
     }
     if (strongest > 0) line_steps.push_back(strongest);

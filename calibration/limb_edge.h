@@ -28,6 +28,10 @@ struct LimbEdgeOptions {
   double search_px = 1.5;      // rim offsets tried, +- pixels from the outline
   double grid_px = 0.05;       // spacing of the tried offsets (then a parabola), pixels
   double saturated = 0.98;     // pixels at or above this (full scale 1.0) are clipped: left out
+  double clip_guard_px = 1.5;  // a frame's fit with pixels marked clipped (a colour channel) this
+                               // near its rim beyond it, and none inside, is used on a line only
+                               // when no other frame's is (bench seeds 14, 22: a white sphere's
+                               // rim seen only against a table clipping in red)
   int min_side_pixels = 4;     // pixels needed on each side of a tried rim
   double min_step = 0.01;      // a frame's |outside - inside| at the rim must reach this (full
                                // scale 1.0), or the frame shows no limb on that line
@@ -82,6 +86,7 @@ struct LimbEdgePoint {
   int frames = 0;  // frames that contributed
 };
 std::vector<LimbEdgePoint> FindLimbEdges(const std::vector<cv::Mat>& frames, const Ellipse& outline,
-                                         const LimbEdgeOptions& options);
+                                         const LimbEdgeOptions& options,
+                                         const std::vector<cv::Mat>* clipped = nullptr);
 
 }  // namespace pif

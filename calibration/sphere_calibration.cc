@@ -134,7 +134,8 @@ std::vector<Eigen::Vector2d> MirrorRimEdges(const std::vector<cv::Mat>& frames,
 std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& frames,
                                                 const SphereCalibrationOptions& options,
                                                 Ellipse* guess, RigSphereKind kind,
-                                                const Camera* camera) {
+                                                const Camera* camera,
+                                                const std::vector<cv::Mat>* clipped) {
   EdgeOptions edge = options.edge;
   if (kind == RigSphereKind::kMirror) {
     edge.search_px = std::max(edge.search_px, options.mirror_search_rel * guess->semi_major_px);
@@ -175,7 +176,7 @@ std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& fram
     return MirrorRimEdges(frames, options, guess);
   if (options.limb_model && kind != RigSphereKind::kMirror) {
     points.clear();
-    for (const LimbEdgePoint& p : FindLimbEdges(frames, *guess, options.limb)) {
+    for (const LimbEdgePoint& p : FindLimbEdges(frames, *guess, options.limb, clipped)) {
       points.push_back(p.point_px);
     }
     points = RobustOutlinePoints(std::move(points), options, camera, guess);
@@ -314,12 +315,16 @@ void AddReflectionCovariance(const Camera& camera, const MirrorReflectionFit& fi
 Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames,
                         const std::vector<SphereGuess>& guesses,
                         const SphereCalibrationOptions& options,
-                        const std::optional<Plane>& known_plane, SphereCalibration* out) {
+                        const std::optional<Plane>& known_plane, SphereCalibration* out,
+                        const std::vector<cv::Mat>* clipped) {
   std::string why;
   if (!options.Check(&why)) return Status::InvalidInput(why);
   if (guesses.empty())
     return Status::InvalidInput("no sphere to calibrate; give a mask or positions");
   if (frames.empty()) return Status::InvalidInput("no frames given for the sphere calibration");
+  if (clipped && clipped->size() != frames.size()) {
+    return Status::InvalidInput("one clip mask per frame is needed for the sphere calibration");
+  }
   for (const cv::Mat& f : frames) {
     if (f.cols != camera.width_px || f.rows != camera.height_px) {
       return Status::InvalidInput("frame is " + std::to_string(f.cols) + "x" +
@@ -340,7 +345,7 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
   for (size_t i = 0; i < guesses.size(); ++i) {
     Ellipse e = guesses[i].outline_px;
     edges.push_back(CollectSphereEdges(frames, options, &e, guesses[i].kind,
-                                       options.cone_outline ? &camera : nullptr));
+                                       options.cone_outline ? &camera : nullptr, clipped));
     if (static_cast<int>(edges.back().size()) < min_edge_points) {
       const Ellipse& g = guesses[i].outline_px;
       return Status::InvalidInput(

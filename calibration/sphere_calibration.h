@@ -94,10 +94,13 @@ struct SphereCalibration {
 // spheres rest on it. InvalidInput with one line naming the sphere for: a frame of the wrong size,
 // a sphere cut by the image border, two spheres touching, an edge not found, an unknown radius
 // without a plane.
+// `clipped` (optional, one CV_8UC1 mask per frame, non-zero where a colour channel clipped:
+// FrameToGray, ReadGrayImage) keeps such pixels out of the limb fit beyond a rim.
 Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames,
                         const std::vector<SphereGuess>& guesses,
                         const SphereCalibrationOptions& options,
-                        const std::optional<Plane>& known_plane, SphereCalibration* out);
+                        const std::optional<Plane>& known_plane, SphereCalibration* out,
+                        const std::vector<cv::Mat>* clipped = nullptr);
 
 // Collects the silhouette edges of one sphere over all frames, starting from `guess`: the first
 // round picks the outline among all edge candidates (RobustOutline; for a mirror the outermost
@@ -111,6 +114,7 @@ std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& fram
                                                 const SphereCalibrationOptions& options,
                                                 Ellipse* guess,
                                                 RigSphereKind kind = RigSphereKind::kUnknown,
-                                                const Camera* camera = nullptr);
+                                                const Camera* camera = nullptr,
+                                                const std::vector<cv::Mat>* clipped = nullptr);
 
 }  // namespace pif
