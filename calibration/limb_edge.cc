@@ -361,8 +361,11 @@ bool CombineFrames(const std::vector<FrameRim>& fits, double min_step, double* o
 std::vector<LimbEdgePoint> FindLimbEdges(const std::vector<cv::Mat>& frames, const Ellipse& outline,
                                          const LimbEdgeOptions& options,
                                          const std::vector<cv::Mat>* clipped) {
-  if (clipped && clipped->size() != frames.size()) {
-    throw std::invalid_argument("FindLimbEdges: one clip mask per frame");
+  for (size_t i = 0; clipped && i < frames.size(); ++i) {
+    if (clipped->size() != frames.size() || (*clipped)[i].type() != CV_8UC1 ||
+        (*clipped)[i].size() != frames[i].size()) {
+      throw std::invalid_argument("FindLimbEdges: one CV_8UC1 clip mask of each frame's size");
+    }
   }
   const Eigen::Matrix3d conic = outline.Conic();
   std::vector<std::optional<LimbProfileBasis>> bases(kAngleBins);

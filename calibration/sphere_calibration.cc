@@ -322,8 +322,15 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
   if (guesses.empty())
     return Status::InvalidInput("no sphere to calibrate; give a mask or positions");
   if (frames.empty()) return Status::InvalidInput("no frames given for the sphere calibration");
-  if (clipped && clipped->size() != frames.size()) {
-    return Status::InvalidInput("one clip mask per frame is needed for the sphere calibration");
+  if (clipped) {
+    bool fits = clipped->size() == frames.size();
+    for (size_t i = 0; fits && i < frames.size(); ++i) {
+      fits = (*clipped)[i].type() == CV_8UC1 && (*clipped)[i].size() == frames[i].size();
+    }
+    if (!fits) {
+      return Status::InvalidInput(
+          "the sphere calibration needs one 8-bit clip mask of each frame's size per frame");
+    }
   }
   for (const cv::Mat& f : frames) {
     if (f.cols != camera.width_px || f.rows != camera.height_px) {

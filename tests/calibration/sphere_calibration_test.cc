@@ -154,6 +154,13 @@ TEST(SphereCalibration, BadInputIsNamed) {
   st = CalibrateSpheres(s.camera, small, Guesses(s, true), {}, std::nullopt, &cal);
   EXPECT_EQ(st.code(), StatusCode::kInvalidInput);
   EXPECT_NE(st.message().find("640x480"), std::string::npos) << st.message();
+  // Clip masks that do not match the frames.
+  const std::vector<cv::Mat> no_masks, small_masks = {cv::Mat(480, 640, CV_8UC1, cv::Scalar(0))};
+  for (const std::vector<cv::Mat>* masks : {&no_masks, &small_masks}) {
+    st = CalibrateSpheres(s.camera, frames, Guesses(s, true), {}, std::nullopt, &cal, masks);
+    EXPECT_EQ(st.code(), StatusCode::kInvalidInput);
+    EXPECT_NE(st.message().find("clip mask"), std::string::npos) << st.message();
+  }
   // Unknown radius and fewer than three known spheres.
   g = Guesses(s, false);
   g.erase(g.begin(), g.begin() + 2);
