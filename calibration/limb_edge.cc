@@ -335,9 +335,10 @@ struct FrameRim {
 // clipped beyond the rim only when no other is left: inverse-variance mean of those near the
 // weighted median. False when none is left.
 bool CombineFrames(const std::vector<FrameRim>& fits, double min_step, double* offset_px,
-                   double* std_px, int* used) {
+                   double* std_px, int* used, bool* clipped_only) {
   bool clean = false;
   for (const FrameRim& f : fits) clean |= std::abs(f.step) >= min_step && !f.clipped_beyond;
+  *clipped_only = !clean;
   std::vector<std::pair<double, double>> kept;
   for (const FrameRim& f : fits) {
     if (std::abs(f.step) >= min_step && !(clean && f.clipped_beyond))
@@ -415,7 +416,10 @@ std::vector<LimbEdgePoint> FindLimbEdges(const std::vector<cv::Mat>& frames, con
   for (int k = 0; k < options.rays; ++k) {
     LimbEdgePoint pt;
     double offset_px;
-    if (!CombineFrames(lines[k], min_step, &offset_px, &pt.std_px, &pt.frames)) continue;
+    if (!CombineFrames(lines[k], min_step, &offset_px, &pt.std_px, &pt.frames,
+                       &pt.clipped_beyond)) {
+      continue;
+    }
     pt.point_px = origin[k] + normal[k] * offset_px;
     pt.line = k;
     points.push_back(pt);

@@ -83,7 +83,8 @@ struct LimbEdgePoint {
   Eigen::Vector2d point_px = Eigen::Vector2d::Zero();
   double std_px = 0;
   int line = 0;
-  int frames = 0;  // frames that contributed
+  int frames = 0;               // frames that contributed
+  bool clipped_beyond = false;  // only from frames clipping beyond the rim (clip_guard_px)
 };
 std::vector<LimbEdgePoint> FindLimbEdges(const std::vector<cv::Mat>& frames, const Ellipse& outline,
                                          const LimbEdgeOptions& options,

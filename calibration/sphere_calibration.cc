@@ -19,6 +19,9 @@ bool SphereCalibrationOptions::Check(std::string* why) const {
   if (!(outlier_sampson_px > 0)) return *why = "sphere.outlier_sampson_px must be > 0", false;
   if (!(poor_fit_rms_px > 0)) return *why = "sphere.poor_fit_rms_px must be > 0", false;
   if (!(unsure_plane_deg > 0)) return *why = "sphere.unsure_plane_deg must be > 0", false;
+  if (!(clipped_note_fraction >= 0 && clipped_note_fraction <= 1)) {
+    return *why = "sphere.clipped_note_fraction must be in [0, 1]", false;
+  }
   if (!(min_edge_fraction > 0 && min_edge_fraction <= 1)) {
     return *why = "sphere.min_edge_fraction must be in (0, 1]", false;
   }
@@ -135,7 +138,8 @@ std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& fram
                                                 const SphereCalibrationOptions& options,
                                                 Ellipse* guess, RigSphereKind kind,
                                                 const Camera* camera,
-                                                const std::vector<cv::Mat>* clipped) {
+                                                const std::vector<cv::Mat>* clipped,
+                                                int* clipped_beyond_points) {
   EdgeOptions edge = options.edge;
   if (kind == RigSphereKind::kMirror) {
     edge.search_px = std::max(edge.search_px, options.mirror_search_rel * guess->semi_major_px);
@@ -178,6 +182,7 @@ std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& fram
     points.clear();
     for (const LimbEdgePoint& p : FindLimbEdges(frames, *guess, options.limb, clipped)) {
       points.push_back(p.point_px);
+      if (clipped_beyond_points) *clipped_beyond_points += p.clipped_beyond;
     }
     points = RobustOutlinePoints(std::move(points), options, camera, guess);
   }
@@ -349,10 +354,12 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
       static_cast<int>(std::ceil(options.min_edge_fraction * options.edge.rays));
   std::vector<std::vector<Eigen::Vector2d>> edges;
   std::vector<Ellipse> outlines;
+  std::vector<int> clipped_beyond(guesses.size(), 0);  // per sphere: limb points seen only so
   for (size_t i = 0; i < guesses.size(); ++i) {
     Ellipse e = guesses[i].outline_px;
     edges.push_back(CollectSphereEdges(frames, options, &e, guesses[i].kind,
-                                       options.cone_outline ? &camera : nullptr, clipped));
+                                       options.cone_outline ? &camera : nullptr, clipped,
+                                       &clipped_beyond[i]));
     if (static_cast<int>(edges.back().size()) < min_edge_points) {
       const Ellipse& g = guesses[i].outline_px;
       return Status::InvalidInput(
@@ -368,6 +375,16 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
   }
   *out = SphereCalibration();
   out->reflection.assign(guesses.size(), std::nullopt);
+  for (size_t i = 0; i < guesses.size(); ++i) {
+    const int seen_clipped = std::min<int>(clipped_beyond[i], edges[i].size());
+    if (seen_clipped > options.clipped_note_fraction * edges[i].size()) {
+      out->notes.push_back(Name(i) + ": " + std::to_string(seen_clipped) + " of " +
+                           std::to_string(edges[i].size()) +
+                           " rim points are seen only in frames whose table clips in a colour "
+                           "channel just beyond the rim (such points read slightly inside it); "
+                           "shorten the exposure, or add frames with the light farther away");
+    }
+  }
   if (camera.projection == Projection::kOrthographic) {
     for (size_t i = 0; i < guesses.size(); ++i) {
       out->spheres.push_back(OrthographicSphere(camera, outlines[i], guesses[i]));

@@ -73,8 +73,10 @@ struct SphereCalibrationOptions {
   double min_gap_px = 2.0;          // two outlines closer than this are "touching"
   double poor_fit_rms_px = 0.25;    // a sphere's final edge RMS above this gets a note (a rim
                                     // seen all around fits to 0.02-0.1 px on the bench)
-  double unsure_plane_deg = 0.1;    // a table from the spheres whose normal's deviation is above
-                                    // this gets a note pointing to a board (the target)
+  double clipped_note_fraction = 0.25;  // a note when more of a sphere's rim points than this
+                                        // are seen only in frames clipping beyond the rim
+  double unsure_plane_deg = 0.1;  // a table from the spheres whose normal's deviation is above
+                                  // this gets a note pointing to a board (the target)
 
   bool Check(std::string* why) const;
 };
@@ -109,12 +111,11 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
 // every line around that outline. Returns the edge points and updates `guess` to the final ellipse
 // fitted to them (distorted pixels). The points left after the outlier cut, possibly few. With a
 // perspective `camera` every outline is a sphere's (3 parameters, FitOutline) instead of a free
-// ellipse (5), so an arc of edges off the rim cannot stretch it.
-std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& frames,
-                                                const SphereCalibrationOptions& options,
-                                                Ellipse* guess,
-                                                RigSphereKind kind = RigSphereKind::kUnknown,
-                                                const Camera* camera = nullptr,
-                                                const std::vector<cv::Mat>* clipped = nullptr);
+// ellipse (5), so an arc of edges off the rim cannot stretch it. `clipped_beyond_points` counts the
+// limb points seen only in frames whose table clips just beyond the rim (LimbEdgePoint).
+std::vector<Eigen::Vector2d> CollectSphereEdges(
+    const std::vector<cv::Mat>& frames, const SphereCalibrationOptions& options, Ellipse* guess,
+    RigSphereKind kind = RigSphereKind::kUnknown, const Camera* camera = nullptr,
+    const std::vector<cv::Mat>* clipped = nullptr, int* clipped_beyond_points = nullptr);
 
 }  // namespace pif

@@ -50,9 +50,10 @@ Frame DiscFrame(const Eigen::Vector3d& bg) {
   return f;
 }
 
-// The mean signed distance of the limb points from the true rim (outward positive), pixels.
+// The mean signed distance of the limb points from the true rim (outward positive), pixels; with
+// `flagged`, how many points were seen only in frames clipping beyond the rim.
 double MeanRimOffset(const std::vector<cv::Mat>& frames, const std::vector<cv::Mat>* clipped,
-                     size_t* points) {
+                     size_t* points, size_t* flagged = nullptr) {
   Ellipse guess;
   guess.center_px = kCentre + Eigen::Vector2d(0.3, -0.2);
   guess.semi_major_px = guess.semi_minor_px = kRadiusPx + 0.4;
@@ -60,6 +61,9 @@ double MeanRimOffset(const std::vector<cv::Mat>& frames, const std::vector<cv::M
   double sum = 0;
   for (const LimbEdgePoint& p : pts) sum += (p.point_px - kCentre).norm() - kRadiusPx;
   *points = pts.size();
+  if (flagged)
+    *flagged = std::count_if(pts.begin(), pts.end(),
+                             [](const LimbEdgePoint& p) { return p.clipped_beyond; });
   return pts.empty() ? 0.0 : sum / pts.size();
 }
 
@@ -111,14 +115,17 @@ TEST(ImageIo, AClippedChannelBeyondTheRimIsKeptOutOfTheLimbFit) {
   const double eroded = MeanRimOffset(bright_only, nullptr, &n_eroded);
   ASSERT_GT(n_eroded, 300u);
   EXPECT_LT(eroded, -kErosionMin);
-  const double marked = MeanRimOffset(grey, &clipped, &n);
+  size_t flagged = 0;
+  const double marked = MeanRimOffset(grey, &clipped, &n, &flagged);
   ASSERT_GT(n, 300u);
   EXPECT_NEAR(marked, 0.0, kTol);
+  EXPECT_EQ(flagged, 0u);  // every line had the dim frame
   // A rim seen only against the clipped table is still found (no cleaner frame to prefer).
   const std::vector<cv::Mat> bright_mask = {clipped[1]};
   size_t n_bright = 0;
-  EXPECT_NEAR(MeanRimOffset(bright_only, &bright_mask, &n_bright), eroded, 1e-9);
+  EXPECT_NEAR(MeanRimOffset(bright_only, &bright_mask, &n_bright, &flagged), eroded, 1e-9);
   EXPECT_EQ(n_bright, n_eroded);
+  EXPECT_EQ(flagged, n_bright);  // ...and flagged, for the user's note
   std::printf(
       "rim offset with red clipped beyond it: alone %+.4f px, with a dim frame and the "
       "masks %+.4f px\n",
