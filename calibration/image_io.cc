@@ -19,11 +19,16 @@ Status ReadRawImage(const std::string& path, cv::Mat* image) {
 
 namespace {
 
-// 255 where a channel of `raw` (8 or 16 bits) is at its type's maximum, else 0.
+// The lowest 16-bit code counted as clipped: a 10-bit maximum shifted into 16 bits (1023 << 6),
+// so 10-, 12- and 14-bit data stored high-aligned (as cameras and `pif render` write it) clip at
+// their own maximum, and full 16-bit data within 0.1 % of full scale.
+constexpr double kClipped16 = 65472;
+
+// 255 where a channel of `raw` (8 or 16 bits) is at its maximum (kClipped16 for 16 bits), else 0.
 cv::Mat ClippedChannels(const cv::Mat& raw) {
   cv::Mat per_pixel_max;
   cv::reduce(raw.reshape(1, raw.rows * raw.cols), per_pixel_max, 1, cv::REDUCE_MAX);
-  const double top = raw.depth() == CV_8U ? 255 : 65535;
+  const double top = raw.depth() == CV_8U ? 255 : kClipped16;
   return per_pixel_max.reshape(1, raw.rows) >= top;
 }
 

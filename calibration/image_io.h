@@ -10,8 +10,9 @@
 namespace pif {
 
 // Reads an image file as CV_32FC1 in [0, 1] (colour averaged; 8-bit / 255, 16-bit / 65535, float
-// as is). With `clipped`, also a CV_8UC1 mask, 255 where an 8/16-bit channel is at its type's
-// maximum (that channel clipped, so the mean is not linear in light; none for float).
+// as is). With `clipped`, also a CV_8UC1 mask, 255 where a channel is clipped, so the mean is not
+// linear in light: 8-bit at 255, 16-bit at or above 65472 (10- to 16-bit data high-aligned); none
+// for float.
 // NotFound / InvalidInput naming the path.
 Status ReadGrayImage(const std::string& path, cv::Mat* gray, cv::Mat* clipped = nullptr);
 // Reads an image file unchanged (depth and channels kept), for the response fit.

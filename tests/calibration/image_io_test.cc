@@ -84,7 +84,8 @@ TEST(ImageIo, AnImageFileMarksItsClippedChannels) {
   const std::string dir = ::testing::TempDir();
   cv::Mat bgr8(1, 2, CV_8UC3), bgr16(1, 2, CV_16UC3);
   bgr8.at<cv::Vec3b>(0, 0) = {10, 20, 255}, bgr8.at<cv::Vec3b>(0, 1) = {30, 60, 90};
-  bgr16.at<cv::Vec3w>(0, 0) = {100, 65535, 300}, bgr16.at<cv::Vec3w>(0, 1) = {300, 600, 900};
+  // 16 bits: 4095 << 4, a 12-bit maximum as `pif render` and cameras store it.
+  bgr16.at<cv::Vec3w>(0, 0) = {100, 65520, 300}, bgr16.at<cv::Vec3w>(0, 1) = {300, 600, 65000};
   ASSERT_TRUE(cv::imwrite(dir + "/clip8.png", bgr8));
   ASSERT_TRUE(cv::imwrite(dir + "/clip16.png", bgr16));
   for (const std::string name : {"clip8.png", "clip16.png"}) {
