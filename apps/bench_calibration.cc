@@ -268,7 +268,8 @@ class BenchCalibrationCommand : public Command {
     app->add_option("--review", o.review, "write a review PNG of the sphere fit");
     app->add_flag("--json", o.json, "print JSON");
     app->add_option("--channel-clip", o.channel_clip,
-                    "keep pixels with a clipped colour channel out of the limb fit (1) or not (0)")
+                    "the limb fit prefers frames not clipping in a colour channel beyond a rim (1) "
+                    "or not (0)")
         ->capture_default_str();
   }
 
