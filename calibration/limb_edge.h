@@ -28,10 +28,10 @@ struct LimbEdgeOptions {
   double search_px = 1.5;      // rim offsets tried, +- pixels from the outline
   double grid_px = 0.05;       // spacing of the tried offsets (then a parabola), pixels
   double saturated = 0.98;     // pixels at or above this (full scale 1.0) are clipped: left out
-  double clip_guard_px = 1.5;  // a frame's fit with pixels marked clipped (a colour channel) this
-                               // near its rim beyond it, and none inside, is used on a line only
-                               // when no other frame's is (bench seeds 14, 22: a white sphere's
-                               // rim seen only against a table clipping in red)
+  double clip_guard_px = 1.5;  // a frame's fit with clipped pixels (saturated, or a colour channel
+                               // marked) this near its rim beyond it, and none inside, is used on
+                               // a line only when no other frame's is (bench seeds 14, 22: a white
+                               // sphere's rim seen only against a table clipping in red)
   int min_side_pixels = 4;     // pixels needed on each side of a tried rim
   double min_step = 0.01;      // a frame's |outside - inside| at the rim must reach this (full
                                // scale 1.0), or the frame shows no limb on that line
@@ -78,7 +78,9 @@ std::optional<LimbFit> FitLimbPixels(const LimbProfileBasis& basis, const std::v
                                      const LimbEdgeOptions& options);
 
 // One limb point per search line around `outline` (distorted pixels): the frames' rim offsets
-// combined by inverse variance around their weighted median. `std_px` per point.
+// combined by inverse variance around their weighted median. `std_px` per point. `clipped`
+// (optional, one CV_8UC1 per frame, non-zero where a colour channel clipped) marks the frames
+// clipping just beyond the rim, used on a line only when no other frame is (clip_guard_px).
 struct LimbEdgePoint {
   Eigen::Vector2d point_px = Eigen::Vector2d::Zero();
   double std_px = 0;

@@ -97,7 +97,8 @@ struct SphereCalibration {
 // a sphere cut by the image border, two spheres touching, an edge not found, an unknown radius
 // without a plane.
 // `clipped` (optional, one CV_8UC1 mask per frame, non-zero where a colour channel clipped:
-// FrameToGray, ReadGrayImage) keeps such pixels out of the limb fit beyond a rim.
+// FrameToGray, ReadGrayImage): on each rim line the limb fit prefers frames not clipping just
+// beyond the rim (LimbEdgeOptions::clip_guard_px), with a note when a sphere has few of them.
 Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames,
                         const std::vector<SphereGuess>& guesses,
                         const SphereCalibrationOptions& options,
