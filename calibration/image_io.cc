@@ -64,14 +64,13 @@ cv::Mat FrameToGray(const Frame& frame, cv::Mat* clipped) {
   if (clipped) *clipped = cv::Mat::zeros(frame.height, frame.width, CV_8UC1);
   const float scale = 1.0f / (frame.max_value() * frame.channels);
   const int top = frame.max_value();
+  uint8_t* m = clipped ? clipped->ptr<uint8_t>() : nullptr;
+  float* g = gray.ptr<float>();
   for (int c = 0; c < frame.channels; ++c) {
     const uint16_t* p = frame.pixels.data() + c * frame.plane_size();
-    float* g = gray.ptr<float>();
-    for (size_t i = 0; i < frame.plane_size(); ++i) g[i] += p[i] * scale;
-    if (!clipped) continue;
-    uint8_t* m = clipped->ptr<uint8_t>();
     for (size_t i = 0; i < frame.plane_size(); ++i) {
-      if (p[i] >= top) m[i] = 255;
+      g[i] += p[i] * scale;
+      if (m && p[i] >= top) m[i] = 255;
     }
   }
   return gray;

@@ -307,11 +307,11 @@ void BandValues(const cv::Mat& frame, const cv::Mat* clipped, const std::vector<
   }
 }
 
-// True when pixels with a clipped channel lie within `guard_px` beyond the rim at `rim_px` and
-// none within it inside: the pixels across the rim then mix a level above the clip with one below,
-// and their mean is not linear in the rim's position (a dark sphere before a table clipping in red
-// reads eroded: bench seed 20, 0.04-0.07 px). Clipped on both sides, the channel is flat across the
-// rim.
+// True when clipped pixels (saturated, or a colour channel marked) lie within `guard_px` beyond the
+// rim at `rim_px` and none within it inside: the pixels across the rim then mix a level above the
+// clip with one below, and their mean is not linear in the rim's position (a dark sphere before a
+// table clipping in red reads eroded: bench seed 20, 0.04-0.07 px). Clipped on both sides, the
+// channel is flat across the rim.
 bool ClippedBeyondRimOnly(const std::vector<double>& clipped_u_px, double rim_px, double guard_px) {
   bool inside = false, outside = false;
   for (double u : clipped_u_px) {
@@ -328,7 +328,7 @@ namespace {
 // One frame's accepted fit on one line.
 struct FrameRim {
   double offset_px, weight, step;
-  bool clipped_beyond;  // a colour channel clips beyond the rim only (ClippedBeyondRimOnly)
+  bool clipped_beyond;  // clipped pixels beyond the rim only (ClippedBeyondRimOnly)
 };
 
 // The line's rim from its frames' fits whose step reaches `min_step`, those with a channel
