@@ -420,6 +420,10 @@ class BenchCalibrationCommand : public Command {
             cal_board.reflection[k] ? cal_board.reflection[k]->std_px.head<2>().maxCoeff() : 0.0},
            {"reflection_reflectance",
             cal_board.reflection[k] ? cal_board.reflection[k]->reflectance : 0.0},
+           {"reflection_frames",  // the headline run's reflection fit: frames used...
+            cal.reflection[k] ? cal.reflection[k]->frames : 0},
+           {"reflection_disturbed_frames",  // ...and left out of them as disturbed (a hand)
+            cal.reflection[k] ? cal.reflection[k]->disturbed_frames : 0},
            {"center_px_err_mirror_rim", px_err(cal_rim)},
            {"center_mm_err_mirror_rim", mm_err(cal_rim)},
            {"center_px_err_board_plane_mirror_rim", px_err(cal_rim_board)},
@@ -516,7 +520,9 @@ class BenchCalibrationCommand : public Command {
         "from its reflection of the table (calibration/mirror_reflection); spheres[]."
         "*_silhouette_only: the same run's baseline without it; spheres[].*_mirror_rim: the "
         "mirror's rim from calibration/mirror_rim with its reflectance given (off by default, no "
-        "reflection fit); *_charuco: the "
+        "reflection fit); spheres[].reflection_std_px and reflection_reflectance are the board "
+        "run's, reflection_frames and reflection_disturbed_frames the headline run's; "
+        "*_charuco: the "
         "camera from ChArUco views (some partly out of view); PIF_CAL_BENCH_DEBUG=1 prints "
         "each sphere's edge offsets from the true silhouette per 15-degree sector";
     if (options_.json) {

@@ -103,11 +103,15 @@ enum class Sees { kTable, kReflectedTable, kRoom, kUnknown };
 
 class Predictor {
  public:
-  Predictor(const Camera& camera, const std::vector<cv::Mat>& frames, const Eigen::Vector3d& guess,
-            double radius, const Plane& plane, const std::optional<TableHinge>& hinge,
+  // `clipped`: per frame, CV_8UC1, non-zero where the frame is clipped (saturated, or in a
+  // colour channel).
+  Predictor(const Camera& camera, const std::vector<cv::Mat>& frames,
+            const std::vector<cv::Mat>& clipped, const Eigen::Vector3d& guess, double radius,
+            const Plane& plane, const std::optional<TableHinge>& hinge,
             const std::vector<OccludingSphere>& others, const MirrorReflectionOptions& o)
       : camera_(camera),
         frames_(frames),
+        clipped_(clipped),
         frame_(guess, radius, camera.fx_px, plane, hinge),
         others_(others),
         o_(o) {
@@ -187,6 +191,39 @@ class Predictor {
     return (1 + t.k) * a - t.k * b;
   }
 
+  // Whether a pixel a tap reads from (bilinearly) is clipped in frame f.
+  bool TapClipped(const Tap& t, int f) const {
+    const auto near = [&](const Eigen::Vector2f& q) {
+      const int x = std::clamp(static_cast<int>(std::floor(q.x())), 0, clipped_[f].cols - 2);
+      const int y = std::clamp(static_cast<int>(std::floor(q.y())), 0, clipped_[f].rows - 2);
+      const uint8_t* r0 = clipped_[f].ptr<uint8_t>(y);
+      const uint8_t* r1 = clipped_[f].ptr<uint8_t>(y + 1);
+      return (r0[x] | r0[x + 1] | r1[x] | r1[x + 1]) != 0;
+    };
+    return near(t.a) || (t.k != 0 && near(t.b));
+  }
+
+  // Per pixel and frame, 1 where for parameters p neither the pixel nor a point of the table
+  // predicting it is clipped in that frame (the frame's grey is then linear in the scene), else
+  // 0: a table clipping in one colour channel reads too dark in the grey mean, and its
+  // reflection, dimmed by R, does not clip.
+  Eigen::MatrixXd UsableEntries(const Eigen::Vector3d& p) const {
+    const int nf = static_cast<int>(frames_.size());
+    Eigen::Vector3d c;
+    Plane table;
+    frame_.Pose(p, &c, &table);
+    Eigen::MatrixXd usable = (1.0 - observed_clipped_.cast<double>().array()).matrix();
+    Tap tap;
+    for (const Subsample& s : subs_) {
+      const Sees sees = Trace(s, c, table, &tap);
+      if (sees != Sees::kTable && sees != Sees::kReflectedTable) continue;
+      for (int f = 0; f < nf; ++f) {
+        if (usable(s.pixel, f) != 0 && TapClipped(tap, f)) usable(s.pixel, f) = 0;
+      }
+    }
+    return usable;
+  }
+
   // Per pixel and frame: a = observed - direct table, m = reflected table (times R it should
   // equal a up to a constant per pixel). `valid` marks pixels all of whose
   // subsamples were known (only filled when non-null).
@@ -231,20 +268,25 @@ class Predictor {
       subs.push_back(s);
     }
     Eigen::MatrixXd observed(pixels.size(), frames_.size());
+    Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic> observed_clipped(pixels.size(),
+                                                                         frames_.size());
     for (size_t i = 0; i < pixels_.size(); ++i) {
-      if (new_index[i] >= 0) observed.row(new_index[i]) = observed_.row(i);
+      if (new_index[i] < 0) continue;
+      observed.row(new_index[i]) = observed_.row(i);
+      observed_clipped.row(new_index[i]) = observed_clipped_.row(i);
     }
     pixels_.swap(pixels);
     subs_.swap(subs);
     observed_.swap(observed);
+    observed_clipped_.swap(observed_clipped);
   }
 
   const SphereFrame& frame() const { return frame_; }
   const std::vector<Eigen::Vector2i>& pixels() const { return pixels_; }
 
  private:
-  // The pixels of the band around the guessed rim, unclipped in every frame, and their
-  // subsamples.
+  // The pixels of the band around the guessed rim, unclipped in at least min_frames frames, and
+  // their subsamples.
   void BuildPixels() {
     const int n = o_.subsamples;
     const int x0 = std::max(1, static_cast<int>(centre_px_.x() - rho_px_ - 4));
@@ -257,12 +299,21 @@ class Predictor {
         const double d = RimDistancePx(Eigen::Vector2d(x, y));
         if (d < -o_.band_in_px || d > o_.band_out_px) continue;
         values.clear();
-        for (const cv::Mat& f : frames_) values.push_back(f.at<float>(y, x));
-        if (*std::max_element(values.begin(), values.end()) >= o_.clip_level) continue;
+        int unclipped = 0;
+        for (size_t f = 0; f < frames_.size(); ++f) {
+          values.push_back(frames_[f].at<float>(y, x));
+          unclipped += clipped_[f].at<uint8_t>(y, x) == 0;
+        }
+        if (unclipped < o_.min_frames) continue;
         const int index = static_cast<int>(pixels_.size());
         pixels_.emplace_back(x, y);
-        observed_.conservativeResize(index + 1, static_cast<Eigen::Index>(frames_.size()));
-        for (size_t f = 0; f < values.size(); ++f) observed_(index, f) = values[f];
+        const auto nf = static_cast<Eigen::Index>(frames_.size());
+        observed_.conservativeResize(index + 1, nf);
+        observed_clipped_.conservativeResize(index + 1, nf);
+        for (size_t f = 0; f < values.size(); ++f) {
+          observed_(index, f) = values[f];
+          observed_clipped_(index, f) = clipped_[f].at<uint8_t>(y, x) != 0;
+        }
         for (int j = 0; j < n; ++j) {
           for (int i = 0; i < n; ++i) {
             Subsample s;
@@ -278,6 +329,7 @@ class Predictor {
 
   const Camera& camera_;
   const std::vector<cv::Mat>& frames_;
+  const std::vector<cv::Mat>& clipped_;
   SphereFrame frame_;
   std::vector<OccludingSphere> others_;
   MirrorReflectionOptions o_;
@@ -285,7 +337,8 @@ class Predictor {
   double alpha0_ = 0, rho_px_ = 0;
   std::vector<Eigen::Vector2i> pixels_;
   std::vector<Subsample> subs_;
-  Eigen::MatrixXd observed_;  // pixels x frames
+  Eigen::MatrixXd observed_;                                              // pixels x frames
+  Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic> observed_clipped_;  // pixels x frames
 };
 
 }  // namespace pif::mirror_detail

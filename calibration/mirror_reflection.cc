@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/core.hpp>
 #include <stdexcept>
 
 #include "calibration/mirror_prediction.h"
@@ -20,6 +21,8 @@ bool MirrorReflectionOptions::Check(std::string* why) const {
   if (!(cauchy_sigmas > 0)) return *why = "cauchy_sigmas must be > 0", false;
   if (!(clip_level > 0)) return *why = "clip_level must be > 0", false;
   if (!(scan_turn_deg >= 0)) return *why = "scan_turn_deg must be >= 0", false;
+  if (!(disturbed_frame_ratio == 0 || disturbed_frame_ratio >= 1))
+    return *why = "disturbed_frame_ratio must be 0 (off) or >= 1", false;
   if (!(max_clipped_fraction >= 0 && max_clipped_fraction <= 1)) {
     return *why = "max_clipped_fraction must be in [0, 1]", false;
   }
@@ -66,12 +69,12 @@ Cost WeightedCost(Eigen::MatrixXd a, Eigen::MatrixXd m, const Eigen::MatrixXd& w
   return c;
 }
 
-// The Cauchy cost sum sigma^2 log(1 + (r / sigma)^2) of the residuals a - R m, each pixel about its
-// weighted mean, with R and the means found by iteratively reweighted least squares; `w` returns
-// the final weights.
-Cost CauchyCost(const Eigen::MatrixXd& a, const Eigen::MatrixXd& m, double sigma,
-                Eigen::MatrixXd* w) {
-  w->setOnes(a.rows(), a.cols());
+// The Cauchy cost sum sigma^2 log(1 + (r / sigma)^2) of the residuals a - R m over the entries
+// marked `usable` (0 or 1), each pixel about its weighted mean, with R and the means found by
+// iteratively reweighted least squares; `w` returns the final weights.
+Cost CauchyCost(const Eigen::MatrixXd& a, const Eigen::MatrixXd& m, const Eigen::MatrixXd& usable,
+                double sigma, Eigen::MatrixXd* w) {
+  *w = usable;
   Cost c;
   for (int iteration = 0; iteration < 4; ++iteration) {
     Eigen::MatrixXd ac = a, mc = m;
@@ -79,23 +82,63 @@ Cost CauchyCost(const Eigen::MatrixXd& a, const Eigen::MatrixXd& m, double sigma
     CentreRows(*w, &mc);
     c.reflectance = WeightedCost(a, m, *w).reflectance;
     const Eigen::ArrayXXd z2 = ((ac - c.reflectance * mc).array() / sigma).square();
-    *w = (1.0 + z2).inverse().matrix();
-    c.value = sigma * sigma * (1.0 + z2).log().sum();
+    *w = (usable.array() / (1.0 + z2)).matrix();
+    c.value = sigma * sigma * (usable.array() * (1.0 + z2).log()).sum();
   }
   return c;
 }
 
-// The robust scale of the least-squares residuals, pixels about their means.
-double ResidualScale(Eigen::MatrixXd a, Eigen::MatrixXd m) {
-  const Eigen::MatrixXd ones = Eigen::MatrixXd::Ones(a.rows(), a.cols());
-  const double r = WeightedCost(a, m, ones).reflectance;
-  CentreRows(ones, &a);
-  CentreRows(ones, &m);
+// The robust scale of the least-squares residuals over the `usable` entries, pixels about their
+// means.
+double ResidualScale(Eigen::MatrixXd a, Eigen::MatrixXd m, const Eigen::MatrixXd& usable) {
+  const double r = WeightedCost(a, m, usable).reflectance;
+  CentreRows(usable, &a);
+  CentreRows(usable, &m);
   const Eigen::MatrixXd res = a - r * m;
-  std::vector<double> abs(res.data(), res.data() + res.size());
-  for (double& x : abs) x = std::abs(x);
+  std::vector<double> abs;
+  for (Eigen::Index k = 0; k < res.size(); ++k) {
+    if (usable.data()[k] != 0) abs.push_back(std::abs(res.data()[k]));
+  }
+  if (abs.empty()) return 1e-9;
   std::nth_element(abs.begin(), abs.begin() + abs.size() / 2, abs.end());
   return std::max(1e-9, 1.4826 * abs[abs.size() / 2]);
+}
+
+// Per frame, the median absolute residual of the Cauchy fit over its usable entries (0 if none).
+std::vector<double> FrameMedianResiduals(const Eigen::MatrixXd& a, const Eigen::MatrixXd& m,
+                                         const Eigen::MatrixXd& usable, double sigma) {
+  Eigen::MatrixXd w;
+  const Cost c = CauchyCost(a, m, usable, sigma, &w);
+  Eigen::MatrixXd ac = a, mc = m;
+  CentreRows(w, &ac);
+  CentreRows(w, &mc);
+  const Eigen::MatrixXd r = ac - c.reflectance * mc;
+  std::vector<double> medians(r.cols(), 0.0), abs;
+  for (Eigen::Index f = 0; f < r.cols(); ++f) {
+    abs.clear();
+    for (Eigen::Index i = 0; i < r.rows(); ++i) {
+      if (usable(i, f) != 0) abs.push_back(std::abs(r(i, f)));
+    }
+    if (abs.empty()) continue;
+    std::nth_element(abs.begin(), abs.begin() + abs.size() / 2, abs.end());
+    medians[f] = abs[abs.size() / 2];
+  }
+  return medians;
+}
+
+// The frames (as 0/1 per frame) whose median residual is at most `ratio` times the median of
+// the frames' medians; all when ratio is 0 or fewer than `min_frames` would be left.
+std::vector<char> UndisturbedFrames(const std::vector<double>& medians, double ratio,
+                                    int min_frames) {
+  std::vector<char> keep(medians.size(), 1);
+  if (!(ratio > 0) || medians.empty()) return keep;
+  std::vector<double> sorted = medians;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double typical = sorted[sorted.size() / 2];
+  int kept = 0;
+  for (size_t f = 0; f < medians.size(); ++f) kept += keep[f] = medians[f] <= ratio * typical;
+  if (kept < min_frames) keep.assign(medians.size(), 1);
+  return keep;
 }
 
 }  // namespace
@@ -111,7 +154,7 @@ struct Search {
   Plane table;
   Cost best;
   double rms = 0;
-  int pixels = 0, evaluations = 0;
+  int pixels = 0, evaluations = 0, disturbed_frames = 0;
 };
 
 // The robust cost of hypotheses over one band of pixels: the predictor with its unusable pixels
@@ -120,47 +163,67 @@ struct Search {
 // costs of two (other pixels, another scale) do not.
 class Objective {
  public:
-  Objective(const Camera& camera, const std::vector<cv::Mat>& frames, const Eigen::Vector3d& guess,
-            double radius, const Plane& plane, const std::optional<TableHinge>& hinge,
+  Objective(const Camera& camera, const std::vector<cv::Mat>& frames,
+            const std::vector<cv::Mat>& clipped, const Eigen::Vector3d& guess, double radius,
+            const Plane& plane, const std::optional<TableHinge>& hinge,
             const std::vector<OccludingSphere>& others, const MirrorReflectionOptions& options)
-      : pred_(camera, frames, guess, radius, plane, hinge, others, options) {
+      : pred_(camera, frames, clipped, guess, radius, plane, hinge, others, options) {
     std::vector<char> valid;
     pred_.Predict(Eigen::Vector3d::Zero(), &a_, &m_, &valid);
     pred_.KeepPixels(valid);
     usable_ = pred_.pixel_count() >= options.min_pixels;
     if (!usable_) return;
     pred_.Predict(Eigen::Vector3d::Zero(), &a_, &m_, nullptr);
+    usable_entries_ = pred_.UsableEntries(Eigen::Vector3d::Zero());
+    // A frame with something in front of the mirror or its table (a hand) biases every pixel's
+    // mean over the frames, which the Cauchy weights do not undo: such frames are left out.
+    const std::vector<char> keep = UndisturbedFrames(
+        FrameMedianResiduals(a_, m_, usable_entries_,
+                             options.cauchy_sigmas * ResidualScale(a_, m_, usable_entries_)),
+        options.disturbed_frame_ratio, options.min_frames);
+    for (size_t f = 0; f < keep.size(); ++f) {
+      if (!keep[f]) usable_entries_.col(f).setZero(), ++disturbed_frames_;
+    }
     std::vector<int> outside;
     for (int i = 0; i < pred_.pixel_count(); ++i) {
       if (pred_.RimDistancePx(pred_.pixels()[i].cast<double>()) > options.scale_outside_px)
         outside.push_back(i);
     }
-    sigma_ = options.cauchy_sigmas * ResidualScale(a_, m_);
+    sigma_ = options.cauchy_sigmas * ResidualScale(a_, m_, usable_entries_);
     if (outside.size() >= 20) {
-      Eigen::MatrixXd ao(outside.size(), a_.cols()), mo(outside.size(), a_.cols());
-      for (size_t k = 0; k < outside.size(); ++k)
+      Eigen::MatrixXd ao(outside.size(), a_.cols()), mo(outside.size(), a_.cols()),
+          uo(outside.size(), a_.cols());
+      for (size_t k = 0; k < outside.size(); ++k) {
         ao.row(k) = a_.row(outside[k]), mo.row(k) = m_.row(outside[k]);
-      sigma_ = options.cauchy_sigmas * ResidualScale(ao, mo);
+        uo.row(k) = usable_entries_.row(outside[k]);
+      }
+      sigma_ = options.cauchy_sigmas * ResidualScale(ao, mo, uo);
     }
   }
   // Whether enough pixels are usable (else the cost means nothing).
   bool usable() const { return usable_; }
+  // Frames left out as disturbed (UndisturbedFrames).
+  int disturbed_frames() const { return disturbed_frames_; }
   // The cost of parameters p (of the predictor's frame).
   Cost operator()(const Eigen::Vector3d& p) {
     ++evaluations;
     pred_.Predict(p, &a_, &m_, nullptr);
-    return CauchyCost(a_, m_, sigma_, &w_);
+    return CauchyCost(a_, m_, usable_entries_, sigma_, &w_);
   }
   const Predictor& predictor() const { return pred_; }
+
   double weight_sum() const { return w_.sum(); }  // of the last cost's residuals
-  int residuals() const { return static_cast<int>(a_.size()); }
+  // The residuals used (pixel and frame, neither clipped).
+  int residuals() const { return static_cast<int>(usable_entries_.sum()); }
   int evaluations = 0;
 
  private:
   Predictor pred_;
   Eigen::MatrixXd a_, m_, w_;
+  Eigen::MatrixXd usable_entries_;  // pixels x frames, 1 where neither pixel nor table clips
   double sigma_ = 1;
   bool usable_ = false;
+  int disturbed_frames_ = 0;
 };
 
 // The parameters searched: the image centre, and the apparent radius (or with a hinge the
@@ -168,12 +231,13 @@ class Objective {
 int Axes(const MirrorReflectionOptions& options) { return options.rest_on_table ? 2 : 3; }
 
 std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::Mat>& frames,
+                                   const std::vector<cv::Mat>& clipped,
                                    const Eigen::Vector3d& guess, double radius, const Plane& plane,
                                    const std::optional<TableHinge>& hinge,
                                    const std::vector<OccludingSphere>& others,
                                    const MirrorReflectionOptions& options, double first_step,
                                    std::string* why) {
-  Objective cost(camera, frames, guess, radius, plane, hinge, others, options);
+  Objective cost(camera, frames, clipped, guess, radius, plane, hinge, others, options);
   const Predictor& pred = cost.predictor();
   if (!cost.usable()) {
     *why = "only " + std::to_string(pred.pixel_count()) + " usable pixels around the mirror";
@@ -181,6 +245,7 @@ std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::M
   }
   Search out;
   out.pixels = pred.pixel_count();
+  out.disturbed_frames = cost.disturbed_frames();
   Eigen::Vector3d& p = out.p;
   Cost& best = out.best;
   best = cost(p);
@@ -234,14 +299,14 @@ std::optional<Search> SearchAround(const Camera& camera, const std::vector<cv::M
 // The candidate of lowest cost over one band laid around their mean centre, with one Cauchy
 // scale: each search's own band and scale followed its result, so their costs do not compare.
 MirrorReflectionFit BestCandidate(const Camera& camera, const std::vector<cv::Mat>& frames,
-                                  double radius, const Plane& plane,
-                                  const std::optional<TableHinge>& hinge,
+                                  const std::vector<cv::Mat>& clipped, double radius,
+                                  const Plane& plane, const std::optional<TableHinge>& hinge,
                                   const std::vector<OccludingSphere>& others,
                                   const MirrorReflectionOptions& options,
                                   const std::vector<MirrorReflectionFit>& candidates) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const MirrorReflectionFit& c : candidates) mean += c.center_in_cam / candidates.size();
-  Objective judge(camera, frames, mean, radius, plane, hinge, others, options);
+  Objective judge(camera, frames, clipped, mean, radius, plane, hinge, others, options);
   size_t best = 0;
   double best_cost = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < candidates.size(); ++i) {
@@ -283,11 +348,12 @@ bool ClipsAroundRim(const Camera& camera, const cv::Mat& frame, const Eigen::Vec
 // seed 19 14), farther than the pattern search reliably travels. 0 when the scan is off or the
 // band has too few pixels.
 double ScanTurn(const Camera& camera, const std::vector<cv::Mat>& frames,
-                const Eigen::Vector3d& guess, double radius, const Plane& plane,
-                const TableHinge& hinge, const std::vector<OccludingSphere>& others,
+                const std::vector<cv::Mat>& clipped, const Eigen::Vector3d& guess, double radius,
+                const Plane& plane, const TableHinge& hinge,
+                const std::vector<OccludingSphere>& others,
                 const MirrorReflectionOptions& options) {
   if (!(options.scan_turn_deg > 0)) return 0;
-  Objective scan(camera, frames, guess, radius, plane, hinge, others, options);
+  Objective scan(camera, frames, clipped, guess, radius, plane, hinge, others, options);
   if (!scan.usable()) return 0;
   double best_turn = 0, best_cost = scan(Eigen::Vector3d::Zero()).value;
   const int steps = static_cast<int>(std::floor(options.scan_turn_deg / options.scan_step_deg));
@@ -305,13 +371,22 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
     const Camera& camera, const std::vector<cv::Mat>& all_frames,
     const Eigen::Vector3d& guess_center_in_cam, double radius, const Plane& plane,
     const std::vector<OccludingSphere>& others, const MirrorReflectionOptions& given,
-    std::string* why, const std::optional<TableHinge>& given_hinge) {
+    std::string* why, const std::optional<TableHinge>& given_hinge,
+    const std::vector<cv::Mat>* channel_clipped) {
   MirrorReflectionOptions options = given;
   std::string bad;
   if (!options.Check(&bad)) throw std::invalid_argument("FitMirrorByReflection: " + bad);
   for (const cv::Mat& f : all_frames) {
     if (f.type() != CV_32FC1 || f.size() != all_frames[0].size())
       throw std::invalid_argument("FitMirrorByReflection: frames must be CV_32FC1, one size");
+  }
+  if (channel_clipped) {
+    bool fits = channel_clipped->size() == all_frames.size();
+    for (size_t i = 0; fits && i < all_frames.size(); ++i)
+      fits = (*channel_clipped)[i].type() == CV_8UC1 &&
+             (*channel_clipped)[i].size() == all_frames[i].size();
+    if (!fits)
+      throw std::invalid_argument("FitMirrorByReflection: one CV_8UC1 clip mask per frame");
   }
   if (!(radius > 0) || !(guess_center_in_cam.z() > radius)) {
     *why = "the mirror's guess is not in front of the camera";
@@ -328,14 +403,19 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
     hinge = foot;
   }
   // Frames that saturate around the rim (the light close by) would drop every pixel: left out.
-  std::vector<const cv::Mat*> unclipped;
-  for (const cv::Mat& f : all_frames) {
-    if (!ClipsAroundRim(camera, f, guess_center_in_cam, radius, options)) unclipped.push_back(&f);
+  std::vector<size_t> unclipped;
+  for (size_t i = 0; i < all_frames.size(); ++i) {
+    if (!ClipsAroundRim(camera, all_frames[i], guess_center_in_cam, radius, options))
+      unclipped.push_back(i);
   }
-  std::vector<cv::Mat> frames;  // at most max_frames, evenly spread over the capture, linear
+  std::vector<cv::Mat> frames;   // at most max_frames, evenly spread over the capture, linear
+  std::vector<cv::Mat> clipped;  // theirs: saturated, or a colour channel clipped
   const size_t n = std::min(unclipped.size(), static_cast<size_t>(options.max_frames));
   for (size_t i = 0; i < n; ++i) {
-    const cv::Mat& f = *unclipped[i * unclipped.size() / n];
+    const size_t index = unclipped[i * unclipped.size() / n];
+    const cv::Mat& f = all_frames[index];
+    clipped.push_back(f >= options.clip_level);
+    if (channel_clipped) cv::bitwise_or(clipped.back(), (*channel_clipped)[index], clipped.back());
     if (!options.to_linear) {
       frames.push_back(f);
       continue;
@@ -360,8 +440,8 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   const auto settle = [&](Eigen::Vector3d centre, Plane table, const MirrorReflectionOptions& o,
                           double first_step, MirrorReflectionFit* fit) -> bool {
     for (int round = 0; round < o.max_rounds; ++round) {
-      const auto s =
-          SearchAround(camera, frames, centre, radius, table, hinge, others, o, first_step, why);
+      const auto s = SearchAround(camera, frames, clipped, centre, radius, table, hinge, others, o,
+                                  first_step, why);
       if (!s) return false;
       fit->evaluations += s->evaluations;
       centre = s->center_in_cam;
@@ -372,6 +452,8 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
       fit->reflectance = s->best.reflectance;
       fit->rms = s->rms;
       fit->pixels = s->pixels;
+      fit->disturbed_frames = s->disturbed_frames;
+      fit->frames = static_cast<int>(frames.size());
       fit->rounds += 1;
       fit->mean_cost = s->best.value / (s->pixels * static_cast<double>(frames.size()));
       if (s->p.head<2>().norm() < o.settled_px) break;
@@ -383,10 +465,10 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   MirrorReflectionOptions coarse = options;
   coarse.subsamples = std::min(options.subsamples, options.coarse_subsamples);
   coarse.final_step_px = std::max(options.final_step_px, 0.04);
-  const double scanned_turn =
-      hinge && !options.rest_on_table
-          ? ScanTurn(camera, frames, guess_center_in_cam, radius, plane, *hinge, others, coarse)
-          : 0.0;
+  const double scanned_turn = hinge && !options.rest_on_table
+                                  ? ScanTurn(camera, frames, clipped, guess_center_in_cam, radius,
+                                             plane, *hinge, others, coarse)
+                                  : 0.0;
   std::vector<Eigen::Vector3d> starts = {Eigen::Vector3d::Zero()};
   if (scanned_turn != 0) starts.push_back(Eigen::Vector3d(0, 0, scanned_turn));
   if (options.start_spread_px > 0) {
@@ -411,7 +493,7 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   }
   if (candidates.empty()) return std::nullopt;
   const MirrorReflectionFit best =
-      BestCandidate(camera, frames, radius, plane, hinge, others, options, candidates);
+      BestCandidate(camera, frames, clipped, radius, plane, hinge, others, options, candidates);
   MirrorReflectionFit fit;
   if (!settle(best.center_in_cam, best.table, options, 4 * options.final_step_px, &fit))
     return std::nullopt;

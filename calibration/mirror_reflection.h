@@ -54,9 +54,14 @@ struct MirrorReflectionOptions {
   double settled_px = 0.03;           // ...until one moves the image centre less than this, pixels
   double cauchy_sigmas = 3.0;         // Cauchy scale, robust (MAD) deviations of the residuals of
   double scale_outside_px = 0.7;      // the pixels this far outside the first rim (noise only)
-  double clip_level = 0.98;           // pixels reaching this in any frame are not used...
+  double clip_level = 0.98;           // a pixel reaching this (or marked clipped) in a frame is
+                                      // not used there, nor where it is read as the table...
   double max_clipped_fraction = 0.1;  // ...and frames in which more than this fraction of the
                                       // band does (the light close by) are left out
+  double disturbed_frame_ratio = 4;   // a frame whose median residual exceeds this many times
+                                      // the frames' median is left out: something in front of
+                                      // the mirror or its table (bench seed 13's hand: 13x,
+                                      // other frames <= 1.9x); 0: none
   double min_reflectance = 0.2;       // a fit reflecting less of the table than this is no fit:
                                       // a chrome or steel ball reflects 0.5-0.9 (the bench
                                       // 0.8-0.9), a false minimum next to nothing (bench seed 24
@@ -95,10 +100,12 @@ struct MirrorReflectionFit {
   double reflectance = 0;                            // R fitted
   double rms = 0;                                    // weighted residual RMS, image units
   int pixels = 0;                                    // pixels used
-  int evaluations = 0;                               // predictions made by the searches
-  int rounds = 0;                                    // searches run
-  double mean_cost = 0;  // robust cost per pixel and frame of the last search
-  double shift_px = 0;   // how far the image centre moved from the guess, pixels
+  int frames = 0;            // frames used (after leaving out those saturated about the rim)...
+  int disturbed_frames = 0;  // ...of which these were left out as disturbed (a hand)
+  int evaluations = 0;       // predictions made by the searches
+  int rounds = 0;            // searches run
+  double mean_cost = 0;      // robust cost per pixel and frame of the last search
+  double shift_px = 0;       // how far the image centre moved from the guess, pixels
 };
 
 // Fits the mirror sphere of radius `radius` (metres) near `guess_center_in_cam` in `frames`
@@ -107,11 +114,15 @@ struct MirrorReflectionFit {
 // turn about it and the sphere rests on the table (the third parameter turns the table instead of
 // sizing the sphere). nullopt with `why` when the frames cannot say (too few frames or usable
 // pixels, no variation, no minimum within max_shift_px, a best match that reflects less than
-// min_reflectance of the table). Throws std::invalid_argument for bad options or frame types.
+// min_reflectance of the table). `clipped` (optional, one CV_8UC1 per frame, non-zero where a
+// colour channel clips: FrameToGray's mask) marks more pixels clipped than the grey shows: the
+// grey mean of a table clipping in red is too dark, its reflection (dimmed by R) is not.
+// Throws std::invalid_argument for bad options, frame types or masks.
 std::optional<MirrorReflectionFit> FitMirrorByReflection(
     const Camera& camera, const std::vector<cv::Mat>& frames,
     const Eigen::Vector3d& guess_center_in_cam, double radius, const Plane& plane,
     const std::vector<OccludingSphere>& others, const MirrorReflectionOptions& options,
-    std::string* why, const std::optional<TableHinge>& hinge = std::nullopt);
+    std::string* why, const std::optional<TableHinge>& hinge = std::nullopt,
+    const std::vector<cv::Mat>* clipped = nullptr);
 
 }  // namespace pif

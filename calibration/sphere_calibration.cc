@@ -240,13 +240,11 @@ RigSphere OrthographicSphere(const Camera& camera, const Ellipse& e, const Spher
 // The mirrors' outlines from their reflection of the table on `plane`: for each mirror that
 // fits, its edge points become its fitted silhouette (as many points as it had). Returns true if
 // any mirror changed; a mirror that cannot be fitted keeps its edges, with a note saying why.
-bool OutlineMirrorsByReflection(const Camera& camera, const std::vector<cv::Mat>& frames,
-                                const std::vector<SphereGuess>& guesses,
-                                const SphereCalibrationOptions& options,
-                                const std::optional<TableHinge>& hinge, Plane* plane,
-                                const std::vector<SphereState>& states,
-                                std::vector<std::vector<Eigen::Vector2d>>* edges,
-                                SphereCalibration* out) {
+bool OutlineMirrorsByReflection(
+    const Camera& camera, const std::vector<cv::Mat>& frames, const std::vector<cv::Mat>* clipped,
+    const std::vector<SphereGuess>& guesses, const SphereCalibrationOptions& options,
+    const std::optional<TableHinge>& hinge, Plane* plane, const std::vector<SphereState>& states,
+    std::vector<std::vector<Eigen::Vector2d>>* edges, SphereCalibration* out) {
   bool changed = false;
   for (size_t i = 0; i < guesses.size(); ++i) {
     if (guesses[i].kind != RigSphereKind::kMirror) continue;
@@ -260,7 +258,7 @@ bool OutlineMirrorsByReflection(const Camera& camera, const std::vector<cv::Mat>
     std::string why;
     const auto fit =
         FitMirrorByReflection(camera, frames, states[i].center_in_cam, states[i].radius, *plane,
-                              others, reflection, &why, hinge);
+                              others, reflection, &why, hinge, clipped);
     if (!fit) {
       out->notes.push_back(Name(i) + " (mirror): outline from its silhouette only; the " +
                            "reflection fit did not apply: " + why);
@@ -270,6 +268,12 @@ bool OutlineMirrorsByReflection(const Camera& camera, const std::vector<cv::Mat>
                              "table (--keep-table), or give the mirror's outline");
       }
       continue;
+    }
+    if (fit->disturbed_frames > 0) {
+      out->notes.push_back(Name(i) + " (mirror): " + std::to_string(fit->disturbed_frames) +
+                           " of " + std::to_string(fit->frames) +
+                           " frames left out of its reflection fit, something in front of it or "
+                           "of the table it reflects (a hand?)");
     }
     (*edges)[i] = SphereSilhouettePoints(camera, fit->center_in_cam, states[i].radius,
                                          static_cast<int>((*edges)[i].size()));
@@ -467,8 +471,8 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     const std::optional<TableHinge> hinge = plane_without_mirrors || !options.mirror_hinge
                                                 ? std::nullopt
                                                 : Hinge(guesses, states, plane_state);
-    if (OutlineMirrorsByReflection(camera, frames, guesses, options, hinge, &plane_state, states,
-                                   &edges, out)) {
+    if (OutlineMirrorsByReflection(camera, frames, clipped, guesses, options, hinge, &plane_state,
+                                   states, &edges, out)) {
       out->summary = RefineSpheres(camera, edges, refine, &states, &plane_state);
       if (!out->summary.usable()) {
         return Status::Internal("sphere refinement did not converge: " + out->summary.message);

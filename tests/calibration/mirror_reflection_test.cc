@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "apps/synth_camera.h"
 #include "calibration/image_io.h"
@@ -64,6 +65,11 @@ Eigen::Vector2d OutlineCentre(const Camera& camera, const Eigen::Vector3d& c, do
   return FitEllipseDirect(SphereSilhouettePoints(camera, c, r, 72))->center_px;
 }
 
+// How far a fitted centre's apparent radius is from the true one, pixels (rho ~ f r / d).
+double RadiusErrPx(const Camera& camera, const SphereTruth& s, const Eigen::Vector3d& fitted) {
+  return camera.fx_px * s.radius * std::abs(1 / fitted.norm() - 1 / s.center_in_cam.norm());
+}
+
 // A centre moved by (dx, dy) pixels across the view and by dr pixels of apparent radius.
 Eigen::Vector3d Perturbed(const Camera& camera, const SphereTruth& s, double dx, double dy,
                           double dr) {
@@ -95,6 +101,7 @@ TEST(MirrorReflection, FindsTheMirrorFromAGuessAPixelOff) {
   EXPECT_NEAR(fit->reflectance, 0.9, 0.1);  // the synth chrome (the table's varnish adds to it)
   EXPECT_GT(fit->std_px.head<2>().minCoeff(), 0);
   EXPECT_GT(fit->pixels, 300);
+  EXPECT_EQ(fit->disturbed_frames, 0);  // no frame stands out in a clean capture
   RecordProperty("centre_err_px", std::to_string(err));
 }
 
@@ -210,26 +217,26 @@ TEST(MirrorReflection, TooFewFramesOrNoChangeSayWhy) {
   EXPECT_NE(why.find("does not change"), std::string::npos) << why;
 }
 
-// A frame in which the light, close by, saturates the table around the mirror would drop every
-// pixel (each is used only if unclipped in all frames): such frames are left out (bench seed 4 at
-// 24 frames: "only 0 usable pixels" before).
+// A frame in which the light, close by, saturates the table around the mirror is left out (bench
+// seed 4 at 24 frames). Kept (max_clipped_fraction 1), its clipped pixels are not used in it
+// (before the per-frame masks, a pixel clipped in any frame was dropped: "only 0 usable pixels").
 TEST(MirrorReflection, FramesSaturatedAroundTheMirrorAreLeftOut) {
   const MirrorCapture& c = Capture();
   std::vector<cv::Mat> frames = c.frames;
   for (int k = 0; k < 2; ++k)
     frames.push_back(cv::Mat(c.frames[0].size(), CV_32FC1, cv::Scalar(1)));
+  const Eigen::Vector2d truth = OutlineCentre(c.camera, c.mirror.center_in_cam, c.mirror.radius);
   std::string why;
   MirrorReflectionOptions keep_all;
   keep_all.max_clipped_fraction = 1;
-  EXPECT_FALSE(FitMirrorByReflection(c.camera, frames, c.mirror.center_in_cam, c.mirror.radius,
-                                     c.plane, {}, keep_all, &why));
-  EXPECT_NE(why.find("usable pixels"), std::string::npos) << why;
-  const auto fit = FitMirrorByReflection(c.camera, frames, c.mirror.center_in_cam, c.mirror.radius,
-                                         c.plane, {}, MirrorReflectionOptions(), &why);
-  ASSERT_TRUE(fit) << why;
-  const Eigen::Vector2d truth = OutlineCentre(c.camera, c.mirror.center_in_cam, c.mirror.radius);
-  EXPECT_LT((OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm(),
-            kCentreTolPx);
+  for (const MirrorReflectionOptions& o : {keep_all, MirrorReflectionOptions()}) {
+    const auto fit = FitMirrorByReflection(c.camera, frames, c.mirror.center_in_cam,
+                                           c.mirror.radius, c.plane, {}, o, &why);
+    ASSERT_TRUE(fit) << why;
+    EXPECT_LT((OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm(),
+              kCentreTolPx);
+    EXPECT_EQ(fit->frames, o.max_clipped_fraction == 1 ? kFrames + 2 : kFrames);
+  }
   // Too few frames left: the reason names the saturated ones.
   const std::vector<cv::Mat> mostly_bright = {c.frames[0], c.frames[1], frames.back(),
                                               frames.back()};
@@ -237,6 +244,108 @@ TEST(MirrorReflection, FramesSaturatedAroundTheMirrorAreLeftOut) {
                                      c.mirror.radius, c.plane, {}, MirrorReflectionOptions(),
                                      &why));
   EXPECT_NE(why.find("2 saturated around the mirror"), std::string::npos) << why;
+}
+
+// The frames with the table around the mirror clipping in one colour channel: above `level` the
+// grey mean rises at a third of its slope (red clipped, green and blue not), and the mask marks
+// those pixels, as FrameToGray does.
+std::vector<cv::Mat> ChannelClipped(const std::vector<cv::Mat>& frames, double level,
+                                    std::vector<cv::Mat>* masks) {
+  std::vector<cv::Mat> out;
+  masks->clear();
+  for (const cv::Mat& f : frames) {
+    cv::Mat g = f.clone(), over = f > level;
+    g.forEach<float>([&](float& v, const int*) {
+      if (v > level) v = static_cast<float>(level + (v - level) * 2 / 3);
+    });
+    out.push_back(g);
+    masks->push_back(over);
+  }
+  return out;
+}
+
+// The light of each frame brought near enough that the table about the mirror clips in one
+// channel: where the grey is not linear the fit does not look (the pixel, or the table it is
+// predicted from, marked), and the mirror is found as in the unclipped frames.
+TEST(MirrorReflection, TableClippingInAChannelIsNotUsed) {
+  // The apparent radius sets the depth (0.01 px ~ 0.23 mm here): measured 0.0001 px with the
+  // masks, 0.0128 px without them.
+  constexpr double kClippedRadiusTolPx = 0.005;
+  const MirrorCapture& c = Capture();
+  const Eigen::Vector2d truth = OutlineCentre(c.camera, c.mirror.center_in_cam, c.mirror.radius);
+  const Eigen::Vector2d guess_px = ProjectToPixel(c.camera, c.mirror.center_in_cam);
+  std::vector<double> around;  // the table about the mirror, over the frames
+  for (const cv::Mat& f : c.frames) {
+    for (int dy = -40; dy <= 40; dy += 4)
+      around.push_back(
+          f.at<float>(static_cast<int>(guess_px.y()) + dy, static_cast<int>(guess_px.x()) + 40));
+  }
+  std::nth_element(around.begin(), around.begin() + around.size() / 4, around.end());
+  const double level = around[around.size() / 4];  // 3 in 4 of the table clip in a channel
+  std::vector<cv::Mat> masks;
+  const std::vector<cv::Mat> frames = ChannelClipped(c.frames, level, &masks);
+  const Eigen::Vector3d guess = Perturbed(c.camera, c.mirror, 0.7, -0.6, -0.5);
+  std::string why;
+  const auto fit = FitMirrorByReflection(c.camera, frames, guess, c.mirror.radius, c.plane, {},
+                                         MirrorReflectionOptions(), &why, std::nullopt, &masks);
+  ASSERT_TRUE(fit) << why;
+  const double err = (OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm();
+  EXPECT_LT(err, kCentreTolPx);
+  EXPECT_NEAR(fit->reflectance, 0.9, 0.1);
+  const auto unmasked = FitMirrorByReflection(c.camera, frames, guess, c.mirror.radius, c.plane, {},
+                                              MirrorReflectionOptions(), &why);
+  const double unmasked_err =
+      unmasked ? (OutlineCentre(c.camera, unmasked->center_in_cam, c.mirror.radius) - truth).norm()
+               : -1;
+  RecordProperty("centre_err_px", std::to_string(err));
+  RecordProperty("centre_err_px_without_masks", std::to_string(unmasked_err));
+  const double radius_err = RadiusErrPx(c.camera, c.mirror, fit->center_in_cam);
+  EXPECT_LT(radius_err, kClippedRadiusTolPx);
+  RecordProperty("radius_err_px", std::to_string(radius_err));
+  RecordProperty(
+      "radius_err_px_without_masks",
+      std::to_string(unmasked ? RadiusErrPx(c.camera, c.mirror, unmasked->center_in_cam) : -1));
+  // Masks of the wrong count are refused.
+  masks.pop_back();
+  EXPECT_THROW(FitMirrorByReflection(c.camera, frames, guess, c.mirror.radius, c.plane, {},
+                                     MirrorReflectionOptions(), &why, std::nullopt, &masks),
+               std::invalid_argument);
+}
+
+// A forearm across the mirror in one frame: every pixel's mean over the frames would carry it, so
+// the frame, its median residual many times the others', is left out.
+TEST(MirrorReflection, AFrameWithAHandOverTheMirrorIsLeftOut) {
+  const MirrorCapture& c = Capture();
+  const Eigen::Vector2d truth = OutlineCentre(c.camera, c.mirror.center_in_cam, c.mirror.radius);
+  const Eigen::Vector2d centre_px = ProjectToPixel(c.camera, c.mirror.center_in_cam);
+  std::vector<cv::Mat> frames = c.frames;
+  cv::Mat& hand = frames[3];
+  hand = hand.clone();
+  constexpr double kSkin = 0.8;  // a lit forearm, in the frames' units (full scale 1)
+  const cv::Point2f a(static_cast<float>(centre_px.x() - 60),
+                      static_cast<float>(centre_px.y() + 5));
+  const cv::Point2f b(static_cast<float>(centre_px.x() + 60),
+                      static_cast<float>(centre_px.y() - 25));
+  cv::line(hand, a, b, cv::Scalar(kSkin), 22);
+  const Eigen::Vector3d guess = Perturbed(c.camera, c.mirror, 0.3, -0.2, 0.0);
+  std::string why;
+  const auto fit = FitMirrorByReflection(c.camera, frames, guess, c.mirror.radius, c.plane, {},
+                                         MirrorReflectionOptions(), &why);
+  ASSERT_TRUE(fit) << why;
+  EXPECT_EQ(fit->disturbed_frames, 1);
+  const double err = (OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm();
+  EXPECT_LT(err, kCentreTolPx);
+  MirrorReflectionOptions keep;
+  keep.disturbed_frame_ratio = 0;
+  const auto kept =
+      FitMirrorByReflection(c.camera, frames, guess, c.mirror.radius, c.plane, {}, keep, &why);
+  const double kept_err =
+      kept ? (OutlineCentre(c.camera, kept->center_in_cam, c.mirror.radius) - truth).norm() : -1;
+  if (kept) EXPECT_EQ(kept->disturbed_frames, 0);
+  RecordProperty("radius_err_px",
+                 std::to_string(RadiusErrPx(c.camera, c.mirror, fit->center_in_cam)));
+  RecordProperty("centre_err_px", std::to_string(err));
+  RecordProperty("centre_err_px_hand_kept", std::to_string(kept_err));
 }
 
 // A best match reflecting less than min_reflectance of the table is a false minimum (bench seed 24
@@ -257,8 +366,11 @@ TEST(MirrorReflection, AMatchReflectingTooLittleIsRefused) {
 TEST(MirrorReflection, BadOptionsAndFramesThrow) {
   const MirrorCapture& c = Capture();
   MirrorReflectionOptions o;
-  o.subsamples = 0;
+  o.disturbed_frame_ratio = 0.5;  // would leave out half the frames
   std::string why;
+  EXPECT_FALSE(o.Check(&why));
+  o.disturbed_frame_ratio = 4;
+  o.subsamples = 0;
   EXPECT_FALSE(o.Check(&why));
   EXPECT_THROW(FitMirrorByReflection(c.camera, c.frames, c.mirror.center_in_cam, c.mirror.radius,
                                      c.plane, {}, o, &why),
