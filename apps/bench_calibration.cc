@@ -38,7 +38,7 @@ struct BenchCalibrationOptions {
   uint64_t seed = 1;          // light path, sensor noise and board poses
   double board_noise = 0.01;  // board images: Gaussian noise sigma, fraction of full scale
   bool json = false;          // print JSON
-  bool channel_clip = true;   // clipped-channel masks for the limb fit (the CLI's behaviour)
+  bool channel_clip = true;   // clipped-channel masks for the limb and reflection fits (as the CLI)
   std::string review;         // optional review PNG of the sphere fit (true camera)
 
   bool Check(std::string* why) const {
@@ -268,8 +268,8 @@ class BenchCalibrationCommand : public Command {
     app->add_option("--review", o.review, "write a review PNG of the sphere fit");
     app->add_flag("--json", o.json, "print JSON");
     app->add_option("--channel-clip", o.channel_clip,
-                    "the limb fit prefers frames not clipping in a colour channel beyond a rim (1) "
-                    "or not (0)")
+                    "the limb and mirror reflection fits use the masks of pixels clipping in a "
+                    "colour channel (1), or only saturated grey (0)")
         ->capture_default_str();
   }
 

@@ -13,7 +13,9 @@
 // out: the room, black level, fixed reflections), with R solved in closed form; the sphere's
 // image centre and size are searched for by a pattern search. The table must reflect much like
 // it looks (near-Lambertian); pixels whose reflection meets another sphere or leaves the image
-// are not used, and a Cauchy weight tames the reflected hand and lamp.
+// are not used, nor a pixel in a frame where it or the table predicting it clips; a Cauchy
+// weight tames the reflected hand and lamp, and a frame with a hand over the mirror (its median
+// residual far above the others') is left out.
 
 #include <Eigen/Core>
 #include <functional>

@@ -98,7 +98,9 @@ struct SphereCalibration {
 // without a plane.
 // `clipped` (optional, one CV_8UC1 mask per frame, non-zero where a colour channel clipped:
 // FrameToGray, ReadGrayImage): on each rim line the limb fit prefers frames not clipping just
-// beyond the rim (LimbEdgeOptions::clip_guard_px), with a note when a sphere has few of them.
+// beyond the rim (LimbEdgeOptions::clip_guard_px), with a note when a sphere has few of them;
+// a mirror's reflection fit does not use a pixel in a frame where it, or the table predicting
+// it, clips.
 Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames,
                         const std::vector<SphereGuess>& guesses,
                         const SphereCalibrationOptions& options,
