@@ -341,7 +341,9 @@ TEST(MirrorReflection, AFrameWithAHandOverTheMirrorIsLeftOut) {
       FitMirrorByReflection(c.camera, frames, guess, c.mirror.radius, c.plane, {}, keep, &why);
   const double kept_err =
       kept ? (OutlineCentre(c.camera, kept->center_in_cam, c.mirror.radius) - truth).norm() : -1;
-  if (kept) EXPECT_EQ(kept->disturbed_frames, 0);
+  if (kept) {
+    EXPECT_EQ(kept->disturbed_frames, 0);
+  }
   RecordProperty("radius_err_px",
                  std::to_string(RadiusErrPx(c.camera, c.mirror, fit->center_in_cam)));
   RecordProperty("centre_err_px", std::to_string(err));
