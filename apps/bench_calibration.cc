@@ -298,9 +298,14 @@ class BenchCalibrationCommand : public Command {
     const SceneTruth truth = ComputeSceneTruth(capture.renderer());
     j["render_s"] = Seconds(t0);
     j["light_in_table"] = Json::array();
+    j["hand_over"] = Json::array();  // per frame: the kind of sphere the hand is over, or ""
     for (int i = 0; i < options_.frames; ++i) {
-      const Eigen::Vector3d l = capture.FrameTruthOf(i * stride).light_in_table;
+      const FrameTruth ft = capture.FrameTruthOf(i * stride);
+      const Eigen::Vector3d l = ft.light_in_table;
       j["light_in_table"].push_back({l.x(), l.y(), l.z()});
+      j["hand_over"].push_back(ft.hand_active && ft.hand_sphere >= 0
+                                   ? SphereKindName(scene.spheres[ft.hand_sphere].kind)
+                                   : "");
     }
     const Camera true_cam = CameraFromSynth(truth.camera);
 
@@ -422,8 +427,8 @@ class BenchCalibrationCommand : public Command {
             cal_board.reflection[k] ? cal_board.reflection[k]->reflectance : 0.0},
            {"reflection_frames",  // the headline run's reflection fit: frames used...
             cal.reflection[k] ? cal.reflection[k]->frames : 0},
-           {"reflection_disturbed_frames",  // ...and left out of them as disturbed (a hand)
-            cal.reflection[k] ? cal.reflection[k]->disturbed_frames : 0},
+           {"reflection_disturbed_frames",  // ...and those left out as disturbed (a hand)
+            cal.reflection[k] ? cal.reflection[k]->disturbed_frames : std::vector<int>()},
            {"center_px_err_mirror_rim", px_err(cal_rim)},
            {"center_mm_err_mirror_rim", mm_err(cal_rim)},
            {"center_px_err_board_plane_mirror_rim", px_err(cal_rim_board)},
@@ -521,7 +526,8 @@ class BenchCalibrationCommand : public Command {
         "*_silhouette_only: the same run's baseline without it; spheres[].*_mirror_rim: the "
         "mirror's rim from calibration/mirror_rim with its reflectance given (off by default, no "
         "reflection fit); spheres[].reflection_std_px and reflection_reflectance are the board "
-        "run's, reflection_frames and reflection_disturbed_frames the headline run's; "
+        "run's, reflection_frames and reflection_disturbed_frames (frame indices) the headline "
+        "run's; hand_over: per frame, the sphere the synthetic hand is over; "
         "*_charuco: the "
         "camera from ChArUco views (some partly out of view); PIF_CAL_BENCH_DEBUG=1 prints "
         "each sphere's edge offsets from the true silhouette per 15-degree sector";

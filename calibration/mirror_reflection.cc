@@ -154,7 +154,8 @@ struct Search {
   Plane table;
   Cost best;
   double rms = 0;
-  int pixels = 0, evaluations = 0, disturbed_frames = 0;
+  int pixels = 0, evaluations = 0;
+  std::vector<int> disturbed_frames;  // columns of the frames searched
 };
 
 // The robust cost of hypotheses over one band of pixels: the predictor with its unusable pixels
@@ -182,7 +183,7 @@ class Objective {
                              options.cauchy_sigmas * ResidualScale(a_, m_, usable_entries_)),
         options.disturbed_frame_ratio, options.min_frames);
     for (size_t f = 0; f < keep.size(); ++f) {
-      if (!keep[f]) usable_entries_.col(f).setZero(), ++disturbed_frames_;
+      if (!keep[f]) usable_entries_.col(f).setZero(), disturbed_frames_.push_back(f);
     }
     std::vector<int> outside;
     for (int i = 0; i < pred_.pixel_count(); ++i) {
@@ -202,8 +203,8 @@ class Objective {
   }
   // Whether enough pixels are usable (else the cost means nothing).
   bool usable() const { return usable_; }
-  // Frames left out as disturbed (UndisturbedFrames).
-  int disturbed_frames() const { return disturbed_frames_; }
+  // Frames (columns) left out as disturbed (UndisturbedFrames).
+  const std::vector<int>& disturbed_frames() const { return disturbed_frames_; }
   // The cost of parameters p (of the predictor's frame).
   Cost operator()(const Eigen::Vector3d& p) {
     ++evaluations;
@@ -223,7 +224,7 @@ class Objective {
   Eigen::MatrixXd usable_entries_;  // pixels x frames, 1 where neither pixel nor table clips
   double sigma_ = 1;
   bool usable_ = false;
-  int disturbed_frames_ = 0;
+  std::vector<int> disturbed_frames_;
 };
 
 // The parameters searched: the image centre, and the apparent radius (or with a hinge the
@@ -410,10 +411,12 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
   }
   std::vector<cv::Mat> frames;   // at most max_frames, evenly spread over the capture, linear
   std::vector<cv::Mat> clipped;  // theirs: saturated, or a colour channel clipped
+  std::vector<int> selected;     // their indices in all_frames
   const size_t n = std::min(unclipped.size(), static_cast<size_t>(options.max_frames));
   for (size_t i = 0; i < n; ++i) {
     const size_t index = unclipped[i * unclipped.size() / n];
     const cv::Mat& f = all_frames[index];
+    selected.push_back(static_cast<int>(index));
     clipped.push_back(f >= options.clip_level);
     if (channel_clipped) cv::bitwise_or(clipped.back(), (*channel_clipped)[index], clipped.back());
     if (!options.to_linear) {
@@ -452,7 +455,8 @@ std::optional<MirrorReflectionFit> FitMirrorByReflection(
       fit->reflectance = s->best.reflectance;
       fit->rms = s->rms;
       fit->pixels = s->pixels;
-      fit->disturbed_frames = s->disturbed_frames;
+      fit->disturbed_frames.clear();
+      for (int f : s->disturbed_frames) fit->disturbed_frames.push_back(selected[f]);
       fit->frames = static_cast<int>(frames.size());
       fit->rounds += 1;
       fit->mean_cost = s->best.value / (s->pixels * static_cast<double>(frames.size()));

@@ -102,12 +102,13 @@ struct MirrorReflectionFit {
   double reflectance = 0;                            // R fitted
   double rms = 0;                                    // weighted residual RMS, image units
   int pixels = 0;                                    // pixels used
-  int frames = 0;            // frames used (after leaving out those saturated about the rim)...
-  int disturbed_frames = 0;  // ...of which these were left out as disturbed (a hand)
-  int evaluations = 0;       // predictions made by the searches
-  int rounds = 0;            // searches run
-  double mean_cost = 0;      // robust cost per pixel and frame of the last search
-  double shift_px = 0;       // how far the image centre moved from the guess, pixels
+  int frames = 0;  // frames used (after leaving out those saturated about the rim)...
+  std::vector<int> disturbed_frames;  // ...of which these (indices into the frames given) were
+                                      // left out as disturbed (a hand)
+  int evaluations = 0;                // predictions made by the searches
+  int rounds = 0;                     // searches run
+  double mean_cost = 0;               // robust cost per pixel and frame of the last search
+  double shift_px = 0;                // how far the image centre moved from the guess, pixels
 };
 
 // Fits the mirror sphere of radius `radius` (metres) near `guess_center_in_cam` in `frames`

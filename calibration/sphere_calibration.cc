@@ -269,11 +269,15 @@ bool OutlineMirrorsByReflection(
       }
       continue;
     }
-    if (fit->disturbed_frames > 0) {
-      out->notes.push_back(Name(i) + " (mirror): " + std::to_string(fit->disturbed_frames) +
-                           " of " + std::to_string(fit->frames) +
-                           " frames left out of its reflection fit, something in front of it or "
-                           "of the table it reflects (a hand?)");
+    if (!fit->disturbed_frames.empty()) {
+      std::string list;
+      for (int f : fit->disturbed_frames)
+        list += (list.empty() ? "" : ", ") + std::to_string(f + 1);
+      out->notes.push_back(Name(i) + " (mirror): image" +
+                           (fit->disturbed_frames.size() > 1 ? "s " : " ") + list + " of " +
+                           std::to_string(frames.size()) +
+                           " left out of its reflection fit: something in front of it or of the "
+                           "table it reflects (a hand?)");
     }
     (*edges)[i] = SphereSilhouettePoints(camera, fit->center_in_cam, states[i].radius,
                                          static_cast<int>((*edges)[i].size()));

@@ -101,7 +101,7 @@ TEST(MirrorReflection, FindsTheMirrorFromAGuessAPixelOff) {
   EXPECT_NEAR(fit->reflectance, 0.9, 0.1);  // the synth chrome (the table's varnish adds to it)
   EXPECT_GT(fit->std_px.head<2>().minCoeff(), 0);
   EXPECT_GT(fit->pixels, 300);
-  EXPECT_EQ(fit->disturbed_frames, 0);  // no frame stands out in a clean capture
+  EXPECT_TRUE(fit->disturbed_frames.empty());  // no frame stands out in a clean capture
   RecordProperty("centre_err_px", std::to_string(err));
 }
 
@@ -332,7 +332,7 @@ TEST(MirrorReflection, AFrameWithAHandOverTheMirrorIsLeftOut) {
   const auto fit = FitMirrorByReflection(c.camera, frames, guess, c.mirror.radius, c.plane, {},
                                          MirrorReflectionOptions(), &why);
   ASSERT_TRUE(fit) << why;
-  EXPECT_EQ(fit->disturbed_frames, 1);
+  EXPECT_EQ(fit->disturbed_frames, std::vector<int>{3});  // the hand's frame
   const double err = (OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm();
   EXPECT_LT(err, kCentreTolPx);
   MirrorReflectionOptions keep;
@@ -342,7 +342,7 @@ TEST(MirrorReflection, AFrameWithAHandOverTheMirrorIsLeftOut) {
   const double kept_err =
       kept ? (OutlineCentre(c.camera, kept->center_in_cam, c.mirror.radius) - truth).norm() : -1;
   if (kept) {
-    EXPECT_EQ(kept->disturbed_frames, 0);
+    EXPECT_TRUE(kept->disturbed_frames.empty());
   }
   RecordProperty("radius_err_px",
                  std::to_string(RadiusErrPx(c.camera, c.mirror, fit->center_in_cam)));
