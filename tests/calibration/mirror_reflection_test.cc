@@ -246,9 +246,9 @@ TEST(MirrorReflection, FramesSaturatedAroundTheMirrorAreLeftOut) {
   EXPECT_NE(why.find("2 saturated around the mirror"), std::string::npos) << why;
 }
 
-// The frames with the table around the mirror clipping in one colour channel: above `level` the
-// grey mean rises at a third of its slope (red clipped, green and blue not), and the mask marks
-// those pixels, as FrameToGray does.
+// The frames as if the table around the mirror clipped in one colour channel: above `level` the
+// grey mean rises at two thirds of its slope (red clipped, green and blue not), and the mask
+// marks those pixels, as FrameToGray does.
 std::vector<cv::Mat> ChannelClipped(const std::vector<cv::Mat>& frames, double level,
                                     std::vector<cv::Mat>* masks) {
   std::vector<cv::Mat> out;
@@ -264,7 +264,7 @@ std::vector<cv::Mat> ChannelClipped(const std::vector<cv::Mat>& frames, double l
   return out;
 }
 
-// The light of each frame brought near enough that the table about the mirror clips in one
+// As if the light of each frame were near enough that the table about the mirror clips in one
 // channel: where the grey is not linear the fit does not look (the pixel, or the table it is
 // predicted from, marked), and the mirror is found as in the unclipped frames.
 TEST(MirrorReflection, TableClippingInAChannelIsNotUsed) {
