@@ -13,6 +13,7 @@
 #include "pif/relight.h"
 #include "pif/sh.h"
 #include "pif/sh_fit.h"
+#include "pif/util/median.h"
 #include "pif/util/random.h"
 
 namespace pif {
@@ -61,11 +62,6 @@ double ThreadCpuMs() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 std::vector<DirectionalLight> BenchLights(int n, Rng& rng) {

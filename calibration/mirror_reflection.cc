@@ -5,9 +5,11 @@
 #include <limits>
 #include <opencv2/core.hpp>
 #include <stdexcept>
+#include <utility>
 
 #include "calibration/mirror_prediction.h"
 #include "pif/util/format.h"
+#include "pif/util/median.h"
 
 namespace pif {
 
@@ -99,9 +101,7 @@ double ResidualScale(Eigen::MatrixXd a, Eigen::MatrixXd m, const Eigen::MatrixXd
   for (Eigen::Index k = 0; k < res.size(); ++k) {
     if (usable.data()[k] != 0) abs.push_back(std::abs(res.data()[k]));
   }
-  if (abs.empty()) return 1e-9;
-  std::nth_element(abs.begin(), abs.begin() + abs.size() / 2, abs.end());
-  return std::max(1e-9, 1.4826 * abs[abs.size() / 2]);
+  return std::max(1e-9, 1.4826 * Median(std::move(abs)));
 }
 
 // Per frame, the median absolute residual of the Cauchy fit over its usable entries (-1 if none).
@@ -119,9 +119,7 @@ std::vector<double> FrameMedianResiduals(const Eigen::MatrixXd& a, const Eigen::
     for (Eigen::Index i = 0; i < r.rows(); ++i) {
       if (usable(i, f) != 0) abs.push_back(std::abs(r(i, f)));
     }
-    if (abs.empty()) continue;
-    std::nth_element(abs.begin(), abs.begin() + abs.size() / 2, abs.end());
-    medians[f] = abs[abs.size() / 2];
+    if (!abs.empty()) medians[f] = Median(abs);
   }
   return medians;
 }
@@ -132,13 +130,12 @@ std::vector<double> FrameMedianResiduals(const Eigen::MatrixXd& a, const Eigen::
 std::vector<char> UndisturbedFrames(const std::vector<double>& medians, double ratio,
                                     int min_frames) {
   std::vector<char> keep(medians.size(), 1);
-  std::vector<double> sorted;
+  std::vector<double> known;  // the medians of frames with entries
   for (double m : medians) {
-    if (m >= 0) sorted.push_back(m);
+    if (m >= 0) known.push_back(m);
   }
-  if (!(ratio > 0) || sorted.empty()) return keep;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double typical = sorted[sorted.size() / 2];
+  if (!(ratio > 0) || known.empty()) return keep;
+  const double typical = Median(std::move(known));
   int kept = 0;
   for (size_t f = 0; f < medians.size(); ++f) kept += keep[f] = medians[f] <= ratio * typical;
   if (kept < min_frames) keep.assign(medians.size(), 1);

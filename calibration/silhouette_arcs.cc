@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "calibration/sphere_residuals.h"
+#include "pif/util/median.h"
 
 namespace pif {
 
@@ -39,14 +40,6 @@ int SectorOf(const Eigen::Vector2d& p, const Eigen::Vector2d& center_px, int n) 
   const double a = std::atan2(p.y() - center_px.y(), p.x() - center_px.x());
   return std::clamp(static_cast<int>((a + std::numbers::pi) / (2 * std::numbers::pi) * n), 0,
                     n - 1);
-}
-
-// The median of `v`; 0 when empty.
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const size_t k = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + k, v.end());
-  return v[k];
 }
 
 }  // namespace

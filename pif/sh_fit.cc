@@ -15,6 +15,7 @@
 #include <Eigen/SVD>
 
 #include "pif/sh.h"
+#include "pif/util/median.h"
 #include "pif/util/status.h"
 
 namespace pif {
@@ -48,11 +49,6 @@ void NeighbourAngles(const std::vector<Eigen::Vector3d>& d, std::vector<double>*
     nearest->push_back(ang[0]);
     kth->push_back(ang[k - 1]);
   }
-}
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 
 // Solid angle of the cap around the lights' mean direction that holds them all, widened by half a
