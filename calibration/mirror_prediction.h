@@ -203,32 +203,14 @@ class Predictor {
     return near(t.a) || (t.k != 0 && near(t.b));
   }
 
-  // Per pixel and frame, 1 where for parameters p neither the pixel nor a point of the table
-  // predicting it is clipped in that frame (the frame's grey is then linear in the scene), else
-  // 0: a table clipping in one colour channel reads too dark in the grey mean, and its
-  // reflection, dimmed by R, does not clip.
-  Eigen::MatrixXd UsableEntries(const Eigen::Vector3d& p) const {
-    const int nf = static_cast<int>(frames_.size());
-    Eigen::Vector3d c;
-    Plane table;
-    frame_.Pose(p, &c, &table);
-    Eigen::MatrixXd usable = (1.0 - observed_clipped_.cast<double>().array()).matrix();
-    Tap tap;
-    for (const Subsample& s : subs_) {
-      const Sees sees = Trace(s, c, table, &tap);
-      if (sees != Sees::kTable && sees != Sees::kReflectedTable) continue;
-      for (int f = 0; f < nf; ++f) {
-        if (usable(s.pixel, f) != 0 && TapClipped(tap, f)) usable(s.pixel, f) = 0;
-      }
-    }
-    return usable;
-  }
-
   // Per pixel and frame: a = observed - direct table, m = reflected table (times R it should
-  // equal a up to a constant per pixel). `valid` marks pixels all of whose
-  // subsamples were known (only filled when non-null).
+  // equal a up to a constant per pixel). `valid` marks pixels all of whose subsamples were known,
+  // `usable` (pixels x frames) 1 where neither the pixel nor a point of the table predicting it
+  // is clipped in that frame, else 0: a table clipping in one colour channel reads too dark in
+  // the grey mean, and its reflection, dimmed by R, does not clip (each only filled when
+  // non-null).
   void Predict(const Eigen::Vector3d& p, Eigen::MatrixXd* a, Eigen::MatrixXd* m,
-               std::vector<char>* valid) const {
+               std::vector<char>* valid, Eigen::MatrixXd* usable = nullptr) const {
     const int nf = static_cast<int>(frames_.size()), np = pixel_count();
     Eigen::Vector3d c;
     Plane table;
@@ -237,10 +219,16 @@ class Predictor {
     a->setZero(np, nf);
     m->setZero(np, nf);
     if (valid) valid->assign(np, 1);
+    if (usable) *usable = (1.0 - observed_clipped_.cast<double>().array()).matrix();
     Tap tap;
     for (const Subsample& s : subs_) {
       const Sees sees = Trace(s, c, table, &tap);
       if (sees == Sees::kUnknown && valid) (*valid)[s.pixel] = 0;
+      if (usable && (sees == Sees::kTable || sees == Sees::kReflectedTable)) {
+        for (int f = 0; f < nf; ++f) {
+          if ((*usable)(s.pixel, f) != 0 && TapClipped(tap, f)) (*usable)(s.pixel, f) = 0;
+        }
+      }
       if (sees == Sees::kTable) {
         for (int f = 0; f < nf; ++f) (*a)(s.pixel, f) -= w * Read(tap, f);
       } else if (sees == Sees::kReflectedTable) {

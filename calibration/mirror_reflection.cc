@@ -175,8 +175,7 @@ class Objective {
     pred_.KeepPixels(valid);
     usable_ = pred_.pixel_count() >= options.min_pixels;
     if (!usable_) return;
-    pred_.Predict(Eigen::Vector3d::Zero(), &a_, &m_, nullptr);
-    usable_entries_ = pred_.UsableEntries(Eigen::Vector3d::Zero());
+    pred_.Predict(Eigen::Vector3d::Zero(), &a_, &m_, nullptr, &usable_entries_);
     // A frame with something in front of the mirror or its table (a hand) biases every pixel's
     // mean over the frames, which the Cauchy weights do not undo: such frames are left out.
     const std::vector<char> keep = UndisturbedFrames(
