@@ -39,6 +39,7 @@ struct BenchCalibrationOptions {
   double board_noise = 0.01;  // board images: Gaussian noise sigma, fraction of full scale
   bool json = false;          // print JSON
   bool channel_clip = true;   // clipped-channel masks for the limb and reflection fits (as the CLI)
+  bool sheen = true;          // the mirror's reflection fit takes up the table's sheen (as the CLI)
   std::string review;         // optional review PNG of the sphere fit (true camera)
 
   bool Check(std::string* why) const {
@@ -271,6 +272,10 @@ class BenchCalibrationCommand : public Command {
                     "the limb and mirror reflection fits use the masks of pixels clipping in a "
                     "colour channel (1), or only saturated grey (0)")
         ->capture_default_str();
+    app->add_option("--sheen", o.sheen,
+                    "the mirror reflection fit takes up the varnished table's sheen, which the "
+                    "mirror sees from another angle than the camera (1), or not (0)")
+        ->capture_default_str();
   }
 
   Status Run(CommandContext& ctx) override {
@@ -338,9 +343,10 @@ class BenchCalibrationCommand : public Command {
     }
     j["kinds_right"] = kinds_right;
     t0 = std::chrono::steady_clock::now();
+    SphereCalibrationOptions fit_options;  // as the CLI's, unless a flag says otherwise
+    fit_options.reflection.fit_sheen = options_.sheen;
     SphereCalibration cal;
-    st = CalibrateSpheres(true_cam, frames, guesses, SphereCalibrationOptions(), std::nullopt, &cal,
-                          clip_masks);
+    st = CalibrateSpheres(true_cam, frames, guesses, fit_options, std::nullopt, &cal, clip_masks);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit failed: " + st.message());
     j["sphere_fit_s"] = Seconds(t0);
     j["sphere_fit_notes"] = cal.notes;
@@ -357,8 +363,8 @@ class BenchCalibrationCommand : public Command {
     for (size_t k = 0; k < all_known.size(); ++k)
       all_known[k].radius = truth.spheres[match[k]].radius;
     SphereCalibration cal_known;
-    st = CalibrateSpheres(true_cam, frames, all_known, SphereCalibrationOptions(), std::nullopt,
-                          &cal_known, clip_masks);
+    st = CalibrateSpheres(true_cam, frames, all_known, fit_options, std::nullopt, &cal_known,
+                          clip_masks);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit (radii known): " + st.message());
     const Errors e_known = Measure(truth, match, cal_known);
     // The user's other way to the table: a chessboard lying on it, its pose by PnP, the plane
@@ -369,14 +375,14 @@ class BenchCalibrationCommand : public Command {
         PlaneFromBoardOnTable(true_cam, truth, options_.board_noise, &board_rng);
     if (!board_plane) return Status::Internal("bench: the board on the table was not found");
     t0 = std::chrono::steady_clock::now();
-    st = CalibrateSpheres(true_cam, frames, guesses, SphereCalibrationOptions(), board_plane,
-                          &cal_board, clip_masks);
+    st = CalibrateSpheres(true_cam, frames, guesses, fit_options, board_plane, &cal_board,
+                          clip_masks);
     if (!st.ok()) return Status(st.code(), "bench: sphere fit (board plane): " + st.message());
     j["sphere_fit_s_board_plane"] = Seconds(t0);
     j["sphere_fit_notes_board_plane"] = cal_board.notes;
     const Errors e_board = Measure(truth, match, cal_board);
     // The baseline of the same run: the mirror from its silhouette only (no reflection fit).
-    SphereCalibrationOptions silhouette_only;
+    SphereCalibrationOptions silhouette_only = fit_options;
     silhouette_only.mirror_reflection = false;
     SphereCalibration cal_board_silhouette;
     t0 = std::chrono::steady_clock::now();
@@ -386,7 +392,7 @@ class BenchCalibrationCommand : public Command {
     j["sphere_fit_s_board_plane_silhouette_only"] = Seconds(t0);
     // The mirror's rim fitted with its reflection model (FindMirrorRim), its reflectance given
     // (the synth material's), with and without the board plane.
-    SphereCalibrationOptions rim_options;
+    SphereCalibrationOptions rim_options = fit_options;
     rim_options.mirror_rim = true;
     rim_options.mirror_reflection = false;
     rim_options.rim.reflectance = MaterialOfKind(SphereKind::kMirror).mirror;

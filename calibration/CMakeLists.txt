@@ -7,6 +7,7 @@ pif_add_library(pif_calibration
     limb_edge.cc
     mirror_rim.cc
     mirror_reflection.cc
+    mirror_residuals.cc
     radiometry.cc
     rig.cc
     robust_outline.cc

@@ -156,7 +156,8 @@ class Predictor {
   }
 
   // What subsample `s` sees for the sphere centred at `c`, and where to read it.
-  Sees Trace(const Subsample& s, const Eigen::Vector3d& c, const Plane& table, Tap* tap) const {
+  Sees Trace(const Subsample& s, const Eigen::Vector3d& c, const Plane& table, Tap* tap,
+             Eigen::Vector3d* reflected = nullptr) const {
     const Eigen::Vector3d o = Eigen::Vector3d::Zero();
     double t;
     if (!RayHitsSphere(o, s.ray_in_cam, c, frame_.r, 1e9, &t)) {
@@ -165,6 +166,7 @@ class Predictor {
     const Eigen::Vector3d p = t * s.ray_in_cam;
     const Eigen::Vector3d n = (p - c) / frame_.r;
     const Eigen::Vector3d v = s.ray_in_cam - 2 * s.ray_in_cam.dot(n) * n;
+    if (reflected) *reflected = v;
     const double nv = table.normal_in_cam.dot(v);
     if (nv >= -1e-9) return Sees::kRoom;  // never meets the table
     const double dist = (-table.distance - table.normal_in_cam.dot(p)) / nv;
@@ -207,10 +209,14 @@ class Predictor {
   // equal a up to a constant per pixel). `valid` marks pixels all of whose subsamples were known,
   // `usable` (pixels x frames) 1 where neither the pixel nor a point of the table predicting it
   // is clipped in that frame, else 0: a table clipping in one colour channel reads too dark in
-  // the grey mean, and its reflection, dimmed by R, does not clip (each only filled when
+  // the grey mean, and its reflection, dimmed by R, does not clip. `sheen` (per pixel) is the
+  // mean over its square of 1 - cos of the angle the mirror turns the view ray by, where it sees
+  // the table: 0 at the rim, where the mirror sees the table as the camera does, and growing
+  // inward, as a varnished table's sheen differs between the two views (each only filled when
   // non-null).
   void Predict(const Eigen::Vector3d& p, Eigen::MatrixXd* a, Eigen::MatrixXd* m,
-               std::vector<char>* valid, Eigen::MatrixXd* usable = nullptr) const {
+               std::vector<char>* valid, Eigen::MatrixXd* usable = nullptr,
+               Eigen::VectorXd* sheen = nullptr) const {
     const int nf = static_cast<int>(frames_.size()), np = pixel_count();
     Eigen::Vector3d c;
     Plane table;
@@ -220,9 +226,14 @@ class Predictor {
     m->setZero(np, nf);
     if (valid) valid->assign(np, 1);
     if (usable) *usable = (1.0 - observed_clipped_.cast<double>().array()).matrix();
+    if (sheen) sheen->setZero(np);
     Tap tap;
+    Eigen::Vector3d reflected;
     for (const Subsample& s : subs_) {
-      const Sees sees = Trace(s, c, table, &tap);
+      const Sees sees = Trace(s, c, table, &tap, &reflected);
+      if (sheen && sees == Sees::kReflectedTable) {
+        (*sheen)(s.pixel) += w * (1 - reflected.dot(s.ray_in_cam));  // 0 at the rim
+      }
       if (sees == Sees::kUnknown && valid) (*valid)[s.pixel] = 0;
       if (usable && (sees == Sees::kTable || sees == Sees::kReflectedTable)) {
         for (int f = 0; f < nf; ++f) {

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "calibration/mirror_prediction.h"
+#include "calibration/mirror_residuals.h"
 #include "pif/util/format.h"
 #include "pif/util/median.h"
 
@@ -42,6 +43,7 @@ bool MirrorReflectionOptions::Check(std::string* why) const {
 namespace {
 
 using mirror_detail::Predictor;
+using mirror_detail::Residuals;
 using mirror_detail::SphereFrame;
 
 // The weighted cost of a prediction with R solved in closed form.
@@ -49,54 +51,29 @@ struct Cost {
   double value = 0, reflectance = 0;
 };
 
-// Subtracts from each row its mean weighted by `w`.
-void CentreRows(const Eigen::MatrixXd& w, Eigen::MatrixXd* x) {
-  const Eigen::VectorXd sum_w = w.rowwise().sum().cwiseMax(1e-12);
-  const Eigen::VectorXd mean =
-      (w.array() * x->array()).rowwise().sum().matrix().cwiseQuotient(sum_w);
-  x->colwise() -= mean;
-}
-
-// The weighted cost of a prediction, each pixel about its weighted mean over the frames, with R
-// solved in closed form.
-Cost WeightedCost(Eigen::MatrixXd a, Eigen::MatrixXd m, const Eigen::MatrixXd& w) {
-  CentreRows(w, &a);
-  CentreRows(w, &m);
-  const double am = (w.array() * a.array() * m.array()).sum();
-  const double mm = (w.array() * m.array().square()).sum();
-  const double aa = (w.array() * a.array().square()).sum();
-  Cost c;
-  c.reflectance = mm > 0 ? am / mm : 0;
-  c.value = mm > 0 ? aa - am * am / mm : aa;
-  return c;
-}
-
-// The Cauchy cost sum sigma^2 log(1 + (r / sigma)^2) of the residuals a - R m over the entries
-// marked `usable` (0 or 1), each pixel about its weighted mean, with R and the means found by
-// iteratively reweighted least squares; `w` returns the final weights.
-Cost CauchyCost(const Eigen::MatrixXd& a, const Eigen::MatrixXd& m, const Eigen::MatrixXd& usable,
-                double sigma, Eigen::MatrixXd* w) {
+// The Cauchy cost sum sigma^2 log(1 + (r / sigma)^2) of the residuals (Residuals) over the
+// entries marked `usable` (0 or 1), by iteratively reweighted least squares; `w` returns the
+// final weights and `r` (if non-null) the residuals.
+Cost CauchyCost(const Eigen::MatrixXd& a, const Eigen::MatrixXd& m, const Eigen::VectorXd& g,
+                const Eigen::MatrixXd& usable, double sigma, Eigen::MatrixXd* w,
+                Eigen::MatrixXd* r = nullptr) {
   *w = usable;
   Cost c;
   for (int iteration = 0; iteration < 4; ++iteration) {
-    Eigen::MatrixXd ac = a, mc = m;
-    CentreRows(*w, &ac);
-    CentreRows(*w, &mc);
-    c.reflectance = WeightedCost(a, m, *w).reflectance;
-    const Eigen::ArrayXXd z2 = ((ac - c.reflectance * mc).array() / sigma).square();
+    const Eigen::MatrixXd res = Residuals(a, m, g, *w, &c.reflectance);
+    const Eigen::ArrayXXd z2 = (res.array() / sigma).square();
     *w = (usable.array() / (1.0 + z2)).matrix();
     c.value = sigma * sigma * (usable.array() * (1.0 + z2).log()).sum();
+    if (r) *r = res;
   }
   return c;
 }
 
-// The robust scale of the least-squares residuals over the `usable` entries, pixels about their
-// means.
-double ResidualScale(Eigen::MatrixXd a, Eigen::MatrixXd m, const Eigen::MatrixXd& usable) {
-  const double r = WeightedCost(a, m, usable).reflectance;
-  CentreRows(usable, &a);
-  CentreRows(usable, &m);
-  const Eigen::MatrixXd res = a - r * m;
+// The robust scale of the least-squares residuals over the `usable` entries.
+double ResidualScale(const Eigen::MatrixXd& a, const Eigen::MatrixXd& m, const Eigen::VectorXd& g,
+                     const Eigen::MatrixXd& usable) {
+  double reflectance = 0;
+  const Eigen::MatrixXd res = Residuals(a, m, g, usable, &reflectance);
   std::vector<double> abs;
   for (Eigen::Index k = 0; k < res.size(); ++k) {
     if (usable.data()[k] != 0) abs.push_back(std::abs(res.data()[k]));
@@ -106,13 +83,10 @@ double ResidualScale(Eigen::MatrixXd a, Eigen::MatrixXd m, const Eigen::MatrixXd
 
 // Per frame, the median absolute residual of the Cauchy fit over its usable entries (-1 if none).
 std::vector<double> FrameMedianResiduals(const Eigen::MatrixXd& a, const Eigen::MatrixXd& m,
-                                         const Eigen::MatrixXd& usable, double sigma) {
-  Eigen::MatrixXd w;
-  const Cost c = CauchyCost(a, m, usable, sigma, &w);
-  Eigen::MatrixXd ac = a, mc = m;
-  CentreRows(w, &ac);
-  CentreRows(w, &mc);
-  const Eigen::MatrixXd r = ac - c.reflectance * mc;
+                                         const Eigen::VectorXd& g, const Eigen::MatrixXd& usable,
+                                         double sigma) {
+  Eigen::MatrixXd w, r;
+  CauchyCost(a, m, g, usable, sigma, &w, &r);
   std::vector<double> medians(r.cols(), -1.0), abs;
   for (Eigen::Index f = 0; f < r.cols(); ++f) {
     abs.clear();
@@ -169,18 +143,19 @@ class Objective {
             const std::vector<cv::Mat>& clipped, const Eigen::Vector3d& guess, double radius,
             const Plane& plane, const std::optional<TableHinge>& hinge,
             const std::vector<OccludingSphere>& others, const MirrorReflectionOptions& options)
-      : pred_(camera, frames, clipped, guess, radius, plane, hinge, others, options) {
+      : pred_(camera, frames, clipped, guess, radius, plane, hinge, others, options),
+        sheen_(options.fit_sheen) {
     std::vector<char> valid;
     pred_.Predict(Eigen::Vector3d::Zero(), &a_, &m_, &valid);
     pred_.KeepPixels(valid);
     usable_ = pred_.pixel_count() >= options.min_pixels;
     if (!usable_) return;
-    pred_.Predict(Eigen::Vector3d::Zero(), &a_, &m_, nullptr, &usable_entries_);
+    pred_.Predict(Eigen::Vector3d::Zero(), &a_, &m_, nullptr, &usable_entries_, sheen());
     // A frame with something in front of the mirror or its table (a hand) biases every pixel's
     // mean over the frames, which the Cauchy weights do not undo: such frames are left out.
     const std::vector<char> keep = UndisturbedFrames(
-        FrameMedianResiduals(a_, m_, usable_entries_,
-                             options.cauchy_sigmas * ResidualScale(a_, m_, usable_entries_)),
+        FrameMedianResiduals(a_, m_, g_, usable_entries_,
+                             options.cauchy_sigmas * ResidualScale(a_, m_, g_, usable_entries_)),
         options.disturbed_frame_ratio, options.min_frames);
     for (size_t f = 0; f < keep.size(); ++f) {
       if (!keep[f]) usable_entries_.col(f).setZero(), disturbed_frames_.push_back(f);
@@ -190,15 +165,17 @@ class Objective {
       if (pred_.RimDistancePx(pred_.pixels()[i].cast<double>()) > options.scale_outside_px)
         outside.push_back(i);
     }
-    sigma_ = options.cauchy_sigmas * ResidualScale(a_, m_, usable_entries_);
+    sigma_ = options.cauchy_sigmas * ResidualScale(a_, m_, g_, usable_entries_);
     if (outside.size() >= 20) {
       Eigen::MatrixXd ao(outside.size(), a_.cols()), mo(outside.size(), a_.cols()),
           uo(outside.size(), a_.cols());
+      Eigen::VectorXd go(g_.size() == 0 ? 0 : outside.size());
       for (size_t k = 0; k < outside.size(); ++k) {
         ao.row(k) = a_.row(outside[k]), mo.row(k) = m_.row(outside[k]);
         uo.row(k) = usable_entries_.row(outside[k]);
+        if (go.size() > 0) go(k) = g_(outside[k]);
       }
-      sigma_ = options.cauchy_sigmas * ResidualScale(ao, mo, uo);
+      sigma_ = options.cauchy_sigmas * ResidualScale(ao, mo, go, uo);
     }
   }
   // Whether enough pixels are usable (else the cost means nothing).
@@ -208,8 +185,8 @@ class Objective {
   // The cost of parameters p (of the predictor's frame).
   Cost operator()(const Eigen::Vector3d& p) {
     ++evaluations;
-    pred_.Predict(p, &a_, &m_, nullptr);
-    return CauchyCost(a_, m_, usable_entries_, sigma_, &w_);
+    pred_.Predict(p, &a_, &m_, nullptr, nullptr, sheen());
+    return CauchyCost(a_, m_, g_, usable_entries_, sigma_, &w_);
   }
   const Predictor& predictor() const { return pred_; }
   double weight_sum() const { return w_.sum(); }  // of the last cost's residuals
@@ -218,8 +195,13 @@ class Objective {
   int evaluations = 0;
 
  private:
+  // Where the table's sheen is fitted, the matrix Predict fills with its pixels' terms.
+  Eigen::VectorXd* sheen() { return sheen_ ? &g_ : nullptr; }
+
   Predictor pred_;
+  bool sheen_ = false;
   Eigen::MatrixXd a_, m_, w_;
+  Eigen::VectorXd g_;               // the sheen's term per pixel, empty without
   Eigen::MatrixXd usable_entries_;  // pixels x frames, 1 where neither pixel nor table clips
   double sigma_ = 1;
   bool usable_ = false;

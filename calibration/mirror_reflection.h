@@ -11,11 +11,13 @@
 // not change while the light moves). The fit compares these predictions with the pixels over all
 // frames, per pixel about its mean over the frames (what does not change with the light drops
 // out: the room, black level, fixed reflections), with R solved in closed form; the sphere's
-// image centre and size are searched for by a pattern search. The table must reflect much like
-// it looks (near-Lambertian); pixels whose reflection meets another sphere or leaves the image
-// are not used, nor a pixel in a frame where it or the table predicting it clips; a Cauchy
-// weight tames the reflected hand and lamp, and a frame with a hand over the mirror (its median
-// residual far above the others') is left out.
+// image centre and size are searched for by a pattern search. A varnished table's sheen differs
+// between the camera's view and the mirror's, more the further the mirror turns the view (from 0
+// at the rim): one term per frame, in proportion to 1 - cos of that turn, takes it up (a table
+// glossier than that, a mirror finish, does not fit the model); pixels whose reflection meets
+// another sphere or leaves the image are not used, nor a pixel in a frame where it or the table
+// predicting it clips; a Cauchy weight tames the reflected hand and lamp, and a frame with a hand
+// over the mirror (its median residual far above the others') is left out.
 
 #include <Eigen/Core>
 #include <functional>
@@ -64,6 +66,10 @@ struct MirrorReflectionOptions {
                                       // the frames' median is left out: something in front of
                                       // the mirror or its table (bench seed 13's hand: 13x,
                                       // other frames <= 1.9x); 0: none
+  bool fit_sheen = true;              // per frame, a term of the reflected table growing from
+                                      // 0 at the rim (a varnished table looks brighter or
+                                      // darker from the mirror than from the camera; bench
+                                      // seed 13's mirror 0.75 -> 0.42 mm deep)
   double min_reflectance = 0.2;       // a fit reflecting less of the table than this is no fit:
                                       // a chrome or steel ball reflects 0.5-0.9 (the bench
                                       // 0.8-0.9), a false minimum next to nothing (bench seed 24

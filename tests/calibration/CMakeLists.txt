@@ -13,6 +13,7 @@ pif_add_test(calibration silhouette_arcs SRCS silhouette_arcs_test.cc
   DEPS pif_calibration_testing)
 pif_add_test(calibration sphere_detect SRCS sphere_detect_test.cc DEPS pif_calibration_testing)
 pif_add_test(calibration mirror_rim SRCS mirror_rim_test.cc DEPS pif_calibration)
+pif_add_test(calibration mirror_residuals SRCS mirror_residuals_test.cc DEPS pif_calibration)
 pif_add_test(calibration mirror_reflection SRCS mirror_reflection_test.cc DEPS pif_calibration pif_synth)
 pif_add_test(calibration board SRCS board_test.cc DEPS pif_calibration_testing)
 pif_add_test(calibration rig SRCS rig_test.cc DEPS pif_calibration_testing)

@@ -38,25 +38,30 @@ struct MirrorCapture {
   SphereTruth mirror;
 };
 
+// The capture with the table's varnish of weight `table_specular` (its glossy lobe).
+MirrorCapture RenderMirrorCapture(double table_specular) {
+  Scene scene = DefaultScene();
+  scene.table.specular = table_specular;
+  std::vector<SphereObject> mirrors;
+  for (const SphereObject& s : scene.spheres)
+    if (s.kind == SphereKind::kMirror) mirrors.push_back(s);
+  scene.spheres = mirrors;
+  scene.boxes.clear();
+  scene.reliefs.clear();
+  SyntheticCapture capture(scene, kFrames * kStride, 11);
+  MirrorCapture out;
+  for (int i = 0; i < kFrames; ++i)
+    out.frames.push_back(FrameToGray(capture.RenderFrame(i * kStride)));
+  out.truth = ComputeSceneTruth(capture.renderer());
+  out.camera = CameraFromSynth(out.truth.camera);
+  out.plane = PlaneFromBoardPose(scene.cam_from_table, 0);  // the table frame's z = 0
+  out.mirror = out.truth.spheres.at(0);
+  return out;
+}
+
+// The default capture (the default varnish), rendered once.
 const MirrorCapture& Capture() {
-  static const MirrorCapture c = [] {
-    Scene scene = DefaultScene();
-    std::vector<SphereObject> mirrors;
-    for (const SphereObject& s : scene.spheres)
-      if (s.kind == SphereKind::kMirror) mirrors.push_back(s);
-    scene.spheres = mirrors;
-    scene.boxes.clear();
-    scene.reliefs.clear();
-    SyntheticCapture capture(scene, kFrames * kStride, 11);
-    MirrorCapture out;
-    for (int i = 0; i < kFrames; ++i)
-      out.frames.push_back(FrameToGray(capture.RenderFrame(i * kStride)));
-    out.truth = ComputeSceneTruth(capture.renderer());
-    out.camera = CameraFromSynth(out.truth.camera);
-    out.plane = PlaneFromBoardPose(scene.cam_from_table, 0);  // the table frame's z = 0
-    out.mirror = out.truth.spheres.at(0);
-    return out;
-  }();
+  static const MirrorCapture c = RenderMirrorCapture(Table().specular);
   return c;
 }
 
@@ -98,7 +103,7 @@ TEST(MirrorReflection, FindsTheMirrorFromAGuessAPixelOff) {
       c.camera.fx_px * c.mirror.radius *
       std::abs(1 / fit->center_in_cam.norm() - 1 / c.mirror.center_in_cam.norm());
   EXPECT_LT(rho_err, kRadiusTolPx);
-  EXPECT_NEAR(fit->reflectance, 0.9, 0.1);  // the synth chrome (the table's varnish adds to it)
+  EXPECT_NEAR(fit->reflectance, 0.9, 0.1);  // the synth chrome (measured 0.85)
   EXPECT_GT(fit->std_px.head<2>().minCoeff(), 0);
   EXPECT_GT(fit->pixels, 300);
   EXPECT_TRUE(fit->disturbed_frames.empty());  // no frame stands out in a clean capture
@@ -180,6 +185,40 @@ TEST(MirrorReflection, ParamsOfInvertsPose) {
       EXPECT_LT((frame.ParamsOf(c, turned) - p).norm(), kTol) << p.transpose();
     }
   }
+}
+
+// A varnished table looks brighter or darker from the mirror than from the camera, the more so
+// the deeper inside the rim (the further the mirror turns the view): uncorrected, that reads as a
+// wrong apparent radius, i.e. depth (bench seed 13: the mirror 0.75 mm deep; 0.42 with the sheen
+// fitted). Measured over the table's varnish weight (the bench's 0.05), the apparent-radius error
+// with the sheen / without, px: 0.006/0.018 (0.05), 0.007/0.021 (0.1), 0.037/0.037 (0.15),
+// 0.027/0.092 (0.2), 0.012/0.117 (0.3); the centre's, px: 0.028/0.026, 0.044/0.029,
+// 0.111/0.069, 0.102/0.174, 0.077/0.289 (the sheen's part that varies around the rim is not
+// fitted).
+TEST(MirrorReflection, TheTablesSheenSeenFromTheMirrorIsFitted) {
+  constexpr double kGlossyVarnish = 0.3;      // six times the bench table's lobe weight
+  constexpr double kSheenRadiusTolPx = 0.03;  // measured 0.012 (without the sheen term 0.117)
+  const MirrorCapture c = RenderMirrorCapture(kGlossyVarnish);
+  const Eigen::Vector3d guess = Perturbed(c.camera, c.mirror, 0.4, -0.3, 0.3);
+  const Eigen::Vector2d truth = OutlineCentre(c.camera, c.mirror.center_in_cam, c.mirror.radius);
+  double radius_err_px[2] = {0, 0};  // without, with the sheen
+  for (bool sheen : {false, true}) {
+    MirrorReflectionOptions o;
+    o.fit_sheen = sheen;
+    std::string why;
+    const auto fit =
+        FitMirrorByReflection(c.camera, c.frames, guess, c.mirror.radius, c.plane, {}, o, &why);
+    ASSERT_TRUE(fit) << why;
+    radius_err_px[sheen] = RadiusErrPx(c.camera, c.mirror, fit->center_in_cam);
+    if (sheen) {
+      EXPECT_LT((OutlineCentre(c.camera, fit->center_in_cam, c.mirror.radius) - truth).norm(),
+                kCentreTolPx);
+    }
+  }
+  EXPECT_LT(radius_err_px[1], kSheenRadiusTolPx);
+  EXPECT_LT(radius_err_px[1], radius_err_px[0]);
+  RecordProperty("radius_err_px_with_sheen", std::to_string(radius_err_px[1]));
+  RecordProperty("radius_err_px_without", std::to_string(radius_err_px[0]));
 }
 
 TEST(MirrorReflection, GammaFramesAreLinearisedFirst) {
