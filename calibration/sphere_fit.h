@@ -85,11 +85,12 @@ struct SphereRefineOptions {
   int max_iterations = 100;       // Levenberg–Marquardt iterations
   PlaneMode plane_mode = PlaneMode::kEstimate;
   bool compute_covariance = true;  // fill center_cov / radius_std and the plane's uncertainty
-  double outline_bias_px = 0.015;  // in the covariance only: an outline's edge points share a bias
+  double outline_bias_px = 0.008;  // in the covariance only: an outline's edge points share a bias
                                    // of this standard deviation (its rim's shading and blur, an
                                    // arc of shadow), which independent residuals miss (bench: the
                                    // reported deviations were 3-20x below the errors; the errors'
-                                   // rms over 24 seeds implies 0.010 (plane) to 0.016 (centres))
+                                   // rms over 24 seeds implies 0.0055 (plane) to 0.0074 (centres)
+                                   // since the mirror's sheen is fitted, 0.010-0.016 before)
 
   bool Check(std::string* why) const;
 };
