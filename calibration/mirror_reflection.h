@@ -10,14 +10,15 @@
 // that meets the table at a point the camera sees elsewhere in the frame (or the room, which does
 // not change while the light moves). The fit compares these predictions with the pixels over all
 // frames, per pixel about its mean over the frames (what does not change with the light drops
-// out: the room, black level, fixed reflections), with R solved in closed form; the sphere's
-// image centre and size are searched for by a pattern search. A varnished table's sheen differs
-// between the camera's view and the mirror's, more the further the mirror turns the view (from 0
-// at the rim): one term per frame, in proportion to 1 - cos of that turn, takes it up (a table
-// glossier than that, a mirror finish, does not fit the model); pixels whose reflection meets
-// another sphere or leaves the image are not used, nor a pixel in a frame where it or the table
-// predicting it clips; a Cauchy weight tames the reflected hand and lamp, and a frame with a hand
-// over the mirror (its median residual far above the others') is left out.
+// out: the room, black level, fixed reflections), with R (and the sheen below) solved in closed
+// form (mirror_residuals.h); the sphere's image centre and size are searched for by a pattern
+// search. A varnished table's sheen differs between the camera's view and the mirror's, more the
+// further the mirror turns the view (from 0 at the rim): one term per frame, in proportion to
+// 1 - cos of that turn, takes it up (its part that varies around the rim is not modelled, nor a
+// table glossier still); pixels whose reflection meets another sphere or leaves the image are
+// not used, nor a pixel in a frame where it or the table predicting it clips; a Cauchy weight
+// tames the reflected hand and lamp, and a frame with a hand over the mirror (its median
+// residual far above the others') is left out.
 
 #include <Eigen/Core>
 #include <functional>
