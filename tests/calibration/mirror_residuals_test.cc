@@ -3,41 +3,40 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
-#include <random>
+
+#include "pif/util/random.h"
 
 namespace pif::mirror_detail {
 namespace {
 
 constexpr int kPixels = 40, kFrames = 7;
 
-// A seeded problem: a reflected table m, a sheen term g, weights in (0, 1] with about a fifth of
-// the entries 0 (clipped), every pixel keeping some.
+// A seeded problem: a reflected table m, a sheen term g, weights in [0.1, 1) with a fifth of the
+// entries after the first two frames 0 (clipped), so every pixel keeps some.
 struct Problem {
   Eigen::MatrixXd a, m, w;
   Eigen::VectorXd g;
 };
 
-Problem RandomProblem(unsigned seed, double noise) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::normal_distribution<double> n(0, 1);
+Problem RandomProblem(uint64_t seed, double noise) {
+  Rng rng(seed);
   Problem p;
   p.m.resize(kPixels, kFrames), p.w.resize(kPixels, kFrames), p.a.resize(kPixels, kFrames);
   p.g.resize(kPixels);
   Eigen::VectorXd c(kPixels), s(kFrames);
-  for (int f = 0; f < kFrames; ++f) s(f) = 0.2 * n(rng);
+  for (int f = 0; f < kFrames; ++f) s(f) = rng.Normal(0, 0.2);
   for (int i = 0; i < kPixels; ++i) {
-    p.g(i) = i % 4 == 0 ? 0 : 0.4 * u(rng);  // a quarter outside the rim: no sheen
-    c(i) = u(rng);
+    p.g(i) = i % 4 == 0 ? 0 : rng.Uniform(0, 0.4);  // a quarter outside the rim: no sheen
+    c(i) = rng.Uniform();
     for (int f = 0; f < kFrames; ++f) {
-      p.m(i, f) = u(rng);
-      p.w(i, f) = f > 1 && u(rng) < 0.2 ? 0 : 0.1 + 0.9 * u(rng);
+      p.m(i, f) = rng.Uniform();
+      p.w(i, f) = f > 1 && rng.Uniform() < 0.2 ? 0 : rng.Uniform(0.1, 1);
     }
   }
   constexpr double kReflectance = 0.85;
   for (int i = 0; i < kPixels; ++i)
     for (int f = 0; f < kFrames; ++f)
-      p.a(i, f) = kReflectance * p.m(i, f) + c(i) + s(f) * p.g(i) + noise * n(rng);
+      p.a(i, f) = kReflectance * p.m(i, f) + c(i) + s(f) * p.g(i) + rng.Normal(0, noise);
   return p;
 }
 
@@ -71,7 +70,7 @@ Eigen::MatrixXd DenseResiduals(const Problem& p, bool sheen, double* reflectance
 // The normal equations after eliminating c agree with the dense solve, with and without sheen.
 TEST(MirrorResiduals, MatchTheDenseLeastSquares) {
   constexpr double kTol = 1e-9;  // two exact solves of one problem: rounding only
-  for (unsigned seed : {1u, 2u, 3u}) {
+  for (uint64_t seed : {1, 2, 3}) {
     const Problem p = RandomProblem(seed, 0.05);
     for (bool sheen : {false, true}) {
       double r_fast = 0, r_dense = 0;
