@@ -15,7 +15,9 @@ pif_add_library(pif_commands
     cmd_calibrate.cc
     bench_tracker.cc
     tracker_eval.cc
+    tracker_real_eval.cc
     cmd_track.cc
+    track_review.cc
     cmd_bench.cc
     cmd_render.cc
     cmd_bench_codec.cc

@@ -11,6 +11,7 @@
 
 #include "apps/bench_tracker.h"
 #include "apps/command.h"
+#include "apps/tracker_real_eval.h"
 #include "synth/synthetic_source.h"
 
 namespace pif {
@@ -26,6 +27,7 @@ struct BenchTrackerOptions {
   std::string kind = "glossy_black";  // sphere kind: glossy_black or mirror
   int threads = 2;                    // render threads (tracking is timed on one)
   bool json = false;                  // print JSON
+  std::string real = "../shared/data/real-spheres-psbox";  // real photographs ("" skips)
 
   bool Check(std::string* why) const {
     if (frames < 1) return *why = "--frames must be >= 1", false;
@@ -96,6 +98,9 @@ class BenchTrackerCommand : public Command {
     app->add_option("--kind", o_.kind, "sphere kind: glossy_black or mirror")
         ->capture_default_str();
     app->add_option("--threads", o_.threads, "render threads")->capture_default_str();
+    app->add_option("--real", o_.real,
+                    "folder of the PSBox real photographs (key \"real\"; \"\" skips)")
+        ->capture_default_str();
     app->add_flag("--json", o_.json, "print JSON");
   }
 
@@ -119,12 +124,14 @@ class BenchTrackerCommand : public Command {
     j["spheres"] = o_.spheres;
     j["seed"] = o_.seed;
     j.update(eval.Report());
+    if (!o_.real.empty()) j["real"] = EvaluateRealProbes(o_.real);
     if (o_.json) {
       ctx.out << j.dump(2) << "\n";
     } else {
       ctx.out << "tracker bench: " << o_.frames << " frames " << j["image"].get<std::string>()
               << ", " << o_.spheres << " " << o_.kind << " spheres, seed " << o_.seed << "\n"
               << eval.Table();
+      if (j.contains("real")) ctx.out << RealProbesTable(j["real"]);
     }
     return Status::Ok();
   }

@@ -104,7 +104,7 @@ std::vector<PipelineStage> PipelineStages(const PipelineOptions& o) {
       {"track",
        "light direction and position per frame (lights.lp, track.json)",
        {"track", "--images", Path(o, "frames"), "--rig", rig, "--out", Path(o, "lights.lp"),
-        "--report", Path(o, "track.json")}},
+        "--report", Path(o, "track.json"), "--sequence"}},
       {"build",
        "SH fit per pixel, DCT-coded SH maps, .pif dataset",
        {"build", "--images", Path(o, "frames"), "--lp", Path(o, "lights.lp"), "--out",

@@ -25,6 +25,7 @@ struct Variant {
   HighlightMethod method = HighlightMethod::kFit;
   bool refine = true;
   bool orthographic = false;  // classic shortcut: per-sphere 2-D offset, directions averaged
+  TrackMode mode = TrackMode::kSequence;
   std::vector<double> err_deg, pos_rel;
   int within_2sigma = 0, with_sigma = 0;  // accepted frames whose error is within 2 dir_std_deg
   int accepted = 0, wrong = 0, frames = 0, blurred = 0, directional = 0, wrong_directional = 0;
@@ -120,7 +121,7 @@ struct TrackerBenchEval::Impl {
 
 TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& rig) : impl_(std::make_unique<Impl>()) {
   auto add = [&](std::string name, int spheres, HighlightMethod m, bool refine, bool ortho,
-                 bool on_sphere = true) {
+                 bool on_sphere = true, TrackMode mode = TrackMode::kSequence) {
     Variant v;
     v.name = std::move(name);
     v.spheres = spheres, v.method = m, v.refine = refine, v.orthographic = ortho;
@@ -137,6 +138,7 @@ TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& rig) : impl_(std::make
     to.solve.refine = refine;
     to.fit_on_sphere = on_sphere;
     to.solve.covariance = refine;
+    to.mode = mode;
     v.tracker = std::make_unique<Tracker>(setup, to);
     impl_->variants.push_back(std::move(v));
   };
@@ -148,6 +150,9 @@ TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& rig) : impl_(std::make
   for (int k = 1; k < n; ++k)
     add("spheres_" + std::to_string(k), k, HighlightMethod::kFit, true, false);
   add("orthographic", n, HighlightMethod::kFit, true, true);
+  // Every frame on its own (no prediction, occlusion reference, static spots or jump check): the
+  // order of the frames cannot matter (tests/tracker: StillsAreJudgedEachOnItsOwn).
+  add("stills", n, HighlightMethod::kFit, true, false, true, TrackMode::kStills);
 }
 
 TrackerBenchEval::~TrackerBenchEval() = default;
@@ -188,6 +193,11 @@ nlohmann::ordered_json TrackerBenchEval::Report() const {
   for (const auto& [k, val] : full.items()) j[k] = val;
   for (const auto& [reason, count] : impl_->variants[0].reasons) j["rejections"][reason] = count;
   for (const Variant& v : impl_->variants) j["variants"][v.name] = Row(v);
+  // The check: stills mode's median against the sequence mode's.
+  for (const Variant& v : impl_->variants)
+    if (v.mode == TrackMode::kStills)
+      j["stills_minus_sequence_median_deg"] =
+          Percentile(v.err_deg, 0.5) - full["median_deg"].get<double>();
   return j;
 }
 

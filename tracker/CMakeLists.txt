@@ -3,6 +3,7 @@ pif_add_library(pif_tracker
   SRCS
     highlight.cc
     highlight_cap.cc
+    highlight_core.cc
     light_solver.cc
     mirror_geometry.cc
     near_light.cc

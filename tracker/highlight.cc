@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tracker/highlight_core.h"
+
 namespace pif {
 namespace {
 
@@ -140,8 +142,10 @@ std::vector<Eigen::Vector2d> LevelCrossings(const GreyRoi& roi, double level, in
 }
 
 // The centre of a conic A x^2 + B xy + C y^2 + D x + E y = 1 fitted to the points (centred), or of
-// a circle when there are too few points for an ellipse.
-bool ContourCenter(const std::vector<Eigen::Vector2d>& pts, Eigen::Vector2d* center) {
+// a circle when there are too few points for an ellipse; `rms_px` the points' RMS (Sampson)
+// distance from it.
+bool ContourCenter(const std::vector<Eigen::Vector2d>& pts, Eigen::Vector2d* center,
+                   double* rms_px) {
   if (pts.size() < 4) return false;
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : pts) mean += p;
@@ -157,6 +161,16 @@ bool ContourCenter(const std::vector<Eigen::Vector2d>& pts, Eigen::Vector2d* cen
     m << 2 * q(0), q(1), q(1), 2 * q(2);
     if (m.determinant() > 0 && q(0) > 0) {
       *center = mean + m.ldlt().solve(-Eigen::Vector2d(q(3), q(4)));
+      double sq = 0;
+      for (const auto& p : pts) {
+        const Eigen::Vector2d d = p - mean;
+        const double value = q(0) * d.x() * d.x() + q(1) * d.x() * d.y() + q(2) * d.y() * d.y() +
+                             q(3) * d.x() + q(4) * d.y() - 1;
+        const Eigen::Vector2d grad(2 * q(0) * d.x() + q(1) * d.y() + q(3),
+                                   q(1) * d.x() + 2 * q(2) * d.y() + q(4));
+        sq += value * value / std::max(grad.squaredNorm(), 1e-12);
+      }
+      *rms_px = std::sqrt(sq / static_cast<double>(pts.size()));
       return true;
     }
   }
@@ -169,17 +183,42 @@ bool ContourCenter(const std::vector<Eigen::Vector2d>& pts, Eigen::Vector2d* cen
     b(i) = -d.squaredNorm();
   }
   const Eigen::Vector3d q = a.colPivHouseholderQr().solve(b);
-  *center = mean - 0.5 * Eigen::Vector2d(q(0), q(1));
+  const Eigen::Vector2d off = -0.5 * Eigen::Vector2d(q(0), q(1));
+  *center = mean + off;
+  const double r = std::sqrt(std::max(0.0, off.squaredNorm() - q(2)));
+  double sq = 0;
+  for (const auto& p : pts) sq += std::pow((p - *center).norm() - r, 2);
+  *rms_px = std::sqrt(sq / static_cast<double>(pts.size()));
+  return true;
+}
+
+// The clipped pixels of `blob` as a mask of its box [x0, x1] x [y0, y1]; the deep-core centre
+// (full-image pixels), the core's inscribed radius and its deep inside's elongation.
+bool ClippedCoreCenter(const GreyRoi& roi, const std::vector<int>& blob, double clip_level, int x0,
+                       int y0, int x1, int y1, Eigen::Vector2d* center, double* depth_px,
+                       double* elongation) {
+  const int bw = x1 - x0 + 1, bh = y1 - y0 + 1;
+  std::vector<uint8_t> core(static_cast<size_t>(bw) * bh, 0);
+  for (int i : blob) {
+    if (roi.v[i] < clip_level) continue;
+    core[static_cast<size_t>(i / roi.width - y0) * bw + (i % roi.width - x0)] = 1;
+  }
+  if (!DeepCoreCenter(core, bw, bh, center, depth_px, elongation)) return false;
+  *center += Eigen::Vector2d(roi.x0 + x0, roi.y0 + y0);
   return true;
 }
 
 }  // namespace
 
 bool HighlightOptions::Check(std::string* why) const {
+  if (!(max_rim_rms_px > 0)) return *why = "max_rim_rms_px must be > 0", false;
   if (!(clip_level > 0 && clip_level <= 1)) return *why = "clip_level must be in (0, 1]", false;
   if (!(min_contrast > 0)) return *why = "min_contrast must be > 0", false;
   if (!(min_snr > 0)) return *why = "min_snr must be > 0", false;
   if (max_blob_px < 1) return *why = "max_blob_px must be >= 1", false;
+  if (!(max_blob_disc_fraction >= 0 && max_blob_disc_fraction < 1))
+    return *why = "max_blob_disc_fraction must be in [0, 1)", false;
+  if (!(core_depth_px > 0)) return *why = "core_depth_px must be > 0", false;
   if (max_candidates < 1) return *why = "max_candidates must be >= 1", false;
   if (!(disc_margin > 0 && disc_margin <= 1)) return *why = "disc_margin must be in (0, 1]", false;
   return true;
@@ -195,6 +234,8 @@ const char* HighlightStatusName(HighlightStatus s) {
       return "blob_too_large";
     case HighlightStatus::kOutOfImage:
       return "out_of_image";
+    case HighlightStatus::kSaturated:
+      return "saturated";
   }
   return "?";
 }
@@ -235,7 +276,11 @@ bool MeasureBlob(const GreyRoi& roi, const Eigen::Vector2i& seed, double bg,
   out->contrast = blob_peak - bg;
   out->blob_px = static_cast<int>(blob->size());
   out->clipped_px = 0;
-  for (int i : *blob) out->clipped_px += roi.v[i] >= options.clip_level;
+  out->flux = 0;
+  for (int i : *blob) {
+    out->clipped_px += roi.v[i] >= options.clip_level;
+    out->flux += roi.v[i] - bg;
+  }
   out->touches_border = x_lo == 0 || y_lo == 0 || x_hi == w - 1 || y_hi == h - 1;
   out->center_px = Centroid(roi, *blob, bg, &out->elongation);
   out->fitted = false;
@@ -253,20 +298,35 @@ bool MeasureBlob(const GreyRoi& roi, const Eigen::Vector2i& seed, double bg,
     }
     return true;
   }
-  // Clipped core: the half level between the background and the clip level on the unclipped rim.
+  // Clipped core: the half level between the background and the clip level on the unclipped
+  // rim, an ellipse around the core; unless the core is large and that contour is no ellipse
+  // (lens streaks, stars, bloom reach out of it): then the core's deep inside, where they have no
+  // depth.
   const double rim_level = bg + 0.5 * (std::min(blob_peak, 1.0) - bg);
   std::vector<Eigen::Vector2d> pts = LevelCrossings(roi, rim_level, x0, y0, x1, y1);
   out->contour_px = pts;
   for (Eigen::Vector2d& p : out->contour_px) p += Eigen::Vector2d(roi.x0, roi.y0);
-  if (ContourCenter(pts, &c)) {
-    c += Eigen::Vector2d(roi.x0, roi.y0);
-    // Accept only a centre inside the blob's box (a bad conic can fly away).
-    if (c.x() >= roi.x0 + x_lo - 0.5 && c.x() <= roi.x0 + x_hi + 0.5 &&
-        c.y() >= roi.y0 + y_lo - 0.5 && c.y() <= roi.y0 + y_hi + 0.5) {
-      out->center_px = c;
-      out->fitted = true;
-    }
+  double rim_rms = 0;
+  bool rim_ok = ContourCenter(pts, &c, &rim_rms);
+  c += Eigen::Vector2d(roi.x0, roi.y0);
+  // Accept only a centre inside the blob's box (a bad conic can fly away).
+  rim_ok = rim_ok && c.x() >= roi.x0 + x_lo - 0.5 && c.x() <= roi.x0 + x_hi + 0.5 &&
+           c.y() >= roi.y0 + y_lo - 0.5 && c.y() <= roi.y0 + y_hi + 0.5;
+  Eigen::Vector2d core_c;
+  double depth = 0, core_elongation = 1;
+  out->from_core = false;
+  out->core_depth_px = 0;
+  if (ClippedCoreCenter(roi, *blob, options.clip_level, x_lo, y_lo, x_hi, y_hi, &core_c, &depth,
+                        &core_elongation))
+    out->core_depth_px = depth;
+  if (depth >= options.core_depth_px && !(rim_ok && rim_rms <= options.max_rim_rms_px)) {
+    out->center_px = core_c;
+    out->elongation = core_elongation;  // the streaks are no motion
+    out->fitted = out->from_core = true;
+    out->contour_px.clear();  // the rim is no cap's outline
+    return true;
   }
+  if (rim_ok) out->center_px = c, out->fitted = true;
   return true;
 }
 
@@ -293,6 +353,16 @@ HighlightDetection DetectHighlight(const GreyRoi& roi, const Eigen::Vector2d& di
     return d;
   }
   DiscStats(roi, allowed, &d.background, &d.noise);
+  for (size_t i = 0; i < roi.v.size(); ++i)
+    if (allowed[i]) d.peak = std::max<double>(d.peak, roi.v[i]);
+  if (d.background >= options.clip_level) {
+    d.status = HighlightStatus::kSaturated;
+    return d;
+  }
+  HighlightOptions o = options;  // the blob limit grows with a large disc
+  o.max_blob_px = std::max(
+      options.max_blob_px,
+      static_cast<int>(options.max_blob_disc_fraction * M_PI * disc_radius_px * disc_radius_px));
   const double need = std::max(options.min_contrast, options.min_snr * d.noise);
   std::vector<int> blob;
   for (int k = 0; k < options.max_candidates; ++k) {
@@ -320,12 +390,12 @@ HighlightDetection DetectHighlight(const GreyRoi& roi, const Eigen::Vector2d& di
           s = {seed.x() + dx, seed.y() + dy};
     if (roi.v[s.y() * w + s.x()] - d.background < need) break;
     HighlightCandidate c;
-    if (!MeasureBlob(roi, s, d.background, options, &allowed, &c, &blob)) break;
+    if (!MeasureBlob(roi, s, d.background, o, &allowed, &c, &blob)) break;
     c.snr = d.noise > 0 ? c.contrast / d.noise : 1e9;
     // Mask the blob, its glow down to a tenth of its contrast and 2 pixels around both for the
     // next candidate (else the lobe's tail would give ghost candidates beside it).
-    GlowPixels(roi, s, d.background + kGlowFraction * (c.peak - d.background),
-               4 * options.max_blob_px, &blob);
+    GlowPixels(roi, s, d.background + kGlowFraction * (c.peak - d.background), 4 * o.max_blob_px,
+               &blob);
     for (int i : blob) {
       const int bx = i % w, by = i / w;
       for (int dy = -2; dy <= 2; ++dy)
@@ -334,13 +404,18 @@ HighlightDetection DetectHighlight(const GreyRoi& roi, const Eigen::Vector2d& di
           if (x >= 0 && y >= 0 && x < w && y < h) allowed[static_cast<size_t>(y) * w + x] = 0;
         }
     }
-    if (c.blob_px > options.max_blob_px) {
+    if (c.blob_px > o.max_blob_px) {
       if (k > 0) continue;
       d.status = HighlightStatus::kBlobTooLarge;  // the brightest thing is no point highlight
       return d;
     }
     d.candidates.push_back(c);
   }
+  // Clipped candidates all peak at the clip level: the larger clipped core first.
+  std::stable_sort(d.candidates.begin(), d.candidates.end(),
+                   [&](const HighlightCandidate& a, const HighlightCandidate& b) {
+                     return a.clipped_px > b.clipped_px;
+                   });
   if (!d.candidates.empty()) d.status = HighlightStatus::kFound;
   return d;
 }

@@ -2,9 +2,12 @@
 // Sub-pixel, saturation-aware detection of the specular highlight inside one sphere's image disc.
 // Values are normalised so that 1 is the sensor's clip level (black subtracted). The highlight is
 // the brightest compact blob above the disc's background: its centre comes from a weighted
-// log-quadratic (Gaussian) fit when nothing is clipped, and from an ellipse fitted to the sub-pixel
-// half-level contour of the unclipped rim when the core is clipped. Several candidates are kept so
-// that the tracker can reject a spurious reflection by consistency between spheres and frames.
+// log-quadratic (Gaussian) fit when nothing is clipped, from an ellipse fitted to the sub-pixel
+// half-level contour of the unclipped rim when the core is clipped, and from the deep inside of
+// the clipped core when it is large and that contour is no ellipse (a real flash or lamp:
+// hundreds to thousands of saturated pixels with lens streaks and bloom reaching out of it).
+// Several candidates are kept so that the tracker can reject a spurious reflection by consistency
+// between spheres and frames.
 
 #include <Eigen/Core>
 #include <string>
@@ -27,7 +30,8 @@ struct GreyRoi {
 // How the centre of a blob is estimated.
 enum class HighlightMethod {
   kCentroid,  // background-subtracted intensity-weighted centroid of the blob (the classic tools)
-  kFit,       // Gaussian fit (unclipped) or rim-contour ellipse fit (clipped core)
+  kFit,       // Gaussian fit (unclipped), rim-contour ellipse fit (clipped core) or the deep
+              // inside of a large clipped core whose rim is no ellipse
 };
 
 // Options of DetectHighlight.
@@ -36,9 +40,14 @@ struct HighlightOptions {
   double clip_level = 0.98;    // normalised value at and above which a pixel counts as clipped
   double min_contrast = 0.04;  // normalised: peak minus background needed for a highlight
   double min_snr = 6.0;        // peak minus background in disc noise standard deviations
-  int max_blob_px = 600;       // pixels: a larger blob is not a point highlight
-  int max_candidates = 3;      // blobs kept per sphere, brightest first
-  double disc_margin = 0.96;   // search inside this fraction of the disc radius (limb pixels mix)
+  int max_blob_px = 600;       // pixels: a larger blob is not a point highlight ...
+  double max_blob_disc_fraction = 0.02;  // ... unless under this fraction of the disc's area (a
+                                         // large sphere in a real photograph, streaks and bloom)
+  double core_depth_px = 3;     // a clipped core whose inscribed radius (pixels) reaches this
+  double max_rim_rms_px = 0.5;  // ... and whose rim contour is farther than this RMS (pixels)
+                                // from an ellipse (streaks, stars) is centred on its deep inside
+  int max_candidates = 3;       // blobs kept per sphere, brightest first
+  double disc_margin = 0.96;    // search inside this fraction of the disc radius (limb pixels mix)
 
   // Names the violated rule in `why`.
   bool Check(std::string* why) const;
@@ -53,7 +62,10 @@ struct HighlightCandidate {
   int blob_px = 0;                                      // pixels above the half level
   int clipped_px = 0;                                   // pixels at the clip level
   double elongation = 1;        // ratio of the blob's principal second moments (>= 1; motion blur)
+  double flux = 0;              // sum of (value - background) over the blob (normalised)
+  double core_depth_px = 0;     // inscribed radius of the clipped core (0: nothing clipped)
   bool fitted = false;          // true: the sub-pixel fit converged (false: centroid)
+  bool from_core = false;       // true: centred on a large clipped core (no contour kept)
   bool touches_border = false;  // the blob reaches the search rectangle's edge (may be cut)
   bool is_static = false;  // set by the tracker: at this pixel in many frames (a room reflection)
   std::vector<Eigen::Vector2d> contour_px;  // sub-pixel level contour of the blob (full-image px;
@@ -66,6 +78,7 @@ enum class HighlightStatus {
   kNoHighlight,   // nothing bright and compact (light behind the sphere, or in shadow)
   kBlobTooLarge,  // the brightest blob is too big (bloom, a window's reflection, the hand)
   kOutOfImage,    // the disc is not inside the image
+  kSaturated,     // over half the disc is clipped (overexposed: no highlight can stand out)
 };
 const char* HighlightStatusName(HighlightStatus s);
 
@@ -75,9 +88,12 @@ struct HighlightDetection {
   std::vector<HighlightCandidate> candidates;  // brightest first; empty unless kFound
   double background = 0;                       // median of the disc (normalised)
   double noise = 0;  // robust standard deviation of the disc (MAD * 1.4826)
+  double peak = 0;   // brightest value in the disc (normalised; below min_contrast: a dark disc)
 };
 
 // Searches the disc (centre, radius in full-image pixels) inside `roi` (which should cover it).
+// Candidates come brightest first; among clipped ones, the larger clipped core first (a light
+// outshines a clipped speck of the room).
 HighlightDetection DetectHighlight(const GreyRoi& roi, const Eigen::Vector2d& disc_center_px,
                                    double disc_radius_px, const HighlightOptions& options);
 

@@ -19,6 +19,7 @@ constexpr double kStrongFraction = 0.3;  // of a sphere's brightest contrast: a 
 constexpr double kStaticPx = 0.75;       // a blob this close to an earlier one is at its spot
 constexpr int kStaticHits = 6;           // seen at one spot in this many searches: static
 constexpr int64_t kStaticForget = 90;    // frames after which an unseen spot is forgotten
+constexpr double kTiePx = 1e-6;          // disagreements closer than this are equal (rounding)
 
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
@@ -31,6 +32,8 @@ struct Hypothesis {
 };
 
 }  // namespace
+
+const char* TrackModeName(TrackMode m) { return m == TrackMode::kStills ? "stills" : "sequence"; }
 
 bool TrackerOptions::Check(std::string* why) const {
   if (!highlight.Check(why) || !solve.Check(why)) return false;
@@ -244,8 +247,9 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
   out.index = index;
   const size_t n = setup_.spheres.size();
   out.spheres.resize(n);
+  const bool sequence = options_.mode == TrackMode::kSequence;
   std::vector<std::optional<Eigen::Vector2d>> predicted(n);
-  if (options_.temporal && index == last_index_ + 1) Predict(&predicted);
+  if (sequence && options_.temporal && index == last_index_ + 1) Predict(&predicted);
   auto extract = [&](int x0, int y0, int x1, int y1) {
     GreyRoi roi;
     roi.x0 = x0, roi.y0 = y0, roi.width = x1 - x0 + 1, roi.height = y1 - y0 + 1;
@@ -276,7 +280,7 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
       st.status = "out_of_image";
       continue;
     }
-    if (Occluded(get, &d)) {
+    if (sequence && Occluded(get, &d)) {
       st.status = "occluded";
       continue;
     }
@@ -304,8 +308,11 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
       }
     }
     det[i] = detect(i, extract(d.x0, d.y0, d.x1, d.y1));
-    MarkStatic(i, true, index, &det[i]);
+    if (sequence) MarkStatic(i, true, index, &det[i]);
     if (det[i].status != HighlightStatus::kFound) st.status = HighlightStatusName(det[i].status);
+    if (det[i].status == HighlightStatus::kNoHighlight &&
+        det[i].peak < options_.highlight.min_contrast)
+      st.status = "dark";
   }
   const FrameTrack before_select = out;
   const std::vector<HighlightDetection> det_before = det;
@@ -330,6 +337,7 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
     Select(det, predicted, &retry);
     out = std::move(retry);
   }
+  if (!sequence) return out;  // stills carry nothing to the next image
   last_index_ = index;
   if (out.accepted) {
     for (size_t i = 0; i < n; ++i)
@@ -455,9 +463,10 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
     const bool tie_in = str == best_strong && in == best_in;
     const bool better =
         str > best_strong || (str == best_strong && in > best_in) ||
-        (tie_in && (near > best_near ||
-                    (near == best_near && (contrast > 1.5 * best_contrast ||
-                                           (contrast >= best_contrast / 1.5 && err < best_err)))));
+        (tie_in &&
+         (near > best_near ||
+          (near == best_near && (contrast > 1.5 * best_contrast ||
+                                 (contrast >= best_contrast / 1.5 && err < best_err - kTiePx)))));
     if (better)
       best_in = in, best_strong = str, best_near = near, best_err = err, best_contrast = contrast,
       choice = ch;
@@ -480,7 +489,14 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
     st.snr = c.snr;
     st.elongation = c.elongation;
     st.contrast = c.contrast;
+    st.blob_px = c.blob_px;
+    st.clipped_px = c.clipped_px;
+    st.from_core = c.from_core;
+    const std::optional<MirrorReflection> r = ReflectObservation(ObservationOf(i, c.center_px), vm);
+    if (r) st.dir_in_cam = r->light_dir_in_cam;
   }
+  for (size_t i = 0; i < n; ++i)
+    out->spheres[i].candidates = static_cast<int>(det[i].candidates.size());
   while (!used.empty()) {
     std::vector<HighlightObservation> obs;
     for (int i : used) obs.push_back(ObservationOf(i, out->spheres[i].highlight_px));
@@ -504,7 +520,14 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
   if (used.empty() || !out->light.ok) {
     bool all_occluded = n > 0;
     for (const SphereTrack& st : out->spheres) all_occluded &= st.status == "occluded";
-    out->reason = all_occluded   ? "all spheres occluded"
+    bool all_saturated = n > 0, all_dark = n > 0;
+    for (const SphereTrack& st : out->spheres) {
+      all_saturated &= st.status == "saturated";
+      all_dark &= st.status == "dark";
+    }
+    out->reason = all_occluded    ? "all spheres occluded"
+                  : all_saturated ? "saturated on every sphere (shorten the exposure)"
+                  : all_dark     ? "too dark: nothing above black on any sphere (open the exposure)"
                   : used.empty() ? "no highlight on any sphere"
                                  : out->light.note;
     return;

@@ -28,8 +28,20 @@ struct TrackerSetup {
   std::vector<TrackerSphere> spheres;
 };
 
+// How frames relate to each other.
+enum class TrackMode {
+  kSequence,  // frames of one capture in time order (video, a live session): the highlight is
+              // predicted from the last frames, a sphere's reference image marks occlusion, static
+              // room reflections are learnt, and a lone sphere's jump rejects the frame
+  kStills,    // independent photographs (a folder of stills, a handheld flash): every image is
+              // judged on its own, with no state carried from one image to the next
+};
+// "sequence" or "stills".
+const char* TrackModeName(TrackMode m);
+
 // Options of the tracker. Pixel values are normalised: (value - black) / (max - black).
 struct TrackerOptions {
+  TrackMode mode = TrackMode::kSequence;
   HighlightOptions highlight;
   LightSolveOptions solve;
   double black_level = 0;            // normalised code of black (0..1 of the full range)
@@ -38,7 +50,7 @@ struct TrackerOptions {
   double highlight_sigma_px = 0.15;  // highlight standard deviation given to the solver, pixels
   double max_residual_px = 2.5;      // a highlight farther from the joint solution is spurious
   double max_normal_deg = 78;        // highlights closer to the limb are not used, degrees
-  bool temporal = true;              // predict the highlight from the previous frames
+  bool temporal = true;              // sequence mode: predict the highlight from the last frames
   double window_px = 20;             // half size of the predicted search window, pixels
   double max_jump_deg = 20;          // direction change from the previous frame that rejects
   double occlusion_delta = 0.08;     // normalised change from the sphere's reference image
@@ -53,14 +65,20 @@ struct TrackerOptions {
 // One sphere's outcome in one frame.
 struct SphereTrack {
   std::string status = "no_highlight";  // ok, no_highlight, occluded, spurious, near_limb,
-                                        // blob_too_large, out_of_image
+                                        // blob_too_large, out_of_image, saturated, dark
   Eigen::Vector2d highlight_px = Eigen::Vector2d::Zero();  // distorted pixel
   double snr = 0;
   double elongation = 1;
   double contrast = 0;     // peak over the disc background (normalised)
+  int blob_px = 0;         // pixels of the highlight above its half level
+  int clipped_px = 0;      // of them, pixels at the clip level
+  bool from_core = false;  // centred on a large clipped core (tracker/highlight_core.h)
+  int candidates = 0;      // highlight candidates found in the disc
   double residual_px = 0;  // against the joint solution (used spheres)
   bool used = false;       // in the light solution
   bool windowed = false;   // found in the predicted window
+  Eigen::Vector3d dir_in_cam = Eigen::Vector3d::Zero();  // this sphere's own reflected direction
+                                                         // (unit, camera frame; ok and spurious)
 };
 
 // One frame's outcome.
@@ -80,7 +98,8 @@ class Tracker {
   // if the options fail Check() or a sphere is not in front of the camera.
   Tracker(TrackerSetup setup, TrackerOptions options);
 
-  // Tracks one sensor frame (any channel count; the maximum over channels is used).
+  // Tracks one sensor frame (any channel count; the maximum over channels is used). In stills
+  // mode the result depends on this frame alone.
   FrameTrack Track(const Frame& frame);
   // Tracks a normalised grey image (row-major width x height floats).
   FrameTrack Track(const float* grey, int width, int height, int64_t index);

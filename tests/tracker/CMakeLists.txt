@@ -1,5 +1,6 @@
 pif_add_test(tracker geometry SRCS geometry_test.cc DEPS pif_tracker)
 pif_add_test(tracker highlight SRCS highlight_test.cc DEPS pif_tracker)
+pif_add_test(tracker highlight_core SRCS highlight_core_test.cc DEPS pif_tracker)
 pif_add_test(tracker tracker SRCS tracker_test.cc DEPS pif_tracker pif_synth)
 pif_add_test(tracker track_cli SRCS track_cli_test.cc DEPS pif_commands)
 pif_add_test(tracker highlight_cap SRCS highlight_cap_test.cc DEPS pif_tracker)

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "apps/synth_camera.h"
 #include "synth/synthetic_source.h"
@@ -108,7 +109,8 @@ TEST(Tracker, DarkFrameHasNoHighlight) {
   std::fill(dark.pixels.begin(), dark.pixels.end(), uint16_t(scene.sensor.black_level_dn + 3));
   const FrameTrack f = tracker.Track(dark);
   EXPECT_FALSE(f.accepted);
-  EXPECT_EQ(f.reason, "no highlight on any sphere");
+  EXPECT_EQ(f.reason, "too dark: nothing above black on any sphere (open the exposure)");
+  for (const SphereTrack& s : f.spheres) EXPECT_EQ(s.status, "dark");
 }
 
 TEST(Tracker, SpuriousBlobOnOneSphereIsNotUsed) {
@@ -215,6 +217,68 @@ TEST(Tracker, AWrongPredictionDoesNotLockTheTrackerOntoTheLamp) {
     ASSERT_TRUE(f.accepted) << f.reason;
     EXPECT_LT(AngleDeg(f.light.dir_in_cam, b - f.light.reference_in_cam), 1.0) << k;
   }
+}
+
+TEST(Tracker, StillsAreJudgedEachOnItsOwn) {
+  // Stills mode carries nothing from one image to the next: any order gives the same result.
+  Scene scene = TestScene();
+  const SyntheticCapture cap(scene, 6, 11);
+  TrackerOptions o = OptionsOf(scene);
+  o.mode = TrackMode::kStills;
+  Tracker in_order(SetupOf(cap.Truth()), o), shuffled(SetupOf(cap.Truth()), o);
+  std::vector<Frame> frames;
+  for (int i = 0; i < cap.frames(); ++i) frames.push_back(cap.RenderFrame(i));
+  std::vector<FrameTrack> a(frames.size()), b(frames.size());
+  for (size_t i = 0; i < frames.size(); ++i) a[i] = in_order.Track(frames[i]);
+  const int order[6] = {4, 1, 5, 0, 3, 2};
+  for (int i : order) b[i] = shuffled.Track(frames[i]);
+  int accepted = 0;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    ASSERT_EQ(a[i].accepted, b[i].accepted) << "frame " << i;
+    accepted += a[i].accepted;
+    if (a[i].light.ok) {
+      EXPECT_EQ(a[i].light.dir_in_cam, b[i].light.dir_in_cam) << "frame " << i;
+    }
+  }
+  EXPECT_GE(accepted, 5);
+}
+
+TEST(Tracker, StillsDoNotRejectALoneSpheresJump) {
+  // Two images whose lights are far apart, seen by one sphere: a sequence rejects the second as a
+  // jump from the previous frame, stills take each image as it comes.
+  Scene scene = TestScene();
+  scene.nuisances.hand = false;
+  const SyntheticCapture cap(scene, 1, 5);
+  TrackerSetup one = SetupOf(cap.Truth());
+  one.spheres.resize(1);
+  TrackerOptions seq_options = OptionsOf(scene);
+  seq_options.max_dir_std_deg = 10;  // one ~25 px sphere: a direction good to a few degrees
+  TrackerOptions stills_options = seq_options;
+  stills_options.mode = TrackMode::kStills;
+  // A second capture of the same rig (another seed: another path of the light) whose first light,
+  // seen from the sphere, is far from this one's.
+  const Eigen::Vector3d at = one.spheres[0].sphere.center_in_cam;
+  const Eigen::Vector3d first = cap.FrameTruthOf(0).light_in_cam - at;
+  std::optional<Frame> far;
+  for (uint64_t seed = 6; seed < 40 && !far; ++seed) {
+    const SyntheticCapture other(scene, 1, seed);
+    ASSERT_EQ(other.Truth().spheres[0].center_in_cam, at);  // the same rig
+    if (AngleDeg(other.FrameTruthOf(0).light_in_cam - at, first) > seq_options.max_jump_deg + 10)
+      far = other.RenderFrame(0);
+  }
+  ASSERT_TRUE(far.has_value()) << "no seed put the light far enough away";
+  far->index = 1;  // the next frame of the sequence
+  const std::vector<Frame> frames = {cap.RenderFrame(0), *far};
+  const int a = 0, b = 1;
+  Tracker sequence(one, seq_options), stills(one, stills_options);
+  const FrameTrack start = sequence.Track(frames[a]);
+  ASSERT_TRUE(start.accepted) << start.reason;
+  const FrameTrack jumped = sequence.Track(frames[b]);
+  EXPECT_FALSE(jumped.accepted);
+  EXPECT_EQ(jumped.reason, "one sphere and a jump from the previous frames");
+  ASSERT_TRUE(stills.Track(frames[a]).accepted);
+  EXPECT_TRUE(stills.Track(frames[b]).accepted);
+  EXPECT_EQ(std::string(TrackModeName(TrackMode::kStills)), "stills");
 }
 
 }  // namespace

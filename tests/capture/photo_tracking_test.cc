@@ -1,0 +1,134 @@
+// Tracking real photographs: the PSBox light probes (../shared/data/real-spheres-psbox, two dark
+// mirror spheres under 12 lights, JPEG, saturated highlights with lens streaks, the figurine's
+// reflection and a faint second dot on the sphere). Skipped when the shared data is absent (a
+// user's clone has none). And the bad inputs of a folder of stills, on images made here.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "capture/photo_tracking.h"
+#include "pif/image.h"
+#include "pif/io/image_file.h"
+
+namespace pif {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kPsbox = fs::path(PIF_SHARED_DIR) / "data" / "real-spheres-psbox";
+
+double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180 / M_PI;
+}
+
+// The probe's circle from circle_data.txt (x, y 1-based with y up from the bottom row).
+ImageCircle ProbeCircle(int probe, int height_px) {
+  std::ifstream in(kPsbox / ("LightProbe-" + std::to_string(probe)) / "circle_data.txt");
+  double x = 0, y = 0, r = 0;
+  in >> x >> y >> r;
+  return {{x - 1, height_px - y}, r};
+}
+
+// The toolbox's direction of image i (1-based) of a probe, converted to the camera frame
+// (x right, y down, z forward).
+Eigen::Vector3d ToolboxDirInCam(int probe, int i) {
+  std::ifstream in(kPsbox / ("LightProbe-" + std::to_string(probe)) / "light_directions.txt");
+  double v[3][12];
+  for (auto& row : v)
+    for (double& e : row) in >> e;
+  return {v[0][i - 1], -v[1][i - 1], -v[2][i - 1]};
+}
+
+// Tracks images `which` of a probe with its circle; the camera-frame directions (zero: rejected).
+std::vector<Eigen::Vector3d> TrackProbe(int probe, const std::vector<int>& which) {
+  std::vector<std::string> files;
+  for (int i : which) {
+    char name[32];
+    std::snprintf(name, sizeof name, "Image_%02d.JPG", i);
+    files.push_back((kPsbox / ("LightProbe-" + std::to_string(probe)) / name).string());
+  }
+  TrackerImage first;
+  EXPECT_TRUE(ReadTrackerImage(files[0], &first).ok());
+  Tracker tracker(OrthographicSetup(first.width, first.height, {ProbeCircle(probe, first.height)}),
+                  PhotoTrackerOptions(TrackMode::kStills, first.bit_depth));
+  std::vector<Eigen::Vector3d> dirs;
+  for (const PhotoTrack& t : TrackPhotographs(files, &tracker))
+    dirs.push_back(t.accepted() ? t.track.light.dir_in_cam : Eigen::Vector3d::Zero());
+  return dirs;
+}
+
+TEST(PhotoTracking, RealPhotographsOfTwoProbesAgree) {
+  if (!fs::exists(kPsbox)) GTEST_SKIP() << "no " << kPsbox << " (the shared data is absent)";
+  // Both probes are crops of the same frames: their directions differ by the centre error of two
+  // highlights and the small parallax between them. The toolbox's own method differs by 0.95 deg
+  // on average (1.75 at most); ours by 0.6 (measured on all 12, `pif bench tracker`).
+  constexpr double kAgreeDeg = 1.5;
+  // The toolbox's directions are a simple estimate (the median of the saturated pixels), not
+  // the truth: they differ from ours by about half a degree.
+  constexpr double kToolboxDeg = 2.0;
+  const std::vector<int> which = {1, 4, 7, 10};
+  const std::vector<Eigen::Vector3d> a = TrackProbe(1, which), b = TrackProbe(2, which);
+  for (size_t k = 0; k < which.size(); ++k) {
+    ASSERT_GT(a[k].norm(), 0) << "probe 1 image " << which[k] << " rejected";
+    ASSERT_GT(b[k].norm(), 0) << "probe 2 image " << which[k] << " rejected";
+    EXPECT_LT(AngleDeg(a[k], b[k]), kAgreeDeg) << "image " << which[k];
+    EXPECT_LT(AngleDeg(a[k], ToolboxDirInCam(1, which[k])), kToolboxDeg) << "image " << which[k];
+    EXPECT_LT(AngleDeg(b[k], ToolboxDirInCam(2, which[k])), kToolboxDeg) << "image " << which[k];
+  }
+}
+
+// A folder of synthetic stills: a dark sphere with a highlight, and the bad cases beside it.
+class BadStills : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / "pif_photo_tracking_bad";
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  // A 200x160 8-bit photograph: grey background, a dark sphere at (100, 80) r 60, a highlight
+  // at `hl` (or none), everything at `fill` when fill >= 0.
+  std::string Write(const std::string& name, Eigen::Vector2d hl, float fill = -1, int w = 200) {
+    PlanarImage im(w, 160, 1);
+    for (int y = 0; y < 160; ++y)
+      for (int x = 0; x < w; ++x) {
+        float v = std::hypot(x - 100.0, y - 80.0) < 60 ? 0.02f : 0.3f;
+        v += 0.9f * static_cast<float>(std::exp(-(hl - Eigen::Vector2d(x, y)).squaredNorm() / 8.0));
+        im.at(x, y, 0) = fill >= 0 ? fill : std::min(v, 1.0f);
+      }
+    const std::string path = (dir_ / name).string();
+    EXPECT_TRUE(WriteImage(path, im).ok());
+    return path;
+  }
+  fs::path dir_;
+};
+
+TEST_F(BadStills, EachBadImageIsRejectedWithItsReasonAndTheOthersTracked) {
+  const std::vector<std::string> files = {
+      Write("a_good.png", {110, 70}), Write("b_other_size.png", {110, 70}, -1, 240),
+      Write("c_saturated.png", {0, 0}, 1.0f), Write("d_dark.png", {0, 0}, 0.0f),
+      Write("e_good.png", {90, 95})};
+  { std::ofstream(dir_ / "f_broken.png") << "not a png"; }
+  std::vector<std::string> listed;
+  ASSERT_TRUE(ListPhotographs(dir_.string(), "", &listed).ok());
+  ASSERT_EQ(listed.size(), 6u);
+  Tracker tracker(OrthographicSetup(200, 160, {{{100, 80}, 60}}),
+                  PhotoTrackerOptions(TrackMode::kStills, 8));
+  const std::vector<PhotoTrack> t = TrackPhotographs(listed, &tracker);
+  ASSERT_EQ(t.size(), 6u);
+  EXPECT_TRUE(t[0].accepted()) << t[0].reason;
+  EXPECT_FALSE(t[1].read);
+  EXPECT_NE(t[1].reason.find("differs"), std::string::npos) << t[1].reason;
+  EXPECT_FALSE(t[2].accepted());
+  EXPECT_NE(t[2].reason.find("saturated"), std::string::npos) << t[2].reason;
+  EXPECT_FALSE(t[3].accepted());
+  EXPECT_NE(t[3].reason.find("dark"), std::string::npos) << t[3].reason;
+  EXPECT_TRUE(t[4].accepted()) << t[4].reason;
+  EXPECT_FALSE(t[5].read);
+  EXPECT_FALSE(t[5].reason.empty());
+}
+
+}  // namespace
+}  // namespace pif
