@@ -5,6 +5,7 @@
 // z towards the camera), a per-image report and review images.
 #include <CLI/CLI.hpp>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
@@ -150,11 +151,18 @@ class TrackCommand : public Command {
     report["images"] = tracks.size();
     if (!o_.report.empty())
       if (Status s = WriteFileAtomically(o_.report, report.dump(2) + "\n"); !s.ok()) return s;
-    for (const std::string& r : rejected) ctx.err << "rejected: " << r << "\n";
-    if (lights.empty())
+    if (lights.empty()) {
+      // One line: the reasons counted.
+      std::map<std::string, int> reasons;
+      for (const PhotoTrack& pt : tracks) ++reasons[pt.reason];
+      std::string why;
+      for (const auto& [reason, count] : reasons)
+        why += (why.empty() ? "" : "; ") + std::to_string(count) + " " + reason;
       return Status::Internal("no image of " + std::to_string(tracks.size()) +
-                              " gave a usable highlight (see the reasons above" +
-                              (o_.review.empty() ? "; --review DIR shows each sphere" : "") + ")");
+                              " gave a usable highlight (" + why + ")" +
+                              (o_.review.empty() ? "; --review DIR shows each sphere" : ""));
+    }
+    for (const std::string& r : rejected) ctx.err << "rejected: " << r << "\n";
     if (Status s = WriteFileAtomically(o_.out, FormatLp(lights)); !s.ok()) return s;
     ctx.out << "tracked " << lights.size() << " of " << tracks.size() << " images; wrote " << o_.out
             << "\n";

@@ -124,7 +124,7 @@ TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& rig) : impl_(std::make
                  bool on_sphere = true, TrackMode mode = TrackMode::kSequence) {
     Variant v;
     v.name = std::move(name);
-    v.spheres = spheres, v.method = m, v.refine = refine, v.orthographic = ortho;
+    v.spheres = spheres, v.method = m, v.refine = refine, v.orthographic = ortho, v.mode = mode;
     TrackerSetup setup;
     setup.camera.width_px = rig.width, setup.camera.height_px = rig.height;
     setup.camera.fx_px = rig.fx, setup.camera.fy_px = rig.fy;

@@ -312,14 +312,23 @@ bool MeasureBlob(const GreyRoi& roi, const Eigen::Vector2i& seed, double bg,
   // Accept only a centre inside the blob's box (a bad conic can fly away).
   rim_ok = rim_ok && c.x() >= roi.x0 + x_lo - 0.5 && c.x() <= roi.x0 + x_hi + 0.5 &&
            c.y() >= roi.y0 + y_lo - 0.5 && c.y() <= roi.y0 + y_hi + 0.5;
-  Eigen::Vector2d core_c;
-  double depth = 0, core_elongation = 1;
   out->from_core = false;
   out->core_depth_px = 0;
+  const bool rim_ellipse = rim_ok && rim_rms <= options.max_rim_rms_px;
+  // A core as deep as core_depth_px holds every pixel nearer than that to its deepest one: more
+  // than a disc of one pixel less in radius.
+  const double r_in = std::max(0.0, options.core_depth_px - 1);
+  const bool may_be_deep = out->clipped_px >= M_PI * r_in * r_in;
+  if (rim_ellipse || !may_be_deep) {
+    if (rim_ok) out->center_px = c, out->fitted = true;
+    return true;
+  }
+  Eigen::Vector2d core_c;
+  double depth = 0, core_elongation = 1;
   if (ClippedCoreCenter(roi, *blob, options.clip_level, x_lo, y_lo, x_hi, y_hi, &core_c, &depth,
                         &core_elongation))
     out->core_depth_px = depth;
-  if (depth >= options.core_depth_px && !(rim_ok && rim_rms <= options.max_rim_rms_px)) {
+  if (depth >= options.core_depth_px) {
     out->center_px = core_c;
     out->elongation = core_elongation;  // the streaks are no motion
     out->fitted = out->from_core = true;

@@ -20,6 +20,8 @@ constexpr double kStaticPx = 0.75;       // a blob this close to an earlier one 
 constexpr int kStaticHits = 6;           // seen at one spot in this many searches: static
 constexpr int64_t kStaticForget = 90;    // frames after which an unseen spot is forgotten
 constexpr double kTiePx = 1e-6;          // disagreements closer than this are equal (rounding)
+constexpr double kDarkFraction = 0.25;   // a disc whose brightest pixel stays below this fraction
+                                         // of the needed contrast is dark (not merely unlit)
 
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
@@ -311,7 +313,7 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
     if (sequence) MarkStatic(i, true, index, &det[i]);
     if (det[i].status != HighlightStatus::kFound) st.status = HighlightStatusName(det[i].status);
     if (det[i].status == HighlightStatus::kNoHighlight &&
-        det[i].peak < options_.highlight.min_contrast)
+        det[i].peak < kDarkFraction * options_.highlight.min_contrast)
       st.status = "dark";
   }
   const FrameTrack before_select = out;

@@ -64,8 +64,9 @@ struct TrackerOptions {
 
 // One sphere's outcome in one frame.
 struct SphereTrack {
-  std::string status = "no_highlight";  // ok, no_highlight, occluded, spurious, near_limb,
-                                        // blob_too_large, out_of_image, saturated, dark
+  std::string status =
+      "no_highlight";  // ok, no_highlight, occluded, spurious, near_limb,
+                       // blob_too_large, out_of_image, saturated, dark (nearly black)
   Eigen::Vector2d highlight_px = Eigen::Vector2d::Zero();  // distorted pixel
   double snr = 0;
   double elongation = 1;

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "capture/image_circle_detect.h"
 #include "capture/photo_tracking.h"
 #include "pif/image.h"
 #include "pif/io/image_file.h"
@@ -79,6 +80,29 @@ TEST(PhotoTracking, RealPhotographsOfTwoProbesAgree) {
   }
 }
 
+TEST(PhotoTracking, TheSphereIsFoundInRealPhotographs) {
+  if (!fs::exists(kPsbox)) GTEST_SKIP() << "no " << kPsbox << " (the shared data is absent)";
+  // Against the circles fitted to hand-clicked rim points (circle_data.txt); measured 2.2 and
+  // 1.5 px, a direction error of about half a degree.
+  constexpr double kCentreTolPx = 4, kRadiusTolPx = 4;
+  for (int probe = 1; probe <= 2; ++probe) {
+    std::vector<TrackerImage> images(12);
+    for (int i = 0; i < 12; ++i) {
+      char name[32];
+      std::snprintf(name, sizeof name, "Image_%02d.JPG", i + 1);
+      ASSERT_TRUE(
+          ReadTrackerImage((kPsbox / ("LightProbe-" + std::to_string(probe)) / name).string(),
+                           &images[i])
+              .ok());
+    }
+    std::vector<ImageCircle> found;
+    ASSERT_TRUE(DetectImageCircles(images, 1, &found).ok()) << "probe " << probe;
+    const ImageCircle hand = ProbeCircle(probe, images[0].height);
+    EXPECT_LT((found[0].center_px - hand.center_px).norm(), kCentreTolPx) << "probe " << probe;
+    EXPECT_NEAR(found[0].radius_px, hand.radius_px, kRadiusTolPx) << "probe " << probe;
+  }
+}
+
 // A folder of synthetic stills: a dark sphere with a highlight, and the bad cases beside it.
 class BadStills : public ::testing::Test {
  protected:
@@ -104,6 +128,19 @@ class BadStills : public ::testing::Test {
   }
   fs::path dir_;
 };
+
+TEST_F(BadStills, TheSphereIsFoundInSyntheticStills) {
+  constexpr double kTolPx = 1.0;  // a sharp synthetic silhouette: the edge fit's own error
+  std::vector<TrackerImage> images(4);
+  const Eigen::Vector2d hl[4] = {{110, 70}, {90, 95}, {100, 60}, {75, 80}};
+  for (int i = 0; i < 4; ++i)
+    ASSERT_TRUE(ReadTrackerImage(Write("s" + std::to_string(i) + ".png", hl[i]), &images[i]).ok());
+  std::vector<ImageCircle> found;
+  ASSERT_TRUE(DetectImageCircles(images, 1, &found).ok());
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_LT((found[0].center_px - Eigen::Vector2d(100, 80)).norm(), kTolPx);
+  EXPECT_NEAR(found[0].radius_px, 60, kTolPx);
+}
 
 TEST_F(BadStills, EachBadImageIsRejectedWithItsReasonAndTheOthersTracked) {
   const std::vector<std::string> files = {

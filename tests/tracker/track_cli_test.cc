@@ -76,8 +76,42 @@ TEST(TrackCli, ImageFolderWithMaskGivesAnLpFile) {
         M_PI;
     EXPECT_LT(err_deg, kOrthoTolDeg) << l.name;
   }
+  EXPECT_EQ(rep["mode"], "stills");  // a folder of images is a set of stills by default
+  // The same sphere as a circle, with review images: one per image, and the same directions.
+  char circle[80];
+  std::snprintf(circle, sizeof circle, "%.3f,%.3f,%.3f", cx, cy, r);
+  const std::string lp2 = (dir / "circle.lp").string();
+  ASSERT_EQ(RunCli({"track", "--images", (dir / "frames").string(), "--circle", circle, "--out",
+                    lp2, "--review", (dir / "review").string()},
+                   &out, &err),
+            0)
+      << err;
+  std::vector<LpLight> lights2;
+  ASSERT_TRUE(ReadLp(lp2, &lights2).ok());
+  EXPECT_EQ(lights2.size(), lights.size());
+  int reviews = 0;
+  for (const auto& e : fs::directory_iterator(dir / "review"))
+    reviews += e.path().extension() == ".png";
+  EXPECT_EQ(reviews, 4);
   // Bad input: one line, exit 2.
   EXPECT_EQ(RunCli({"track", "--images", (dir / "nope").string(), "--out", lp}, &out, &err), 2);
+  EXPECT_EQ(RunCli({"track", "--images", (dir / "frames").string(), "--circle", "1,2", "--out", lp},
+                   &out, &err),
+            2);
+  EXPECT_NE(err.find("--circle"), std::string::npos) << err;
+  // Nothing tracked (every image black): exit 1, one line, no light file written.
+  fs::create_directories(dir / "black");
+  PlanarImage black(64, 48, 1);
+  for (int i = 0; i < 3; ++i)
+    ASSERT_TRUE(
+        WriteImage((dir / "black" / ("b" + std::to_string(i) + ".png")).string(), black).ok());
+  const std::string lp3 = (dir / "black.lp").string();
+  EXPECT_EQ(
+      RunCli({"track", "--images", (dir / "black").string(), "--circle", "32,24,20", "--out", lp3},
+             &out, &err),
+      1);
+  EXPECT_NE(err.find("no image of 3"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(lp3));
   fs::remove_all(dir);
 }
 
