@@ -106,7 +106,10 @@ Status CircleFromMask(const std::string& path, int w, int h, ImageCircle* circle
 
 TrackerOptions PhotoTrackerOptions(TrackMode mode, int bit_depth) {
   TrackerOptions to;
-  to.mode = mode;  // stills keep no occlusion reference: each photograph is lit differently
+  to.mode = mode;
+  // No occlusion reference: the files of a folder may differ in exposure as a whole (a sequence's
+  // reference would call every sphere occluded); stills keep none anyway.
+  to.occlusion_fraction = 1.0;
   if (bit_depth == 8) to.highlight.clip_level = SrgbToLinear(kJpegClipCode / 255.0f);
   return to;
 }
