@@ -58,6 +58,7 @@ nlohmann::ordered_json TrackFrameJson(const std::string& name, const FrameTrack&
       js["clipped_px"] = s.clipped_px;
       js["contrast"] = s.contrast;
       js["snr"] = s.snr;
+      js["rival_flux_ratio"] = s.rival_flux_ratio;
     }
     if (s.used) js["residual_px"] = s.residual_px;
     j["spheres"].push_back(js);

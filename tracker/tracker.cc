@@ -51,6 +51,7 @@ bool TrackerOptions::Check(std::string* why) const {
   if (!(occlusion_delta > 0)) return *why = "occlusion_delta must be > 0", false;
   if (!(blur_elongation >= 1)) return *why = "blur_elongation must be >= 1", false;
   if (!(max_dir_std_deg > 0)) return *why = "max_dir_std_deg must be > 0", false;
+  if (!(max_rival_flux_ratio > 0)) return *why = "max_rival_flux_ratio must be > 0", false;
   return true;
 }
 
@@ -494,6 +495,10 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
     st.blob_px = c.blob_px;
     st.clipped_px = c.clipped_px;
     st.from_core = c.from_core;
+    st.rival_flux_ratio = 0;
+    for (const HighlightCandidate& o : det[i].candidates)
+      if (&o != &c && c.flux > 0)
+        st.rival_flux_ratio = std::max(st.rival_flux_ratio, o.flux / c.flux);
     const std::optional<MirrorReflection> r = ReflectObservation(ObservationOf(i, c.center_px), vm);
     if (r) st.dir_in_cam = r->light_dir_in_cam;
   }
@@ -541,6 +546,13 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
   if (used.size() == 1 && !history_.empty() &&
       AngleDeg(out->light.dir_in_cam, history_.back().dir_in_cam) > options_.max_jump_deg) {
     out->reason = "one sphere and a jump from the previous frames";
+    return;
+  }
+  // A still seen by one sphere, with a second highlight about as strong as the chosen one: no
+  // other sphere and no previous frame can tell which is the light (room lights on?).
+  if (used.size() == 1 && options_.mode == TrackMode::kStills &&
+      out->spheres[used[0]].rival_flux_ratio >= options_.max_rival_flux_ratio) {
+    out->reason = "two highlights of similar strength on the only sphere (more than one light?)";
     return;
   }
   out->accepted = true;

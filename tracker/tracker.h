@@ -44,19 +44,21 @@ struct TrackerOptions {
   TrackMode mode = TrackMode::kSequence;
   HighlightOptions highlight;
   LightSolveOptions solve;
-  double black_level = 0;            // normalised code of black (0..1 of the full range)
-  bool fit_on_sphere = true;         // fit method: centre from the cap on the sphere (no
-                                     // foreshortening bias; tracker/highlight_cap.h)
-  double highlight_sigma_px = 0.15;  // highlight standard deviation given to the solver, pixels
-  double max_residual_px = 2.5;      // a highlight farther from the joint solution is spurious
-  double max_normal_deg = 78;        // highlights closer to the limb are not used, degrees
-  bool temporal = true;              // sequence mode: predict the highlight from the last frames
-  double window_px = 20;             // half size of the predicted search window, pixels
-  double max_jump_deg = 20;          // direction change from the previous frame that rejects
-  double occlusion_delta = 0.08;     // normalised change from the sphere's reference image
-  double occlusion_fraction = 0.2;   // fraction of changed disc pixels that marks occlusion
-  double blur_elongation = 2.5;      // highlight elongation above which a frame is flagged blurred
-  double max_dir_std_deg = 2.0;      // frames with a larger direction uncertainty are rejected
+  double black_level = 0;             // normalised code of black (0..1 of the full range)
+  bool fit_on_sphere = true;          // fit method: centre from the cap on the sphere (no
+                                      // foreshortening bias; tracker/highlight_cap.h)
+  double highlight_sigma_px = 0.15;   // highlight standard deviation given to the solver, pixels
+  double max_residual_px = 2.5;       // a highlight farther from the joint solution is spurious
+  double max_normal_deg = 78;         // highlights closer to the limb are not used, degrees
+  bool temporal = true;               // sequence mode: predict the highlight from the last frames
+  double window_px = 20;              // half size of the predicted search window, pixels
+  double max_jump_deg = 20;           // direction change from the previous frame that rejects
+  double occlusion_delta = 0.08;      // normalised change from the sphere's reference image
+  double occlusion_fraction = 0.2;    // fraction of changed disc pixels that marks occlusion
+  double blur_elongation = 2.5;       // highlight elongation above which a frame is flagged blurred
+  double max_dir_std_deg = 2.0;       // frames with a larger direction uncertainty are rejected
+  double max_rival_flux_ratio = 0.5;  // stills seen by one sphere: a second highlight with this
+                                      // fraction of the chosen one's flux rejects the image
 
   // Names the violated rule in `why`.
   bool Check(std::string* why) const;
@@ -70,14 +72,15 @@ struct SphereTrack {
   Eigen::Vector2d highlight_px = Eigen::Vector2d::Zero();  // distorted pixel
   double snr = 0;
   double elongation = 1;
-  double contrast = 0;     // peak over the disc background (normalised)
-  int blob_px = 0;         // pixels of the highlight above its half level
-  int clipped_px = 0;      // of them, pixels at the clip level
-  bool from_core = false;  // centred on a large clipped core (tracker/highlight_core.h)
-  int candidates = 0;      // highlight candidates found in the disc
-  double residual_px = 0;  // against the joint solution (used spheres)
-  bool used = false;       // in the light solution
-  bool windowed = false;   // found in the predicted window
+  double contrast = 0;          // peak over the disc background (normalised)
+  int blob_px = 0;              // pixels of the highlight above its half level
+  int clipped_px = 0;           // of them, pixels at the clip level
+  bool from_core = false;       // centred on a large clipped core (tracker/highlight_core.h)
+  int candidates = 0;           // highlight candidates found in the disc
+  double rival_flux_ratio = 0;  // the strongest other candidate's flux over the chosen one's
+  double residual_px = 0;       // against the joint solution (used spheres)
+  bool used = false;            // in the light solution
+  bool windowed = false;        // found in the predicted window
   Eigen::Vector3d dir_in_cam = Eigen::Vector3d::Zero();  // this sphere's own reflected direction
                                                          // (unit, camera frame; ok and spurious)
 };

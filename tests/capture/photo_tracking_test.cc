@@ -114,12 +114,15 @@ class BadStills : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
   // A 200x160 8-bit photograph: grey background, a dark sphere at (100, 80) r 60, a highlight
   // at `hl` (or none), everything at `fill` when fill >= 0.
-  std::string Write(const std::string& name, Eigen::Vector2d hl, float fill = -1, int w = 200) {
+  std::string Write(const std::string& name, Eigen::Vector2d hl, float fill = -1, int w = 200,
+                    Eigen::Vector2d hl2 = {-100, -100}, float amp2 = 0) {
     PlanarImage im(w, 160, 1);
     for (int y = 0; y < 160; ++y)
       for (int x = 0; x < w; ++x) {
         float v = std::hypot(x - 100.0, y - 80.0) < 60 ? 0.02f : 0.3f;
         v += 0.9f * static_cast<float>(std::exp(-(hl - Eigen::Vector2d(x, y)).squaredNorm() / 8.0));
+        v +=
+            amp2 * static_cast<float>(std::exp(-(hl2 - Eigen::Vector2d(x, y)).squaredNorm() / 8.0));
         im.at(x, y, 0) = fill >= 0 ? fill : std::min(v, 1.0f);
       }
     const std::string path = (dir_ / name).string();
@@ -140,6 +143,18 @@ TEST_F(BadStills, TheSphereIsFoundInSyntheticStills) {
   ASSERT_EQ(found.size(), 1u);
   EXPECT_LT((found[0].center_px - Eigen::Vector2d(100, 80)).norm(), kTolPx);
   EXPECT_NEAR(found[0].radius_px, 60, kTolPx);
+}
+
+TEST_F(BadStills, TwoLightsOnTheOnlySphereAreRejected) {
+  // Room lights on: two highlights as strong on one sphere, and nothing else to tell them apart.
+  const std::vector<std::string> files = {Write("two.png", {110, 70}, -1, 200, {85, 95}, 0.9f),
+                                          Write("faint.png", {110, 70}, -1, 200, {85, 95}, 0.15f)};
+  Tracker tracker(OrthographicSetup(200, 160, {{{100, 80}, 60}}),
+                  PhotoTrackerOptions(TrackMode::kStills, 8));
+  const std::vector<PhotoTrack> t = TrackPhotographs(files, &tracker);
+  EXPECT_FALSE(t[0].accepted());
+  EXPECT_NE(t[0].reason.find("two highlights"), std::string::npos) << t[0].reason;
+  EXPECT_TRUE(t[1].accepted()) << t[1].reason;  // a faint second dot is no rival
 }
 
 TEST_F(BadStills, EachBadImageIsRejectedWithItsReasonAndTheOthersTracked) {
