@@ -1,6 +1,7 @@
 #include "capture/photo_tracking.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
