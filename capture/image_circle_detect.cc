@@ -91,10 +91,10 @@ std::vector<Coarse> CoarseCircles(const cv::Mat& small, const CircleDetectOption
       const int y0 = std::max(0, -dy), y1 = std::min(h, h - dy);
       const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
       for (int y = y0; y < y1; ++y) {
-        const uint8_t* e = edge[k].ptr<uint8_t>(y + dy) + dx;
+        const uint8_t* e = edge[k].ptr<uint8_t>(y + dy);
         int* hr = hits.ptr<int>(y);
         int* in = inside.ptr<int>(y);
-        for (int x = x0; x < x1; ++x) hr[x] += e[x] != 0, ++in[x];
+        for (int x = x0; x < x1; ++x) hr[x] += e[x + dx] != 0, ++in[x];
       }
     }
     for (int y = 0; y < h; ++y)
