@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "pif/io/atomic_file.h"
+#include "pif/io/image_file.h"
 
 namespace pif {
 namespace {
@@ -19,9 +20,8 @@ cv::Mat ToSrgbBgr(const std::vector<float>& grey, int w, int h) {
   cv::Mat u8(h, w, CV_8UC1);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      const double v = std::clamp<double>(grey[static_cast<size_t>(y) * w + x], 0.0, 1.0);
-      const double s = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
-      u8.at<uint8_t>(y, x) = static_cast<uint8_t>(std::lround(255 * s));
+      const float v = std::clamp(grey[static_cast<size_t>(y) * w + x], 0.0f, 1.0f);
+      u8.at<uint8_t>(y, x) = static_cast<uint8_t>(std::lround(255 * LinearToSrgb(v)));
     }
   cv::Mat bgr;
   cv::cvtColor(u8, bgr, cv::COLOR_GRAY2BGR);

@@ -313,7 +313,6 @@ bool MeasureBlob(const GreyRoi& roi, const Eigen::Vector2i& seed, double bg,
   rim_ok = rim_ok && c.x() >= roi.x0 + x_lo - 0.5 && c.x() <= roi.x0 + x_hi + 0.5 &&
            c.y() >= roi.y0 + y_lo - 0.5 && c.y() <= roi.y0 + y_hi + 0.5;
   out->from_core = false;
-  out->core_depth_px = 0;
   const bool rim_ellipse = rim_ok && rim_rms <= options.max_rim_rms_px;
   // A core as deep as core_depth_px holds every pixel nearer than that to its deepest one: more
   // than a disc of one pixel less in radius.
@@ -326,9 +325,8 @@ bool MeasureBlob(const GreyRoi& roi, const Eigen::Vector2i& seed, double bg,
   Eigen::Vector2d core_c;
   double depth = 0, core_elongation = 1;
   if (ClippedCoreCenter(roi, *blob, options.clip_level, x_lo, y_lo, x_hi, y_hi, &core_c, &depth,
-                        &core_elongation))
-    out->core_depth_px = depth;
-  if (depth >= options.core_depth_px) {
+                        &core_elongation) &&
+      depth >= options.core_depth_px) {
     out->center_px = core_c;
     out->elongation = core_elongation;  // the streaks are no motion
     out->fitted = out->from_core = true;

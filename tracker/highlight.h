@@ -63,8 +63,6 @@ struct HighlightCandidate {
   int clipped_px = 0;                                   // pixels at the clip level
   double elongation = 1;        // ratio of the blob's principal second moments (>= 1; motion blur)
   double flux = 0;              // sum of (value - background) over the blob (normalised)
-  double core_depth_px = 0;     // inscribed radius of the clipped core (0: not measured, as
-                                // when the rim contour is an ellipse)
   bool fitted = false;          // true: the sub-pixel fit converged (false: centroid)
   bool from_core = false;       // true: centred on a large clipped core (no contour kept)
   bool touches_border = false;  // the blob reaches the search rectangle's edge (may be cut)
