@@ -31,6 +31,8 @@ pif_add_library(pif_commands
     cmd_run.cc
     cmd_version.cc
     pipeline.cc
+    pipeline_eval.cc
+    bench_pipeline.cc
   DEPS pif_core pif_io pif_synth pif_calibration pif_tracker pif_capture
     CLI11::CLI11 nlohmann_json::nlohmann_json Ceres::ceres ${OpenCV_LIBS} OpenEXR::OpenEXR zstd::libzstd_shared)
 target_compile_definitions(pif_commands PRIVATE

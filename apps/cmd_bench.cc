@@ -12,6 +12,7 @@ std::unique_ptr<Command> MakeBenchTrackerCommand();
 std::unique_ptr<Command> MakeBenchCodecCommand();
 std::unique_ptr<Command> MakeBenchRtiCommand();
 std::unique_ptr<Command> MakeBenchRenderCommand();
+std::unique_ptr<Command> MakeBenchPipelineCommand();
 
 const std::vector<CommandInfo>& BenchTable() {
   static const std::vector<CommandInfo> table = {
@@ -26,6 +27,8 @@ const std::vector<CommandInfo>& BenchTable() {
       {"rti", "leave-one-out PSNR, bytes and build time on an RTI capture (photos + .lp)",
        MakeBenchRtiCommand},
       {"render", "synthetic camera: ms per frame, one core and a batch", MakeBenchRenderCommand},
+      {"pipeline", "the user's chain end to end against the truth, with oracle rows",
+       MakeBenchPipelineCommand},
   };
   return table;
 }

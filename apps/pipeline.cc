@@ -4,26 +4,30 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
 #include <tuple>
 
+#include "capture/chain_track.h"
+#include "capture/frame_radiometry.h"
+#include "pif/io/atomic_file.h"
+#include "pif/io/lp_file.h"
+#include "pif/io/pif_file.h"
 #include "synth/scene.h"
+#include "synth/scene_json.h"
+#include "tracker/track_report.h"
 
 namespace pif {
 namespace fs = std::filesystem;
 
 namespace {
 
+constexpr int kCalibrationFrames = 4;  // dark_NNNN and ambient_NNNN frames `pif render` writes
+
 bool HasCommand(const std::string& name) {
   for (const CommandInfo& info : CommandTable())
     if (info.name == name) return true;
   return false;
-}
-
-std::string Path(const PipelineOptions& o, const std::string& name) {
-  return (fs::path(o.out_dir) / name).string();
 }
 
 // The files `pif render` wrote with `pattern` (printf, one int), indices [0, count).
@@ -32,19 +36,19 @@ std::vector<std::string> RenderedFiles(const PipelineOptions& o, const char* pat
   for (int i = 0; i < count; ++i) {
     char name[64];
     std::snprintf(name, sizeof name, pattern, i);
-    files.push_back(Path(o, name));
+    files.push_back(SessionPath(o, name));
   }
   return files;
 }
 
-// Links the rendered frames (not the board views, depth or normal maps) into frames/, the image
-// folder the tracker and the builder read, as a user's capture folder holds only the photographs.
+// Links the rendered frames (not the board views, calibration frames or maps) into frames/, the
+// image folder the tracker and the builder read, as a user's capture folder holds only them.
 Status LinkFrames(const PipelineOptions& o) {
   std::error_code ec;
-  fs::remove_all(Path(o, "frames"), ec);
-  fs::create_directories(Path(o, "frames"), ec);
+  fs::remove_all(SessionPath(o, "frames"), ec);
+  fs::create_directories(SessionPath(o, "frames"), ec);
   for (const std::string& file : RenderedFiles(o, "capture/frame_%04d.png", o.frames)) {
-    const fs::path to = fs::path(Path(o, "frames")) / fs::path(file).filename();
+    const fs::path to = fs::path(SessionPath(o, "frames")) / fs::path(file).filename();
     fs::create_hard_link(file, to, ec);
     if (ec) fs::copy_file(file, to, ec);
     if (ec) return Status::IoError("cannot place '" + file + "' in frames/: " + ec.message());
@@ -52,10 +56,16 @@ Status LinkFrames(const PipelineOptions& o) {
   return Status::Ok();
 }
 
+// The scene of the session (the default, or the file given).
+Scene SessionScene(const PipelineOptions& o) {
+  Scene scene = DefaultScene();
+  if (!o.scene_path.empty()) ThrowIfError(LoadScene(o.scene_path, &scene));
+  return scene;
+}
+
 // The spheres' radii in millimetres and kinds, left to right in the image, as the person who set up
 // the rig knows them (`pif calibrate spheres --radius-mm ... --kinds ...`).
-std::pair<std::string, std::string> SphereRadiiAndKinds() {
-  const Scene scene = DefaultScene();
+std::pair<std::string, std::string> SphereRadiiAndKinds(const Scene& scene) {
   const CameraModel camera = scene.EffectiveCamera();
   std::vector<std::tuple<double, double, std::string>> spheres;  // image x, radius mm, kind
   for (const auto& s : scene.spheres) {
@@ -75,97 +85,237 @@ std::pair<std::string, std::string> SphereRadiiAndKinds() {
   return {radii, kinds};
 }
 
+// Typed step: the frames tracked through the rig's radiometry; writes track.json and lights.lp.
+Status TrackStage(const PipelineOptions& o, PipelineSession* s, std::string* out) {
+  if (Status st = ReadRig(SessionPath(o, "rig.json"), &s->rig); !st.ok()) return st;
+  const std::vector<std::string> files = RenderedFiles(o, "frames/frame_%04d.png", o.frames);
+  if (Status st = TrackFrameFiles(files, s->rig, TrackMode::kSequence, &s->lights, &s->tracks);
+      !st.ok())
+    return st;
+  nlohmann::ordered_json report;
+  report["mode"] = "sequence";
+  std::vector<LpLight> lp;
+  for (size_t i = 0; i < s->tracks.size(); ++i) {
+    const LightLogEntry& e = s->lights.frames[i];
+    report["frames"].push_back(TrackFrameJson(e.frame, s->tracks[i]));
+    if (e.accepted) lp.push_back({e.frame, LpDirFromCamDir(e.dir_in_cam), 0});
+  }
+  report["tracked"] = s->lights.accepted();
+  report["images"] = s->lights.frames.size();
+  if (Status st = WriteFileAtomically(SessionPath(o, "track.json"), report.dump(2) + "\n");
+      !st.ok())
+    return st;
+  if (Status st = WriteFileAtomically(SessionPath(o, "lights.lp"), FormatLp(lp)); !st.ok())
+    return st;
+  if (s->lights.accepted() == 0) return Status::Internal("no frame was tracked");
+  *out = "tracked " + std::to_string(s->lights.accepted()) + " of " +
+         std::to_string(s->lights.frames.size()) + " frames (" +
+         std::to_string(s->lights.with_position()) +
+         " with a light position); wrote track.json, lights.lp\n";
+  return Status::Ok();
+}
+
+// Typed step: frames + light log + rig -> scene.pif.
+Status BuildStage(const PipelineOptions& o, PipelineSession* s, std::string* out) {
+  const FrameLoader load = [&](const LightLogEntry& e, Frame* frame) {
+    return ReadFrameFile(SessionPath(o, "frames/" + e.frame), frame);
+  };
+  std::vector<Frame> ambient;
+  if (o.ambient)
+    for (const std::string& f :
+         RenderedFiles(o, "capture/calibration/ambient_%04d.png", kCalibrationFrames)) {
+      ambient.emplace_back();
+      if (Status st = ReadFrameFile(f, &ambient.back()); !st.ok()) return st;
+    }
+  ChainBuildResult& b = s->build;
+  if (Status st = BuildChainDataset(s->rig, s->lights, load, ambient, o.build, &b); !st.ok())
+    return st;
+  if (Status st = WritePifFile(SessionPath(o, "scene.pif"), b.dataset); !st.ok()) return st;
+  std::ostringstream line;
+  line << "wrote scene.pif: " << b.frames_used << " frames, light model "
+       << BuildLightModelName(b.model) << ", lmax " << b.maps.lmax << ", " << b.fit.pixels_masked
+       << " pixels masked (too few samples or never lit), "
+       << fs::file_size(SessionPath(o, "scene.pif")) << " bytes, " << b.seconds << " s\n  "
+       << b.radiometry << (o.ambient ? "; ambient frames subtracted" : "") << "\n";
+  *out = line.str();
+  return Status::Ok();
+}
+
+// Typed step: the dataset relit at held-out lights against the renderer's truth.
+Status EvaluateStage(const PipelineOptions& o, PipelineSession* s, std::string* out) {
+  const SyntheticCapture capture(SessionScene(o), o.frames, o.seed);
+  const SceneTruth truth = capture.Truth();
+  const Eigen::Isometry3d& cam_from_table = capture.scene().cam_from_table;
+  const Eigen::Vector3d centre = SceneCentreInTable(capture);
+  std::vector<Eigen::Vector3d> captured;
+  for (const FrameTruth& f : truth.frames)
+    captured.push_back((f.light_in_table - centre).normalized());
+  s->held_out = ChooseHeldOutLights(captured, o.held_out_per_group);
+  const TruthRenders renders = RenderTruth(capture, s->held_out, o.build.fit.threads);
+  const Eigen::Matrix3d maps_from_table =
+      s->rig.table->cam_from_table.linear().transpose() * cam_from_table.linear();
+  s->score = ScoreRelit(s->build.maps, s->build.mask, maps_from_table, s->held_out, renders);
+  std::ostringstream line;
+  line.precision(3);
+  line << "relit at " << s->held_out.dirs_in_table.size()
+       << " held-out lights against the true renders: " << s->score.psnr_db << " dB PSNR (8-bit "
+       << "sRGB, one gain), " << s->score.psnr_covered_db << " dB inside the covered region, "
+       << s->score.psnr_uncovered_db << " dB outside, worst " << s->score.psnr_min_db << " dB\n";
+  *out = line.str();
+  return Status::Ok();
+}
+
 }  // namespace
+
+std::string SessionPath(const PipelineOptions& o, const std::string& name) {
+  return (fs::path(o.out_dir) / name).string();
+}
 
 bool PipelineOptions::Check(std::string* why) const {
   if (out_dir.empty()) return *why = "--out must name a folder", false;
   if (frames < 8 || frames > 100000) return *why = "--frames must be in [8, 100000]", false;
   if (board_views < 4 || board_views > 100)
     return *why = "--board-views must be in [4, 100]", false;
-  return true;
+  if (held_out_per_group < 1 || held_out_per_group > 100)
+    return *why = "held-out lights per group must be in [1, 100]", false;
+  return build.Check(why);
 }
 
 std::vector<PipelineStage> PipelineStages(const PipelineOptions& o) {
-  const std::string rig = Path(o, "rig.json");
-  const auto [radii_mm, kinds] = SphereRadiiAndKinds();
+  const std::string rig = SessionPath(o, "rig.json");
+  const auto [radii_mm, kinds] = SphereRadiiAndKinds(SessionScene(o));
+  std::vector<std::string> render = {"render",
+                                     "--out",
+                                     SessionPath(o, "capture"),
+                                     "--frames",
+                                     std::to_string(o.frames),
+                                     "--seed",
+                                     std::to_string(o.seed),
+                                     "--board-views",
+                                     std::to_string(o.board_views)};
+  if (!o.scene_path.empty()) render.insert(render.begin() + 1, o.scene_path);
+  std::vector<std::string> response = {"calibrate", "response", "--rig", rig,
+                                       "--curve",   "linear",   "--dark"};
+  for (const std::string& f :
+       RenderedFiles(o, "capture/calibration/dark_%04d.png", kCalibrationFrames))
+    response.push_back(f);
+  std::vector<std::string> camera = {
+      "calibrate", "camera", "--rig", rig, "--board", "8x6", "--square-mm", "25", "--board-images"};
+  for (const std::string& f : RenderedFiles(o, "capture/board_%04d.png", o.board_views))
+    camera.push_back(f);
+  // 40 frames are enough for the per-pixel median and maximum the detector uses.
+  std::vector<std::string> spheres = {
+      "calibrate", "spheres", "--rig", rig,        "--radius-mm",
+      radii_mm,    "--kinds", kinds,   "--review", SessionPath(o, "spheres_review.png"),
+      "--images"};
+  for (const std::string& f : RenderedFiles(o, "capture/frame_%04d.png", std::min(o.frames, 40)))
+    spheres.push_back(f);
   std::vector<PipelineStage> stages = {
       {"render",
-       "synthetic tabletop capture with a handheld light (frames + truth.json)",
-       {"render", "--out", Path(o, "capture"), "--frames", std::to_string(o.frames), "--seed",
-        std::to_string(o.seed), "--board-views", std::to_string(o.board_views)}},
-      {"calibrate camera",
-       "intrinsics and distortion from chessboard views",
-       {"calibrate", "camera", "--rig", rig, "--board", "8x6", "--square-mm", "25",
-        "--board-images"}},
-      {"calibrate spheres",
-       "sphere detection, 3-D centres, table plane",
-       {"calibrate", "spheres", "--rig", rig, "--radius-mm", radii_mm, "--kinds", kinds, "--review",
-        Path(o, "spheres_review.png"), "--images"}},
+       "synthetic tabletop capture with a handheld light (frames, dark and ambient "
+       "frames, truth.json)",
+       render, nullptr},
+      {"calibrate camera", "intrinsics and distortion from chessboard views", camera, nullptr},
+      {"calibrate response", "black level from the dark frames (linear sensor)", response, nullptr},
+      {"calibrate spheres", "sphere detection, 3-D centres, table plane", spheres, nullptr},
       {"track",
-       "light direction and position per frame (lights.lp, track.json)",
-       {"track", "--images", Path(o, "frames"), "--rig", rig, "--out", Path(o, "lights.lp"),
-        "--report", Path(o, "track.json"), "--sequence"}},
+       "light position and direction per frame through the rig's radiometry (light log, "
+       "track.json, lights.lp)",
+       {},
+       [o](PipelineSession* s, std::string* out) { return TrackStage(o, s, out); }},
       {"build",
-       "SH fit per pixel, DCT-coded SH maps, .pif dataset",
-       {"build", "--images", Path(o, "frames"), "--lp", Path(o, "lights.lp"), "--out",
-        Path(o, "scene.pif"), "--fit-space", "linear", "--quality", "70"}},
+       "per-pixel near light, SH fit streamed over frames, DCT-coded .pif",
+       {},
+       [o](PipelineSession* s, std::string* out) { return BuildStage(o, s, out); }},
       {"relight",
        "the scene under two new coloured lights",
-       {"relight", Path(o, "scene.pif"), "--light", "dir:-0.5,0.3,0.8:1,0.8,0.6", "--light",
-        "dir:0.6,-0.2,0.5:0.3,0.4,1", "--out", Path(o, "relit.png")}},
+       {"relight", SessionPath(o, "scene.pif"), "--light", "dir:-0.5,0.3,0.8:1,0.8,0.6", "--light",
+        "dir:0.6,-0.2,0.5:0.3,0.4,1", "--out", SessionPath(o, "relit.png")},
+       nullptr},
   };
-  for (PipelineStage& s : stages) s.available = HasCommand(s.args[0]);
+  if (o.evaluate)
+    stages.push_back(
+        {"evaluate",
+         "the dataset relit at held-out lights against the true renders",
+         {},
+         [o](PipelineSession* s, std::string* out) { return EvaluateStage(o, s, out); }});
+  for (PipelineStage& s : stages) s.available = s.run ? true : HasCommand(s.args[0]);
   return stages;
 }
 
-Status RunPipeline(const PipelineOptions& o, CommandContext& ctx) {
+Status RunPipeline(const PipelineOptions& o, CommandContext& ctx, PipelineSession* session) {
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
   if (ec) return Status::IoError("cannot create '" + o.out_dir + "': " + ec.message());
-  std::vector<PipelineStage> stages = PipelineStages(o);
-  nlohmann::ordered_json report = nlohmann::ordered_json::array();
+  const bool reuse = o.reuse_capture && fs::exists(SessionPath(o, "rig.json")) &&
+                     fs::exists(SessionPath(o, "frames"));
+  // A session is calibrated afresh: the commands update rig.json, so a stale one would carry over.
+  if (!reuse) fs::remove(SessionPath(o, "rig.json"), ec);
+  PipelineSession local;
+  PipelineSession& s = session ? *session : local;
+  std::vector<PipelineStage> stages;
+  try {
+    stages = PipelineStages(o);
+  } catch (const StatusError& e) {
+    return e.status();
+  }
   Status failed = Status::Ok();
   for (PipelineStage& stage : stages) {
     nlohmann::ordered_json row = {{"stage", stage.name}, {"what", stage.what}};
-    if (!stage.available || !failed.ok()) {
-      row["status"] = !stage.available ? "not built yet" : "skipped (an earlier stage failed)";
-      report.push_back(row);
+    if (reuse && (stage.name == "render" || stage.name.rfind("calibrate", 0) == 0)) {
+      row["status"] = "reused";
+      s.report.push_back(row);
       continue;
     }
-    if (stage.name == "calibrate camera") {
-      const auto boards = RenderedFiles(o, "capture/board_%04d.png", o.board_views);
-      stage.args.insert(stage.args.end(), boards.begin(), boards.end());
-    } else if (stage.name == "calibrate spheres") {
-      // 40 frames are enough for the per-pixel median and maximum the detector uses.
-      const auto frames = RenderedFiles(o, "capture/frame_%04d.png", std::min(o.frames, 40));
-      stage.args.insert(stage.args.end(), frames.begin(), frames.end());
+    if (!stage.available || !failed.ok()) {
+      row["status"] = !stage.available ? "not built yet" : "skipped (an earlier stage failed)";
+      s.report.push_back(row);
+      continue;
     }
-    std::vector<std::string> argv = {"pif"};
-    argv.insert(argv.end(), stage.args.begin(), stage.args.end());
-    if (ctx.quiet) argv.insert(argv.begin() + 1, "--quiet");
-    std::ostringstream out, err;
     const auto t0 = std::chrono::steady_clock::now();
-    const int code = RunPif(argv, out, err);
+    std::string output, error;
+    Status st = Status::Ok();
+    if (stage.run) {
+      try {
+        st = stage.run(&s, &output);
+      } catch (const StatusError& e) {
+        st = e.status();
+      }
+      if (!st.ok()) error = st.message();
+    } else {
+      std::vector<std::string> argv = {"pif"};
+      argv.insert(argv.end(), stage.args.begin(), stage.args.end());
+      if (ctx.quiet) argv.insert(argv.begin() + 1, "--quiet");
+      std::ostringstream out, err;
+      const int code = RunPif(argv, out, err);
+      output = out.str(), error = err.str();
+      if (code != 0)
+        st = Status(code == 2 ? StatusCode::kInvalidInput : StatusCode::kInternal,
+                    error.substr(0, error.find('\n')));
+    }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    row["status"] = code == 0 ? "ran" : "failed";
+    row["status"] = st.ok() ? "ran" : "failed";
     row["seconds"] = std::round(seconds * 100) / 100;
-    row["output"] = out.str();
-    if (code != 0) {
-      row["error"] = err.str();
-      failed =
-          Status(code == 2 ? StatusCode::kInvalidInput : StatusCode::kInternal,
-                 "stage '" + stage.name + "' failed: " + err.str().substr(0, err.str().find('\n')));
+    row["output"] = output;
+    if (!st.ok()) {
+      row["error"] = error;
+      failed = Status(st.code(), "stage '" + stage.name + "' failed: " + st.message());
     }
-    if (code == 0 && stage.name == "render") {
-      if (Status s = LinkFrames(o); !s.ok()) failed = s;
+    if (st.ok() && stage.name == "render") {
+      if (Status l = LinkFrames(o); !l.ok()) failed = l;
     }
-    report.push_back(row);
+    s.report.push_back(row);
   }
   if (o.json) {
-    ctx.out << nlohmann::ordered_json{{"out_dir", o.out_dir}, {"stages", report}}.dump(2) << "\n";
+    nlohmann::ordered_json j = {{"out_dir", o.out_dir}, {"stages", s.report}};
+    if (o.evaluate && failed.ok()) {
+      j["relit_psnr_db"] = s.score.psnr_db;
+      j["relit_psnr_covered_db"] = s.score.psnr_covered_db;
+    }
+    ctx.out << j.dump(2) << "\n";
   } else {
-    for (const auto& row : report) {
+    for (const auto& row : s.report) {
       ctx.out << "== " << row["stage"].get<std::string>() << ": "
               << row["status"].get<std::string>();
       if (row.contains("seconds")) ctx.out << " in " << row["seconds"].get<double>() << " s";

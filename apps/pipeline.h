@@ -1,43 +1,74 @@
 #pragma once
-// The main job, `pif run`: the whole capture pipeline on the built-in synthetic scene, run as the
-// sequence of real commands a user would type (render -> calibrate camera -> calibrate spheres ->
-// track -> build -> relight), in-process, each writing into one session folder. A stage whose
-// command is not in this build is reported as such; every figure printed comes from a command.
-
+// The main job, `pif run`: the whole capture pipeline on the synthetic scene into one session
+// folder: render (the synthetic camera, with dark and ambient frames) -> calibrate response
+// (black level from the dark frames) -> calibrate camera -> calibrate spheres, run as the commands
+// a user types; then the chain in code (capture/): track the frames through the rig's radiometry
+// into a light log -> build the dataset from frames + light log + rig with the per-pixel near
+// light -> relight (the command) -> evaluate (the relit dataset against the renderer's true
+// plenoptic function at held-out lights, since the scene is synthetic).
 #include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "apps/command.h"
+#include "apps/pipeline_eval.h"
+#include "calibration/rig.h"
+#include "capture/chain_build.h"
+#include "capture/light_log.h"
 
 namespace pif {
 
 // Options of `pif run`.
 struct PipelineOptions {
   std::string out_dir = "pif-demo";  // session folder, created if missing
+  std::string scene_path;            // scene JSON (empty: the built-in default)
   int frames = 120;                  // frames of the synthetic capture
   uint64_t seed = 1;                 // seed of the synthetic capture and the board views
   int board_views = 15;              // chessboard views rendered for the camera calibration
+  ChainBuildOptions build;           // the chain's build
+  bool ambient = true;               // subtract the ambient frames (the spotlight off)
+  bool evaluate = true;              // score the dataset against the truth at held-out lights
+  int held_out_per_group = 10;       // held-out lights inside and outside the covered region
   bool json = false;                 // print the stage report as JSON
+  // Keep the session's capture and rig.json from an earlier run with the same options: the
+  // render and calibrate stages are reported as reused (for benches iterating on later stages).
+  bool reuse_capture = false;
 
   // Names the violated rule in `why`.
   bool Check(std::string* why) const;
 };
 
-// One stage of the pipeline: the command line it runs (without "pif") and whether this build has
-// the command.
+// What the chain's stages produced (typed, for the bench and the tests).
+struct PipelineSession {
+  Rig rig;          // after calibration
+  LightLog lights;  // the tracker's light log
+  std::vector<FrameTrack> tracks;
+  ChainBuildResult build;                                           // the dataset
+  HeldOutLights held_out;                                           // the evaluation's lights
+  RelitScore score;                                                 // the dataset against the truth
+  nlohmann::ordered_json report = nlohmann::ordered_json::array();  // one row per stage
+};
+
+// One stage: a command line (without "pif") or a typed step of the chain.
 struct PipelineStage {
   std::string name;               // e.g. "track"
   std::string what;               // one line
-  std::vector<std::string> args;  // the command's arguments
-  bool available = false;         // the command is in this build's CommandTable()
+  std::vector<std::string> args;  // the command's arguments (empty for a typed step)
+  std::function<Status(PipelineSession*, std::string* output)> run;  // a typed step
+  bool available = false;  // a typed step, or a command in this build's CommandTable()
 };
 
 // The stages in order for `options` (paths inside options.out_dir).
 std::vector<PipelineStage> PipelineStages(const PipelineOptions& options);
 
-// Prepares the session folder (board views rendered by the synthetic camera) and runs every
-// available stage in order; stops at the first failing stage and returns its status.
-Status RunPipeline(const PipelineOptions& options, CommandContext& ctx);
+// Runs every stage in order into `session`; stops at the first failing stage and returns its
+// status. Prints the stage report (text or JSON) to ctx.out.
+Status RunPipeline(const PipelineOptions& options, CommandContext& ctx,
+                   PipelineSession* session = nullptr);
+
+// The relative path names the session folder uses.
+std::string SessionPath(const PipelineOptions& options, const std::string& name);
 
 }  // namespace pif

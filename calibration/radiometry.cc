@@ -321,7 +321,9 @@ double MatteLightIntensity(const cv::Mat& linear, const Camera& camera,
       const double dist = l.norm();
       const double cos_in = n.dot(l) / dist;
       if (cos_in < kMinCos) continue;
-      values.push_back(linear.at<float>(y, x) * dist * dist / cos_in);
+      const float v = linear.at<float>(y, x);
+      if (!std::isfinite(v)) continue;  // a pixel the caller marked unusable (clipped)
+      values.push_back(v * dist * dist / cos_in);
     }
   }
   if (values.size() < kMinPixels) return 0;

@@ -68,8 +68,9 @@ Status BlackLevelFromDarkFrames(const std::vector<cv::Mat>& frames, Response* re
 // The light intensity reference from a matte (Lambertian) sphere lit by a point light: over the
 // sphere's visible pixels facing the light, the median of value * d^2 / cos(incidence), with d the
 // distance from the surface point to the light. `linear` is one channel, CV_32F, linear exposure.
-// Its ratio between frames is the ratio of the light's intensity times the albedo. Returns 0 when
-// fewer than 20 pixels face the light.
+// Its ratio between frames is the ratio of the light's intensity times the albedo. Pixels that are
+// not finite (a caller's mark for clipped) are skipped. Returns 0 when fewer than 20 pixels face
+// the light.
 double MatteLightIntensity(const cv::Mat& linear, const Camera& camera,
                            const Eigen::Vector3d& center_in_cam, double radius,
                            const Eigen::Vector3d& light_pos_in_cam);

@@ -1,17 +1,26 @@
-// libFuzzer target for the track.json reader (pif build --near-light): any bytes must give
-// positions or an InvalidInput status, never a crash, a hang or an exception; positions are finite.
+// libFuzzer target for the track.json readers (pif build --near-light; the chain's light log):
+// any bytes must give positions / a light log or an InvalidInput status, never a crash, a hang or
+// an exception; what is read is finite, directions unit.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
 
+#include "capture/light_log.h"
 #include "tracker/track_report.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
   std::map<std::string, Eigen::Vector3d> positions;
-  const pif::Status st = pif::ParseTrackPositions(
-      std::string_view(reinterpret_cast<const char*>(data), size), "fuzz", &positions);
-  if (st.ok())
+  if (pif::ParseTrackPositions(text, "fuzz", &positions).ok())
     for (const auto& [file, x] : positions)
       if (!x.allFinite()) __builtin_trap();
+  pif::LightLog log;
+  if (pif::ParseLightLog(text, "fuzz", &log).ok())
+    for (const pif::LightLogEntry& e : log.frames) {
+      if (!e.dir_in_cam.allFinite() || std::abs(e.dir_in_cam.norm() - 1) > 1e-9) __builtin_trap();
+      if (e.position_in_cam && !e.position_in_cam->allFinite()) __builtin_trap();
+      if (!std::isfinite(e.exposure_s) || e.exposure_s < 0) __builtin_trap();
+    }
   return 0;
 }

@@ -41,8 +41,11 @@ struct CaptureWriteOptions {
 Status WriteBoardViews(const CameraModel& camera, int views, uint64_t seed,
                        const std::string& out_dir, bool quiet);
 
-// Renders every frame of the capture and writes frame_NNNN.png|exr, depth.exr (Z, metres, camera
-// z), normals.exr (X, Y, Z, camera frame), truth.json and scene.json into options.out_dir.
+// Renders every frame of the capture and writes frame_NNNN.png|exr, four dark frames
+// calibration/dark_NNNN (lens capped) and four ambient frames calibration/ambient_NNNN (the
+// spotlight off; in their own folder, so the capture folder holds only the frames), depth.exr (Z,
+// metres, camera z), normals.exr (X, Y, Z, camera frame), truth.json and scene.json into
+// options.out_dir.
 Status WriteCapture(const SyntheticCapture& capture, const CaptureWriteOptions& options);
 
 }  // namespace pif

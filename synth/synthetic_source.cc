@@ -27,8 +27,30 @@ Frame SyntheticCapture::RenderFrame(int frame) const {
               MixSeed(seed_, static_cast<uint64_t>(frame), 0xF4A3u), &f);
   f.index = frame;
   f.timestamp_s = path_.FrameTime(frame);
+  f.exposure_s = scene().sensor.exposure_s;
   f.metadata["source"] = "synthetic";
   f.metadata["scene"] = scene().name;
+  return f;
+}
+
+Frame SyntheticCapture::RenderDarkFrame(int i) const {
+  Frame f;
+  const CameraModel& camera = renderer_.camera();
+  ApplySensor(PlanarImage(camera.width, camera.height, 3), scene().sensor, scene().nuisances,
+              MixSeed(seed_, static_cast<uint64_t>(i), 0xDA4Cu), &f);
+  f.index = i;
+  f.exposure_s = scene().sensor.exposure_s;
+  f.metadata["source"] = "synthetic dark frame";
+  return f;
+}
+
+Frame SyntheticCapture::RenderAmbientFrame(int i) const {
+  Frame f;
+  ApplySensor(renderer_.Render(Lighting{}), scene().sensor, scene().nuisances,
+              MixSeed(seed_, static_cast<uint64_t>(i), 0xA3B1u), &f);
+  f.index = i;
+  f.exposure_s = scene().sensor.exposure_s;
+  f.metadata["source"] = "synthetic ambient frame";
   return f;
 }
 

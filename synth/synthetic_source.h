@@ -36,6 +36,11 @@ class SyntheticCapture {
   PlanarImage RenderRadiance(int frame) const;
   // Frame i as the sensor delivers it (noise seeded by seed and i).
   Frame RenderFrame(int frame) const;
+  // Calibration frames a user takes once: a dark frame (lens capped: black level and noise only)
+  // and an ambient frame (the spotlight off: the room's light on the scene and in the mirrors).
+  // Index i seeds the noise (each i its own noise).
+  Frame RenderDarkFrame(int i) const;
+  Frame RenderAmbientFrame(int i) const;
   // Frames [first, first + count) rendered on `threads` threads (0: hardware concurrency).
   std::vector<Frame> RenderFrames(int first, int count, int threads) const;
   // Radiance under an ideal directional light of unit irradiance towards dir_in_table.

@@ -61,10 +61,16 @@ TEST(Cli, RunStagesAreRealCommandsOfThisBuild) {
   PipelineOptions options;
   options.out_dir = "/tmp/session";
   const std::vector<PipelineStage> stages = PipelineStages(options);
-  ASSERT_EQ(stages.size(), 6u);
+  ASSERT_EQ(stages.size(), 8u);
   EXPECT_EQ(stages.front().name, "render");
-  EXPECT_EQ(stages.back().name, "relight");
+  EXPECT_EQ(stages.back().name, "evaluate");
   for (const PipelineStage& stage : stages) {
+    // A stage is a typed step of the chain or a command of this build.
+    if (stage.run) {
+      EXPECT_TRUE(stage.args.empty()) << stage.name;
+      EXPECT_TRUE(stage.available) << stage.name;
+      continue;
+    }
     bool in_table = false;
     for (const CommandInfo& info : CommandTable()) in_table |= info.name == stage.args[0];
     EXPECT_EQ(stage.available, in_table) << stage.name;

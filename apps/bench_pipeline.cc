@@ -1,0 +1,304 @@
+// `pif bench pipeline`: the user's chain on the synthetic capture with nothing taken from the
+// truth (camera from board views, black level from dark frames, spheres and table from the frames,
+// lights from the tracker), its dataset relit at held-out lights and compared with the renderer's
+// true plenoptic function; with oracle rows that locate a loss: the same build from true
+// directional renders (what the model can do), and from the captured frames with the true lights
+// and rig (what tracking and calibration cost).
+#include <sys/resource.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <random>
+
+#include "apps/command.h"
+#include "apps/pipeline.h"
+#include "apps/pipeline_eval.h"
+#include "apps/synth_camera.h"
+#include "capture/chain_track.h"
+#include "capture/frame_radiometry.h"
+#include "synth/scene_json.h"
+
+namespace pif {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+constexpr double kDeg = M_PI / 180.0;
+
+double PeakRssMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;  // kilobytes on Linux
+}
+
+double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return -1;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+// The cone of the scene's spotlight (for the rows that take the truth).
+void TruthCone(const Scene& scene, NearLightShOptions* fit) {
+  fit->cone_inner_deg = scene.light.cone_inner_deg;
+  fit->cone_outer_deg = scene.light.cone_outer_deg;
+  if (!scene.nuisances.spot_cone) fit->model = BuildLightModel::kPoint;
+}
+
+// The oracle: the same fit from true directional renders at the capture's true directions.
+RelitScore OracleRow(const SyntheticCapture& capture, const Eigen::Vector3d& centre,
+                     const HeldOutLights& held, const TruthRenders& truth,
+                     const NearLightShOptions& fit_in) {
+  const SceneTruth t = capture.Truth();
+  const Rig rig = TruthRigOf(capture);
+  std::vector<BuildFrameLight> lights;
+  for (const FrameTruth& f : t.frames) {
+    BuildFrameLight l;
+    l.dir_in_cam = t.cam_from_table.linear() * (f.light_in_table - centre).normalized();
+    lights.push_back(l);
+  }
+  NearLightShOptions fit = fit_in;
+  fit.model = BuildLightModel::kDirectional;
+  NearLightShAccumulator acc(rig.camera, rig.table->plane, rig.table->cam_from_table, {}, 3, lights,
+                             fit);
+  const int batch = std::max(1, fit.threads);
+  for (int first = 0; first < static_cast<int>(lights.size()); first += batch) {
+    const int n = std::min<int>(batch, lights.size() - first);
+    std::vector<LinearFrame> frames(n);
+    ParallelFor(n, fit.threads, [&](int i) {
+      frames[i].radiance =
+          capture.RenderDirectional((t.frames[first + i].light_in_table - centre).normalized());
+      frames[i].clipped.assign(frames[i].radiance.plane_size(), 0);
+    });
+    for (int i = 0; i < n; ++i) acc.Add(first + i, frames[i], nullptr);
+  }
+  std::vector<uint8_t> mask;
+  NearLightShReport report;
+  const ShMaps maps = acc.Solve(&mask, &report);
+  return ScoreRelit(maps, mask, Eigen::Matrix3d::Identity(), held, truth);
+}
+
+// The captured frames with the true light positions, aims and cone and the true rig.
+RelitScore TruthLightsRow(const SyntheticCapture& capture, const PipelineOptions& o,
+                          const HeldOutLights& held, const TruthRenders& truth,
+                          ChainBuildResult* out) {
+  const SceneTruth t = capture.Truth();
+  LightLog log;
+  for (const FrameTruth& f : t.frames) {
+    LightLogEntry e;
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%04d.png", f.index);
+    e.frame = name, e.index = f.index, e.accepted = true;
+    e.dir_in_cam = f.light_in_cam.normalized();
+    e.position_in_cam = f.light_in_cam;
+    e.aim_in_cam = t.cam_from_table.linear() * f.aim_in_table;
+    log.frames.push_back(e);
+  }
+  ChainBuildOptions build = o.build;
+  TruthCone(capture.scene(), &build.fit);
+  build.auto_model = false;
+  const FrameLoader load = [&](const LightLogEntry& e, Frame* frame) {
+    return ReadFrameFile(SessionPath(o, "frames/" + e.frame), frame);
+  };
+  std::vector<Frame> ambient;
+  for (int i = 0; i < 4 && o.ambient; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "capture/calibration/ambient_%04d.png", i);
+    ambient.emplace_back();
+    ThrowIfError(ReadFrameFile(SessionPath(o, name), &ambient.back()));
+  }
+  ThrowIfError(BuildChainDataset(TruthRigOf(capture), log, load, ambient, build, out));
+  return ScoreRelit(out->maps, out->mask, Eigen::Matrix3d::Identity(), held, truth);
+}
+
+// The chain on the true rig: the tracker and the build with the true calibration.
+RelitScore TruthRigRow(const SyntheticCapture& capture, const PipelineOptions& o,
+                       const HeldOutLights& held, const TruthRenders& truth, LightLog* log) {
+  const Rig rig = TruthRigOf(capture);
+  std::vector<std::string> files;
+  for (int i = 0; i < o.frames; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "frames/frame_%04d.png", i);
+    files.push_back(SessionPath(o, name));
+  }
+  ThrowIfError(TrackFrameFiles(files, rig, TrackMode::kSequence, log));
+  const FrameLoader load = [&](const LightLogEntry& e, Frame* frame) {
+    return ReadFrameFile(SessionPath(o, "frames/" + e.frame), frame);
+  };
+  std::vector<Frame> ambient;
+  for (int i = 0; i < 4 && o.ambient; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "capture/calibration/ambient_%04d.png", i);
+    ambient.emplace_back();
+    ThrowIfError(ReadFrameFile(SessionPath(o, name), &ambient.back()));
+  }
+  ChainBuildResult out;
+  ThrowIfError(BuildChainDataset(rig, *log, load, ambient, o.build, &out));
+  return ScoreRelit(out.maps, out.mask, Eigen::Matrix3d::Identity(), held, truth);
+}
+
+void PutScore(Json* j, const std::string& prefix, const RelitScore& s) {
+  (*j)[prefix + "_psnr_db"] = s.psnr_db;
+  (*j)[prefix + "_psnr_min_db"] = s.psnr_min_db;
+  (*j)[prefix + "_psnr_covered_db"] = s.psnr_covered_db;
+  (*j)[prefix + "_psnr_uncovered_db"] = s.psnr_uncovered_db;
+}
+
+// Tracking and calibration against the truth.
+void PutEstimates(const SyntheticCapture& capture, const Eigen::Vector3d& centre_in_table,
+                  const PipelineSession& s, Json* j) {
+  const SceneTruth t = capture.Truth();
+  const Eigen::Vector3d centre = t.cam_from_table * centre_in_table;
+  std::vector<double> dir_err, pos_err;
+  for (const LightLogEntry& e : s.lights.frames) {
+    if (!e.accepted) continue;
+    const Eigen::Vector3d truth = t.frames[e.index].light_in_cam;
+    const Eigen::Vector3d est =
+        e.position_in_cam ? Eigen::Vector3d(*e.position_in_cam - centre) : e.dir_in_cam;
+    dir_err.push_back(AngleDeg(est, truth - centre));
+    if (e.position_in_cam)
+      pos_err.push_back((*e.position_in_cam - truth).norm() / (truth - centre).norm());
+  }
+  (*j)["frames_tracked"] = s.lights.accepted();
+  (*j)["tracker_median_deg"] = Quantile(dir_err, 0.5);
+  (*j)["tracker_p95_deg"] = Quantile(dir_err, 0.95);
+  (*j)["position_err_rel"] = Quantile(pos_err, 0.5);
+  double worst_mm = 0;
+  for (const RigSphere& r : s.rig.spheres) {
+    double best = 1e9;
+    for (const SphereTruth& st : t.spheres)
+      best = std::min(best, (r.center_in_cam - st.center_in_cam).norm() * 1e3);
+    worst_mm = std::max(worst_mm, best);
+  }
+  (*j)["sphere_center_mm_err"] = worst_mm;
+  (*j)["plane_normal_deg_err"] =
+      s.rig.table ? AngleDeg(s.rig.table->plane.normal_in_cam, t.table_normal_in_cam) : -1.0;
+}
+
+struct BenchPipelineOptions {
+  PipelineOptions run;
+  std::string out;  // session folder (empty: a temporary one, removed afterwards)
+  bool json = false;
+};
+
+class BenchPipelineCommand : public Command {
+ public:
+  void AddOptions(CLI::App* app) override {
+    app->add_option("--seed", o_.run.seed, "seed of the synthetic capture")->capture_default_str();
+    app->add_option("--frames", o_.run.frames, "frames of the capture")->capture_default_str();
+    app->add_option("--scene", o_.run.scene_path, "scene JSON (default: the built-in tabletop)");
+    app->add_option("--out", o_.out, "keep the session in this folder (default: a temporary one)");
+    app->add_option("--tile-px", o_.run.build.fit.tile_px, "pixels sharing a light direction")
+        ->capture_default_str();
+    app->add_flag("--reuse", o_.run.reuse_capture,
+                  "with --out: keep that session's frames and rig from an earlier run");
+    app->add_flag("--json", o_.json, "print JSON");
+  }
+
+  Status Run(CommandContext& ctx) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    PipelineOptions o = o_.run;
+    const bool temporary = o_.out.empty();
+    o.out_dir = temporary ? (fs::temp_directory_path() /
+                             ("pif-bench-pipeline-" + std::to_string(std::random_device{}())))
+                                .string()
+                          : o_.out;
+    o.json = false;
+    std::string why;
+    if (!o.Check(&why)) return Status::InvalidInput(why);
+    std::ostringstream quiet_out;
+    CommandContext quiet{quiet_out, ctx.err, true};
+    PipelineSession s;
+    Status st = RunPipeline(o, quiet, &s);
+    Json j;
+    j["seed"] = o.seed;
+    j["frames"] = o.frames;
+    if (st.ok()) st = Evaluate(o, s, &j);
+    if (temporary) {
+      std::error_code ec;
+      fs::remove_all(o.out_dir, ec);
+    }
+    if (!st.ok()) return st;
+    j["total_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    j["peak_rss_mb"] = PeakRssMb();
+    if (o_.json) {
+      ctx.out << j.dump(2) << "\n";
+    } else {
+      for (auto it = j.begin(); it != j.end(); ++it)
+        ctx.out << it.key() << ": " << it.value().dump() << "\n";
+    }
+    return Status::Ok();
+  }
+
+ private:
+  Status Evaluate(const PipelineOptions& o, const PipelineSession& s, Json* j) {
+    Scene scene = DefaultScene();
+    if (!o.scene_path.empty()) ThrowIfError(LoadScene(o.scene_path, &scene));
+    const SyntheticCapture capture(scene, o.frames, o.seed);
+    const Eigen::Vector3d centre = SceneCentreInTable(capture);
+    const TruthRenders truth = RenderTruth(capture, s.held_out, o.build.fit.threads);
+    PutScore(j, "relit", s.score);
+    (*j)["relit_psnr_db"] = s.score.psnr_db;
+    Json stages;
+    for (const auto& row : s.report)
+      if (row.contains("seconds")) stages[row["stage"].get<std::string>()] = row["seconds"];
+    auto t0 = std::chrono::steady_clock::now();
+    PutScore(j, "oracle", OracleRow(capture, centre, s.held_out, truth, o.build.fit));
+    stages["oracle"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    t0 = std::chrono::steady_clock::now();
+    ChainBuildResult truth_build;
+    PutScore(j, "truth_lights", TruthLightsRow(capture, o, s.held_out, truth, &truth_build));
+    stages["truth_lights"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    t0 = std::chrono::steady_clock::now();
+    PipelineSession truth_rig;
+    PutScore(j, "truth_rig", TruthRigRow(capture, o, s.held_out, truth, &truth_rig.lights));
+    truth_rig.rig = TruthRigOf(capture);
+    Json tr;
+    PutEstimates(capture, centre, truth_rig, &tr);
+    (*j)["truth_rig_tracker_median_deg"] = tr["tracker_median_deg"];
+    (*j)["truth_rig_tracker_p95_deg"] = tr["tracker_p95_deg"];
+    (*j)["truth_rig_position_err_rel"] = tr["position_err_rel"];
+    stages["truth_rig"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    PutEstimates(capture, centre, s, j);
+    (*j)["build_s"] = s.build.seconds;
+    (*j)["build_parts_s"] = {{"read", s.build.read_s},
+                             {"accumulate", s.build.accumulate_s},
+                             {"solve", s.build.solve_s},
+                             {"encode", s.build.encode_s}};
+    (*j)["build_accumulator_mb"] = s.build.fit.bytes / 1e6;
+    (*j)["pixels_masked"] = s.build.fit.pixels_masked;
+    (*j)["pixels_dark"] = s.build.fit.pixels_dark;
+    (*j)["pixels_fallback"] = s.build.fit.pixels_fallback;
+    (*j)["samples_clipped"] = s.build.fit.samples_clipped;
+    (*j)["stage_s"] = stages;
+    (*j)["resampling"] = "direct";
+    (*j)["near_light_model"] = std::string(BuildLightModelName(s.build.model)) +
+                               (s.build.model == BuildLightModel::kSpot
+                                    ? " (cone " + std::to_string(o.build.fit.cone_inner_deg) + "/" +
+                                          std::to_string(o.build.fit.cone_outer_deg) + " deg given)"
+                                    : "");
+    (*j)["held_out_nearest_deg"] = s.held_out.nearest_deg;
+    (*j)["relit_per_light_db"] = s.score.per_light_db;
+    return Status::Ok();
+  }
+
+  BenchPipelineOptions o_;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> MakeBenchPipelineCommand() {
+  return std::make_unique<BenchPipelineCommand>();
+}
+
+}  // namespace pif

@@ -1,0 +1,223 @@
+#include "capture/chain_build.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <sstream>
+
+#include "pif/sh.h"
+
+namespace pif {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// One line naming the radiometry the frames went through.
+std::string RadiometryLine(const Response& r) {
+  std::ostringstream s;
+  s << ResponseKindName(r.kind) << " response";
+  if (!r.black_level.empty()) {
+    double mean = 0;
+    for (double b : r.black_level) mean += b / r.black_level.size();
+    s << ", black level " << mean << " (normalised code)";
+  } else {
+    s << ", black level 0 (the rig has no dark frames)";
+  }
+  return s.str();
+}
+
+// The chosen model and the frames it can use (accepted; with a position for a near model).
+BuildLightModel ChooseModel(const LightLog& log, const ChainBuildOptions& o) {
+  if (!o.auto_model) return o.fit.model;
+  const bool all_positions = log.accepted() > 0 && log.with_position() == log.accepted();
+  if (!all_positions) return BuildLightModel::kDirectional;
+  return o.fit.model == BuildLightModel::kDirectional ? BuildLightModel::kSpot : o.fit.model;
+}
+
+// The frame's light for the build.
+BuildFrameLight FrameLight(const LightLogEntry& e) {
+  BuildFrameLight l;
+  l.dir_in_cam = e.dir_in_cam;
+  if (e.position_in_cam) l.position_in_cam = *e.position_in_cam;
+  l.aim_in_cam = e.aim_in_cam;
+  return l;
+}
+
+// The rig's matte white sphere, or -1.
+int MatteSphere(const Rig& rig) {
+  for (size_t i = 0; i < rig.spheres.size(); ++i)
+    if (rig.spheres[i].kind == RigSphereKind::kMatteWhite) return static_cast<int>(i);
+  return -1;
+}
+
+// Sets light i's relative power from the matte sphere in its frame (clipped pixels left out).
+void MattePower(const Rig& rig, int matte, const LinearFrame& lin, const PlanarImage& ambient,
+                int i, NearLightShAccumulator* acc, double* reference, ChainBuildResult* r) {
+  constexpr double kMinCone = 0.05;  // a sphere at the cone's edge reads too little to trust
+  const PlanarImage& im = lin.radiance;
+  cv::Mat grey(im.height(), im.width(), CV_32F);
+  for (int y = 0; y < im.height(); ++y)
+    for (int x = 0; x < im.width(); ++x) {
+      const size_t k = static_cast<size_t>(y) * im.width() + x;
+      float sum = 0;
+      for (int c = 0; c < im.planes(); ++c)
+        sum += im.plane(c)[k] - (ambient.planes() ? ambient.plane(c)[k] : 0.0f);
+      grey.at<float>(y, x) = lin.clipped[k] ? NAN : sum / im.planes();
+    }
+  const RigSphere& s = rig.spheres[matte];
+  const Eigen::Vector3d light = acc->light(i).position_in_cam;
+  const double cone = acc->ConeFactor(i, s.center_in_cam);
+  double m = MatteLightIntensity(grey, rig.camera, s.center_in_cam, s.radius, light);
+  if (!(m > 0) || cone < kMinCone) return;
+  m /= cone;
+  if (*reference <= 0) *reference = m;
+  const double p = m / *reference;
+  acc->SetRelativePower(i, p);
+  r->matte_power_min = r->matte_power_frames ? std::min(r->matte_power_min, p) : p;
+  r->matte_power_max = r->matte_power_frames ? std::max(r->matte_power_max, p) : p;
+  ++r->matte_power_frames;
+}
+
+}  // namespace
+
+bool ChainBuildOptions::Check(std::string* why) const {
+  if (!(quality >= 1 && quality <= 100)) return *why = "--quality must be 1..100", false;
+  return fit.Check(why);
+}
+
+Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader& load,
+                         const std::vector<Frame>& ambient, const ChainBuildOptions& o,
+                         ChainBuildResult* r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string why;
+  if (!o.Check(&why)) return Status::InvalidInput(why);
+  if (!rig.table)
+    return Status::InvalidInput(
+        "the rig has no table plane, which the build's light frame and per-pixel light need; "
+        "calibrate spheres with 3+ spheres resting on the table, or a board lying on it");
+  NearLightShOptions fit = o.fit;
+  fit.model = ChooseModel(log, o);
+  // Never lit above the noise: 3 sigma of the dark frames' temporal noise when the rig has them.
+  for (double sd : rig.response.black_level_std)
+    fit.min_mean_signal = std::max(fit.min_mean_signal, 3 * sd);
+  const bool near = fit.model != BuildLightModel::kDirectional;
+  std::vector<const LightLogEntry*> used;
+  for (const LightLogEntry& e : log.frames) {
+    if (!e.accepted) continue;
+    if (near && !e.position_in_cam) {
+      ++r->frames_left_out;
+      continue;
+    }
+    used.push_back(&e);
+  }
+  if (used.empty())
+    return Status::InvalidInput("the light log has no accepted frame" +
+                                std::string(near ? " with a light position" : "") +
+                                "; track the frames first (pif track)");
+  std::vector<BuildFrameLight> lights;
+  for (const LightLogEntry* e : used) lights.push_back(FrameLight(*e));
+  Frame frame;
+  if (Status s = load(*used[0], &frame); !s.ok()) return s;
+  if (Status s = CheckImageSize(rig, frame.width, frame.height); !s.ok())
+    return Status(s.code(), used[0]->frame + ": " + s.message());
+  FrameLinearizer linearizer;
+  if (Status s = FrameLinearizer::Make(rig.response, frame.bit_depth, frame.channels, &linearizer);
+      !s.ok())
+    return s;
+  PlanarImage ambient_mean;
+  if (!ambient.empty()) {
+    if (Status s = MeanLinearFrame(ambient, linearizer, &ambient_mean); !s.ok())
+      return Status(s.code(), "ambient frames: " + s.message());
+    if (ambient_mean.width() != frame.width || ambient_mean.height() != frame.height)
+      return Status::InvalidInput("the ambient frames differ in size from the capture's frames");
+  }
+  const double reference_exposure_s =
+      used[0]->exposure_s > 0 ? used[0]->exposure_s : frame.exposure_s;
+  try {
+    NearLightShAccumulator acc(rig.camera, rig.table->plane, rig.table->cam_from_table, rig.spheres,
+                               frame.channels, lights, fit);
+    LinearFrame lin;
+    const int matte = near && o.matte_power ? MatteSphere(rig) : -1;
+    double matte_ref = 0;
+    for (size_t i = 0; i < used.size(); ++i) {
+      if (i > 0) {
+        if (Status s = load(*used[i], &frame); !s.ok()) return s;
+      }
+      if (used[i]->exposure_s > 0) frame.exposure_s = used[i]->exposure_s;
+      if ((frame.exposure_s > 0) != (reference_exposure_s > 0))
+        return Status::InvalidInput(used[i]->frame +
+                                    ": its exposure is known and the first frame's is not (or "
+                                    "the reverse); give every frame's exposure or none");
+      if (frame.width != rig.camera.width_px || frame.height != rig.camera.height_px)
+        return Status::InvalidInput(used[i]->frame + " is " + std::to_string(frame.width) + "x" +
+                                    std::to_string(frame.height) + ", the rig's camera " +
+                                    std::to_string(rig.camera.width_px) + "x" +
+                                    std::to_string(rig.camera.height_px));
+      if (Status s = linearizer.Apply(frame, reference_exposure_s, &lin); !s.ok())
+        return Status(s.code(), used[i]->frame + ": " + s.message());
+      if (matte >= 0)
+        MattePower(rig, matte, lin, ambient_mean, static_cast<int>(i), &acc, &matte_ref, r);
+      const auto ta = std::chrono::steady_clock::now();
+      acc.Add(static_cast<int>(i), lin, ambient.empty() ? nullptr : &ambient_mean);
+      r->accumulate_s += Seconds(ta);
+    }
+    r->read_s = Seconds(t0) - r->accumulate_s;
+    auto ts = std::chrono::steady_clock::now();
+    r->maps = acc.Solve(&r->mask, &r->fit);
+    r->solve_s = Seconds(ts);
+    ts = std::chrono::steady_clock::now();
+    r->model = fit.model;
+    r->frames_used = static_cast<int>(used.size());
+    r->radiometry = RadiometryLine(rig.response);
+    CodecOptions codec;
+    codec.quality = o.quality;
+    codec.threads = fit.threads;
+    codec.peak = 1.0;
+    const Eigen::MatrixXd test_basis = ShBasisMatrix(r->maps.lmax, acc.reference_dirs()) *
+                                       ShFromBasis(r->maps.basis, r->maps.lmax);
+    PifHeader header;
+    header.light_frame = PifLightFrame::kTable;
+    header.colour_space =
+        frame.channels == 1 ? PifColourSpace::kLinearGrey : PifColourSpace::kLinearRec709;
+    header.units = PifUnits::kRelative;
+    r->dataset = MakePifDataset(r->maps, header, codec, &test_basis, &r->mask, &r->codec);
+    r->encode_s = Seconds(ts);
+  } catch (const StatusError& e) {
+    return e.status();
+  }
+  nlohmann::ordered_json meta;
+  meta["source"] = "chain";
+  meta["light_model"] = BuildLightModelName(fit.model);
+  if (fit.model == BuildLightModel::kSpot)
+    meta["spot_cone_deg"] = {fit.cone_inner_deg, fit.cone_outer_deg};
+  meta["tile_px"] = fit.tile_px;
+  meta["radiometry"] = r->radiometry;
+  meta["ambient_frames"] = static_cast<int>(ambient.size());
+  meta["unit"] = near ? "linear code at the reference exposure, as if lit from "
+                        "reference_distance_m with the frames' light, per unit cosine"
+                      : "linear code at the reference exposure";
+  meta["reference_distance_m"] = r->fit.reference_distance_m;
+  meta["frames_used"] = r->frames_used;
+  meta["frames_left_out"] = r->frames_left_out;
+  meta["matte_power_frames"] = r->matte_power_frames;
+  if (r->matte_power_frames) meta["matte_power_range"] = {r->matte_power_min, r->matte_power_max};
+  meta["pixels_masked"] = r->fit.pixels_masked;
+  meta["lmax"] = fit.lmax;
+  meta["lambda"] = r->fit.lambda;
+  std::vector<double> sigmas;
+  for (const LightLogEntry* e : used)
+    if (e->dir_std_deg >= 0) sigmas.push_back(e->dir_std_deg);
+  if (!sigmas.empty()) {
+    std::sort(sigmas.begin(), sigmas.end());
+    meta["tracker_dir_std_deg_median"] = sigmas[sigmas.size() / 2];
+  }
+  r->dataset.metadata_json = meta.dump();
+  r->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return Status::Ok();
+}
+
+}  // namespace pif

@@ -1,0 +1,54 @@
+#include "capture/chain_track.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "capture/frame_radiometry.h"
+#include "capture/photo_tracking.h"
+
+namespace pif {
+
+Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig, TrackMode mode,
+                       LightLog* log, std::vector<FrameTrack>* tracks) {
+  log->frames.clear();
+  if (tracks) tracks->clear();
+  if (files.empty()) return Status::InvalidInput("no frames to track");
+  TrackerSetup setup;
+  if (Status s = RigSetup(rig, rig.camera.width_px, rig.camera.height_px, &setup); !s.ok())
+    return s;
+  std::unique_ptr<Tracker> tracker;
+  FrameLinearizer linearizer;
+  Frame frame;
+  LinearFrame lin;
+  std::vector<float> grey;
+  for (size_t i = 0; i < files.size(); ++i) {
+    if (Status s = ReadFrameFile(files[i], &frame); !s.ok()) return s;
+    frame.index = static_cast<int64_t>(i);
+    if (frame.width != rig.camera.width_px || frame.height != rig.camera.height_px)
+      return Status::InvalidInput(files[i] + " is " + std::to_string(frame.width) + "x" +
+                                  std::to_string(frame.height) + ", the rig's camera " +
+                                  std::to_string(rig.camera.width_px) + "x" +
+                                  std::to_string(rig.camera.height_px));
+    if (!tracker) {
+      if (Status s =
+              FrameLinearizer::Make(rig.response, frame.bit_depth, frame.channels, &linearizer);
+          !s.ok())
+        return s;
+      tracker = std::make_unique<Tracker>(setup, PhotoTrackerOptions(mode, frame.bit_depth));
+    }
+    if (Status s = linearizer.Apply(frame, 0, &lin); !s.ok())
+      return Status(s.code(), files[i] + ": " + s.message());
+    // A highlight clips in its brightest channel first: the maximum over channels.
+    const PlanarImage& p = lin.radiance;
+    grey.assign(p.plane(0), p.plane(0) + p.plane_size());
+    for (int c = 1; c < p.planes(); ++c)
+      for (size_t k = 0; k < grey.size(); ++k) grey[k] = std::max(grey[k], p.plane(c)[k]);
+    const FrameTrack t = tracker->Track(grey.data(), p.width(), p.height(), frame.index);
+    log->frames.push_back(
+        LightLogEntryOf(t, std::filesystem::path(files[i]).filename().string(), 0));
+    if (tracks) tracks->push_back(t);
+  }
+  return Status::Ok();
+}
+
+}  // namespace pif

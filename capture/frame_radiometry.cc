@@ -1,0 +1,120 @@
+#include "capture/frame_radiometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+namespace pif {
+
+Status FrameLinearizer::Make(const Response& response, int bit_depth, int channels,
+                             FrameLinearizer* out) {
+  if (bit_depth < 8 || bit_depth > 16)
+    return Status::InvalidInput("frames of " + std::to_string(bit_depth) + " bits: want 8 to 16");
+  if (channels != 1 && channels != 3)
+    return Status::InvalidInput("frames of " + std::to_string(channels) + " channels: want 1 or 3");
+  FrameLinearizer f;
+  f.bit_depth_ = bit_depth, f.channels_ = channels;
+  const int codes = 1 << bit_depth;
+  const double max_code = codes - 1;
+  for (int c = 0; c < channels; ++c) {
+    const double black =
+        c < static_cast<int>(response.black_level.size()) ? response.black_level[c] : 0.0;
+    // Below the black level the values go on negative along the curve's slope at black, so the
+    // noise of dark pixels averages to zero instead of a positive bias.
+    const double step = 1.0 / max_code;
+    const double slope = (response.ToLinear(black + step, c) - response.ToLinear(black, c)) / step;
+    std::vector<float> lut(codes);
+    double last = -INFINITY;
+    for (int k = 0; k < codes; ++k) {
+      const double code = k / max_code;
+      const double v = code < black ? (code - black) * slope : response.ToLinear(code, c);
+      if (!std::isfinite(v) || v < last - 1e-9)
+        return Status::InvalidInput(
+            "the rig's response curve does not increase with the code (channel " +
+            std::to_string(c) + ", code " + std::to_string(k) +
+            "): it cannot be inverted; calibrate the response again");
+      last = std::max(last, v);
+      lut[k] = static_cast<float>(v);
+    }
+    f.lut_.push_back(std::move(lut));
+    f.clip_code_.push_back(static_cast<uint16_t>(
+        std::clamp(std::ceil(response.saturation * max_code), 1.0, max_code)));
+  }
+  *out = std::move(f);
+  return Status::Ok();
+}
+
+Status FrameLinearizer::Apply(const Frame& frame, double reference_exposure_s,
+                              LinearFrame* out) const {
+  if (!frame.bayer.empty())
+    return Status::InvalidInput("a Bayer mosaic frame: demosaic it first (not supported yet)");
+  if (frame.bit_depth != bit_depth_ || frame.channels != channels_)
+    return Status::InvalidInput("frame " + std::to_string(frame.index) + " has " +
+                                std::to_string(frame.channels) + " channels of " +
+                                std::to_string(frame.bit_depth) + " bits, the others " +
+                                std::to_string(channels_) + " of " + std::to_string(bit_depth_));
+  if (frame.pixels.size() != frame.plane_size() * frame.channels)
+    return Status::InvalidInput("frame " + std::to_string(frame.index) + ": pixel buffer size");
+  const float scale = frame.exposure_s > 0 && reference_exposure_s > 0
+                          ? static_cast<float>(reference_exposure_s / frame.exposure_s)
+                          : 1.0f;
+  out->radiance = PlanarImage(frame.width, frame.height, frame.channels);
+  out->clipped.assign(frame.plane_size(), 0);
+  out->exposure_s = frame.exposure_s;
+  const int top = (1 << bit_depth_) - 1;
+  for (int c = 0; c < frame.channels; ++c) {
+    const uint16_t* in = frame.pixels.data() + c * frame.plane_size();
+    float* o = out->radiance.plane(c);
+    const std::vector<float>& lut = lut_[c];
+    for (size_t i = 0; i < frame.plane_size(); ++i) {
+      const uint16_t v = std::min<int>(in[i], top);
+      o[i] = lut[v] * scale;
+      out->clipped[i] |= v >= clip_code_[c];
+    }
+  }
+  return Status::Ok();
+}
+
+Status MeanLinearFrame(const std::vector<Frame>& frames, const FrameLinearizer& linearizer,
+                       PlanarImage* mean) {
+  if (frames.empty()) return Status::InvalidInput("no frames to average");
+  LinearFrame lin;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (Status s = linearizer.Apply(frames[i], 0, &lin); !s.ok()) return s;
+    if (i == 0)
+      *mean = PlanarImage(lin.radiance.width(), lin.radiance.height(), lin.radiance.planes());
+    if (lin.radiance.width() != mean->width() || lin.radiance.height() != mean->height())
+      return Status::InvalidInput("frame " + std::to_string(i) + " differs in size");
+    for (int c = 0; c < mean->planes(); ++c)
+      for (size_t k = 0; k < mean->plane_size(); ++k)
+        mean->plane(c)[k] += lin.radiance.plane(c)[k] / static_cast<float>(frames.size());
+  }
+  return Status::Ok();
+}
+
+Status ReadFrameFile(const std::string& path, Frame* frame) {
+  if (!std::filesystem::exists(path)) return Status::NotFound(path + ": no such file");
+  const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (m.empty()) return Status::InvalidInput(path + ": not a readable image");
+  if (m.depth() != CV_8U && m.depth() != CV_16U)
+    return Status::InvalidInput(path + ": want 8- or 16-bit integer pixels");
+  if (m.channels() != 1 && m.channels() != 3)
+    return Status::InvalidInput(path + ": want 1 or 3 channels, it has " +
+                                std::to_string(m.channels()));
+  frame->width = m.cols, frame->height = m.rows, frame->channels = m.channels();
+  frame->bit_depth = m.depth() == CV_8U ? 8 : 16;
+  frame->bayer.clear();
+  frame->pixels.resize(frame->plane_size() * frame->channels);
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x)
+      for (int c = 0; c < frame->channels; ++c) {
+        const int src = frame->channels == 3 ? 2 - c : 0;  // OpenCV stores BGR
+        const uint16_t v = m.depth() == CV_8U ? m.ptr<uint8_t>(y)[x * m.channels() + src]
+                                              : m.ptr<uint16_t>(y)[x * m.channels() + src];
+        frame->pixels[c * frame->plane_size() + static_cast<size_t>(y) * m.cols + x] = v;
+      }
+  return Status::Ok();
+}
+
+}  // namespace pif

@@ -1,0 +1,51 @@
+#pragma once
+// Frames to linear radiance, once, through the rig's radiometry: the black level removed, the
+// response inverted (linear, sRGB, gamma, a fitted table or polynomial), divided by the frame's
+// exposure relative to a reference exposure, with a mask of the pixels where a channel clipped.
+// Every later stage (tracking, the build) reads these values, so none decodes a frame twice.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "calibration/radiometry.h"
+#include "pif/image.h"
+#include "pif/io/frame_source.h"
+#include "pif/util/status.h"
+
+namespace pif {
+
+// A frame in linear units: response(code) with response(1) = 1 at the reference exposure.
+struct LinearFrame {
+  PlanarImage radiance;          // planes = the frame's channels
+  std::vector<uint8_t> clipped;  // per pixel: 1 where any channel is at/above the saturation
+  double exposure_s = 0;         // the frame's exposure (0: unknown, scale 1)
+};
+
+// Maps codes of one bit depth to linear values with a lookup table per channel.
+class FrameLinearizer {
+ public:
+  // InvalidInput when the response does not increase with the code (a curve that does not
+  // invert), or the bit depth is not in 8..16.
+  static Status Make(const Response& response, int bit_depth, int channels, FrameLinearizer* out);
+  // Converts `frame` (same bit depth and channels; a Bayer mosaic is refused) dividing by
+  // frame.exposure_s / reference_exposure_s when both are known.
+  Status Apply(const Frame& frame, double reference_exposure_s, LinearFrame* out) const;
+  int bit_depth() const { return bit_depth_; }
+
+ private:
+  int bit_depth_ = 0, channels_ = 0;
+  std::vector<std::vector<float>> lut_;  // [channel][code]
+  std::vector<uint16_t> clip_code_;      // [channel]: codes at or above are clipped
+};
+
+// The mean of dark frames (lens capped) or ambient frames (the spotlight off) as linear values
+// (through `linearizer`, black level removed): subtracted from every lit frame. InvalidInput for
+// no frames or frames of another size.
+Status MeanLinearFrame(const std::vector<Frame>& frames, const FrameLinearizer& linearizer,
+                       PlanarImage* mean);
+
+// Reads an image file (PNG/TIFF 8 or 16 bit, 1 or 3 channels) into a Frame (values as stored,
+// bit depth 8 or 16). kNotFound / kInvalidInput with one line naming the file.
+Status ReadFrameFile(const std::string& path, Frame* frame);
+
+}  // namespace pif

@@ -1,0 +1,337 @@
+#include "capture/near_light_sh.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "pif/sh.h"
+#include "pif/sh_fit.h"
+#include "pif/util/parallel_for.h"
+#include "pif/util/status.h"
+
+namespace pif {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// Index of (i, j), i <= j, in a packed upper triangle of side k.
+inline int Packed(int i, int j, int k) { return i * k - i * (i - 1) / 2 + (j - i); }
+
+// Adds w b b^T to a packed upper triangle.
+template <typename T>
+void AddOuter(const double* b, double w, int k, T* packed) {
+  for (int i = 0, at = 0; i < k; ++i) {
+    const double wb = w * b[i];
+    for (int j = i; j < k; ++j) packed[at++] += static_cast<T>(wb * b[j]);
+  }
+}
+
+// The full symmetric matrix of a packed upper triangle.
+template <typename T>
+Eigen::MatrixXd Unpack(const T* packed, int k) {
+  Eigen::MatrixXd m(k, k);
+  for (int i = 0, at = 0; i < k; ++i)
+    for (int j = i; j < k; ++j) m(i, j) = m(j, i) = packed[at++];
+  return m;
+}
+
+// The nearest surface point a pixel's ray meets: a sphere of the rig, else the table plane.
+Eigen::Vector3f SurfacePoint(const Camera& camera, const Plane& table,
+                             const std::vector<RigSphere>& spheres, double x, double y) {
+  const ViewRay r = PixelToRay(camera, {x, y});
+  double best = std::numeric_limits<double>::infinity();
+  for (const RigSphere& s : spheres) {
+    const Eigen::Vector3d oc = r.origin_in_cam - s.center_in_cam;
+    const double b = oc.dot(r.dir_in_cam), c = oc.squaredNorm() - s.radius * s.radius;
+    const double disc = b * b - c;
+    if (disc < 0) continue;
+    const double t = -b - std::sqrt(disc);
+    if (t > 0) best = std::min(best, t);
+  }
+  const double nd = table.normal_in_cam.dot(r.dir_in_cam);
+  if (std::abs(nd) > 1e-12) {
+    const double t = (-table.distance - table.normal_in_cam.dot(r.origin_in_cam)) / nd;
+    if (t > 0) best = std::min(best, t);
+  }
+  if (!std::isfinite(best)) return Eigen::Vector3f::Constant(kNaN);
+  return (r.origin_in_cam + best * r.dir_in_cam).cast<float>();
+}
+
+// The spot's cone as SpotCone::Factor has it (smoothstep between the cosines of the outer and the
+// inner angle), its cosines computed once per frame.
+class Cone {
+ public:
+  Cone(const BuildFrameLight& l, const Eigen::Vector3d& centre, const NearLightShOptions& o)
+      : axis_(l.aim_in_cam ? l.aim_in_cam->normalized()
+                           : Eigen::Vector3d(centre - l.position_in_cam).normalized()),
+        cos_inner_(std::cos(o.cone_inner_deg * M_PI / 180)),
+        cos_outer_(std::cos(o.cone_outer_deg * M_PI / 180)) {}
+  // The factor towards `from_light_unit` (unit, from the light).
+  double operator()(const Eigen::Vector3d& from_light_unit) const {
+    const double x =
+        std::clamp((from_light_unit.dot(axis_) - cos_outer_) / (cos_inner_ - cos_outer_), 0.0, 1.0);
+    return x * x * (3 - 2 * x);
+  }
+
+ private:
+  Eigen::Vector3d axis_;
+  double cos_inner_, cos_outer_;
+};
+
+}  // namespace
+
+double NearLightShAccumulator::ConeFactor(int light, const Eigen::Vector3d& point) const {
+  if (options_.model != BuildLightModel::kSpot) return 1;
+  const BuildFrameLight& l = lights_.at(light);
+  return Cone(l, centre_point_, options_)((point - l.position_in_cam).normalized());
+}
+
+const char* BuildLightModelName(BuildLightModel m) {
+  switch (m) {
+    case BuildLightModel::kDirectional:
+      return "directional";
+    case BuildLightModel::kPoint:
+      return "point";
+    case BuildLightModel::kSpot:
+      return "spot";
+  }
+  return "?";
+}
+
+bool NearLightShOptions::Check(std::string* why) const {
+  if (lmax < 0 || lmax > 15) return *why = "lmax must be 0..15 (the .pif limit)", false;
+  if (!(lambda >= 0)) return *why = "lambda must be >= 0", false;
+  if (!(cone_inner_deg >= 0 && cone_inner_deg < cone_outer_deg && cone_outer_deg <= 180))
+    return *why = "cone angles must satisfy 0 <= inner < outer <= 180 degrees", false;
+  if (tile_px < 1 || tile_px > 64) return *why = "tile_px must be 1..64", false;
+  if (!(min_cone_factor >= 0 && min_cone_factor < 1))
+    return *why = "min_cone_factor must be in [0, 1)", false;
+  if (min_samples < 0) return *why = "min_samples must be >= 0", false;
+  if (!(fallback_lambda >= 0)) return *why = "fallback_lambda must be >= 0", false;
+  if (!(min_mean_signal >= 0)) return *why = "min_mean_signal must be >= 0", false;
+  if (threads < 1) return *why = "threads must be >= 1", false;
+  return true;
+}
+
+NearLightShAccumulator::NearLightShAccumulator(const Camera& camera, const Plane& table,
+                                               const Eigen::Isometry3d& cam_from_table,
+                                               const std::vector<RigSphere>& spheres, int channels,
+                                               const std::vector<BuildFrameLight>& lights,
+                                               const NearLightShOptions& options)
+    : camera_(camera), options_(options), lights_(lights) {
+  std::string why;
+  if (!options.Check(&why)) ThrowIfError(Status::InvalidInput(why));
+  if (lights.empty()) ThrowIfError(Status::InvalidInput("no accepted frames to build from"));
+  if (channels < 1 || channels > 4) ThrowIfError(Status::InvalidInput("1..4 channels"));
+  width_ = camera.width_px, height_ = camera.height_px, channels_ = channels;
+  K_ = ShCount(options.lmax);
+  table_from_cam_ = cam_from_table.linear().transpose();
+  const Eigen::Vector3f c =
+      SurfacePoint(camera, table, {}, 0.5 * (width_ - 1), 0.5 * (height_ - 1));
+  if (!c.allFinite())
+    ThrowIfError(Status::InvalidInput("the image centre does not see the table plane"));
+  centre_point_ = c.cast<double>();
+  ref_d2_ = centre_point_.squaredNorm();
+  for (const BuildFrameLight& l : lights) {
+    const Eigen::Vector3d d = options.model == BuildLightModel::kDirectional
+                                  ? l.dir_in_cam
+                                  : l.position_in_cam - centre_point_;
+    if (!(d.norm() > 0) || !d.allFinite())
+      ThrowIfError(Status::InvalidInput("a light at the scene's centre or not finite"));
+    ref_dirs_.push_back((table_from_cam_ * d).normalized());
+  }
+  // The fitter of the reference directions gives the density weights and the conditioning λ.
+  ShFitOptions fit;
+  fit.lmax = options.lmax;
+  fit.basis = ShFitBasis::kHemisphereSh;
+  fit.lambda = options.lambda;
+  fit.allow_rank_deficient = options.lambda > 0;
+  const ShFitter fitter(ref_dirs_, fit);
+  lambda_ = fitter.summary().lambda;
+  coverage_sr_ = fitter.summary().coverage_sr;
+  weights_.assign(fitter.weights().data(), fitter.weights().data() + fitter.weights().size());
+  const Eigen::MatrixXd t = ShFromBasis(ShBasisKind::kHemisphereSh, options.lmax);
+  basis_from_sh_ = t.transpose();
+  Eigen::VectorXd band(K_);
+  for (int k = 0; k < K_; ++k) band[k] = ShBand(k) * (ShBand(k) + 1.0);
+  penalty_ = t.transpose() * band.asDiagonal() * t;
+  // Surface points per pixel and per tile.
+  const int s = options.tile_px;
+  tiles_x_ = (width_ + s - 1) / s, tiles_y_ = (height_ + s - 1) / s;
+  points_.resize(static_cast<size_t>(width_) * height_);
+  ParallelFor(height_, options.threads, [&](int y) {
+    for (int x = 0; x < width_; ++x)
+      points_[static_cast<size_t>(y) * width_ + x] = SurfacePoint(camera, table, spheres, x, y);
+  });
+  tile_points_.assign(static_cast<size_t>(tiles_x_) * tiles_y_,
+                      Eigen::Vector3d::Constant(std::nan("")));
+  for (int ty = 0; ty < tiles_y_; ++ty)
+    for (int tx = 0; tx < tiles_x_; ++tx) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int n = 0;
+      for (int y = ty * s; y < std::min(height_, ty * s + s); ++y)
+        for (int x = tx * s; x < std::min(width_, tx * s + s); ++x) {
+          const Eigen::Vector3f& p = points_[static_cast<size_t>(y) * width_ + x];
+          if (p.allFinite()) sum += p.cast<double>(), ++n;
+        }
+      if (n > 0) tile_points_[static_cast<size_t>(ty) * tiles_x_ + tx] = sum / n;
+    }
+  const int packed = K_ * (K_ + 1) / 2;
+  normal_.assign(tile_points_.size() * packed, 0.0);
+  rhs_.assign(points_.size() * K_ * channels_, 0.0f);
+  kept_.assign(points_.size(), 0);
+  signal_.assign(points_.size(), 0.0f);
+  clip_index_.assign(points_.size(), -1);
+  clip_blocks_.resize(tiles_y_);
+  report_.lambda = lambda_;
+  report_.coverage_sr = coverage_sr_;
+  report_.reference_distance_m = std::sqrt(ref_d2_);
+}
+
+void NearLightShAccumulator::Add(int light, const LinearFrame& frame, const PlanarImage* ambient) {
+  if (light < 0 || light >= static_cast<int>(lights_.size()))
+    ThrowIfError(Status::InvalidInput("light index out of range"));
+  if (frame.radiance.width() != width_ || frame.radiance.height() != height_ ||
+      frame.radiance.planes() != channels_)
+    ThrowIfError(Status::InvalidInput("a frame of another size or channel count than the rig's"));
+  if (ambient && (ambient->width() != width_ || ambient->height() != height_ ||
+                  ambient->planes() != channels_))
+    ThrowIfError(Status::InvalidInput("the ambient frame differs in size from the frames"));
+  std::vector<int64_t> kept(tiles_y_, 0), clipped(tiles_y_, 0);
+  ParallelFor(tiles_y_, options_.threads,
+              [&](int ty) { AddTileRow(ty, light, frame, ambient, &kept[ty], &clipped[ty]); });
+  for (int ty = 0; ty < tiles_y_; ++ty)
+    report_.samples_kept += kept[ty], report_.samples_clipped += clipped[ty];
+  ++report_.frames_added;
+}
+
+void NearLightShAccumulator::AddTileRow(int ty, int light, const LinearFrame& frame,
+                                        const PlanarImage* ambient, int64_t* kept,
+                                        int64_t* clipped) {
+  const BuildFrameLight& l = lights_[light];
+  const int s = options_.tile_px, packed = K_ * (K_ + 1) / 2;
+  const bool near = options_.model != BuildLightModel::kDirectional;
+  const bool spot = options_.model == BuildLightModel::kSpot;
+  const Cone cone(l, centre_point_, options_);
+  std::vector<double> y_sh(K_);
+  Eigen::VectorXd b(K_);
+  std::vector<float> bf(K_);
+  const float* planes[4] = {nullptr, nullptr, nullptr, nullptr};
+  const float* ambient_planes[4] = {nullptr, nullptr, nullptr, nullptr};
+  for (int c = 0; c < channels_; ++c) {
+    planes[c] = frame.radiance.plane(c);
+    if (ambient) ambient_planes[c] = ambient->plane(c);
+  }
+  for (int tx = 0; tx < tiles_x_; ++tx) {
+    const size_t tile = static_cast<size_t>(ty) * tiles_x_ + tx;
+    const Eigen::Vector3d& pt = tile_points_[tile];
+    if (!pt.allFinite()) continue;
+    const Eigen::Vector3d to_light = near ? Eigen::Vector3d(l.position_in_cam - pt) : l.dir_in_cam;
+    const Eigen::Vector3d dir = (table_from_cam_ * to_light).normalized();
+    double w = weights_[light];
+    if (spot) w *= cone(-to_light.normalized());
+    if (!(w > 0) || (spot && w < options_.min_cone_factor * weights_[light])) continue;
+    EvalSh(options_.lmax, dir, y_sh.data());
+    b = basis_from_sh_ * Eigen::Map<const Eigen::VectorXd>(y_sh.data(), K_);
+    AddOuter(b.data(), w, K_, &normal_[tile * packed]);
+    for (int k = 0; k < K_; ++k) bf[k] = static_cast<float>(b[k]);
+    for (int y = ty * s; y < std::min(height_, ty * s + s); ++y)
+      for (int x = tx * s; x < std::min(width_, tx * s + s); ++x) {
+        const size_t p = static_cast<size_t>(y) * width_ + x;
+        const Eigen::Vector3f& pp = points_[p];
+        if (!pp.allFinite()) continue;  // no surface: never fitted
+        double factor = 1;  // irradiance over the light's, times ref_d2 (directional: 1)
+        if (near) {
+          const Eigen::Vector3d v = l.position_in_cam - pp.cast<double>();
+          const double d2 = v.squaredNorm();
+          factor = l.relative_power * ref_d2_ / d2;
+          if (spot) factor *= cone(-v / std::sqrt(d2));
+        }
+        bool bad = frame.clipped[p] || !(factor > 1e-6);
+        float v[4] = {0, 0, 0, 0};
+        for (int c = 0; c < channels_ && !bad; ++c) {
+          v[c] = planes[c][p] - (ambient ? ambient_planes[c][p] : 0.0f);
+          bad = !std::isfinite(v[c]);
+        }
+        if (!bad) {
+          float* r = &rhs_[p * K_ * channels_];
+          const float scale = static_cast<float>(w / factor);
+          for (int c = 0; c < channels_; ++c) {
+            const float wy = scale * v[c];
+            float* rc = r + c * K_;
+            for (int k = 0; k < K_; ++k) rc[k] += wy * bf[k];
+          }
+          ++kept_[p], ++*kept;
+          signal_[p] += (v[0] + v[1] + v[2] + v[3]) / channels_;
+          continue;
+        }
+        // Left out: keep the outer product, to subtract from the tile's normal matrix.
+        if (clip_index_[p] < 0) {
+          clip_index_[p] = static_cast<int32_t>(clip_blocks_[ty].size());
+          clip_blocks_[ty].resize(clip_blocks_[ty].size() + packed, 0.0f);
+        }
+        AddOuter(b.data(), w, K_, &clip_blocks_[ty][clip_index_[p]]);
+        ++*clipped;
+      }
+  }
+}
+
+ShMaps NearLightShAccumulator::Solve(std::vector<uint8_t>* mask, NearLightShReport* report) const {
+  ShMaps maps(width_, height_, channels_, options_.lmax);
+  maps.basis = ShBasisKind::kHemisphereSh;
+  mask->assign(points_.size(), 0);
+  const int s = options_.tile_px;
+  const int min_samples =
+      options_.min_samples > 0 ? options_.min_samples : ShCount(std::min(2, options_.lmax));
+  std::vector<int64_t> masked(tiles_y_, 0), own(tiles_y_, 0), dark(tiles_y_, 0),
+      fallback(tiles_y_, 0);
+  ParallelFor(tiles_y_, options_.threads, [&](int ty) {
+    Eigen::MatrixXd rhs(K_, channels_);
+    for (int tx = 0; tx < tiles_x_; ++tx) {
+      const size_t tile = static_cast<size_t>(ty) * tiles_x_ + tx;
+      const Eigen::MatrixXd n =
+          Unpack(&normal_[tile * (K_ * (K_ + 1) / 2)], K_) + lambda_ * penalty_;
+      const Eigen::LDLT<Eigen::MatrixXd> shared(n);
+      for (int y = ty * s; y < std::min(height_, ty * s + s); ++y)
+        for (int x = tx * s; x < std::min(width_, tx * s + s); ++x) {
+          const size_t p = static_cast<size_t>(y) * width_ + x;
+          if (kept_[p] < min_samples || !(signal_[p] >= options_.min_mean_signal * kept_[p])) {
+            ++masked[ty];
+            dark[ty] += kept_[p] >= min_samples;
+            continue;
+          }
+          for (int c = 0; c < channels_; ++c)
+            for (int k = 0; k < K_; ++k) rhs(k, c) = rhs_[(p * channels_ + c) * K_ + k];
+          Eigen::MatrixXd u;
+          if (clip_index_[p] < 0 && kept_[p] >= K_) {
+            u = shared.solve(rhs);
+          } else {
+            ++own[ty];
+            Eigen::MatrixXd own_n = n;
+            if (clip_index_[p] >= 0) own_n -= Unpack(&clip_blocks_[ty][clip_index_[p]], K_);
+            if (kept_[p] < K_) own_n += options_.fallback_lambda * penalty_, ++fallback[ty];
+            u = Eigen::LDLT<Eigen::MatrixXd>(own_n).solve(rhs);
+          }
+          if (!u.allFinite()) {
+            ++masked[ty];
+            continue;
+          }
+          (*mask)[p] = 1;
+          for (int c = 0; c < channels_; ++c)
+            for (int k = 0; k < K_; ++k) maps.map(c, k)[p] = static_cast<float>(u(k, c));
+        }
+    }
+  });
+  *report = report_;
+  for (int ty = 0; ty < tiles_y_; ++ty)
+    report->pixels_masked += masked[ty], report->pixels_with_clipped += own[ty],
+        report->pixels_dark += dark[ty], report->pixels_fallback += fallback[ty];
+  double bytes = normal_.size() * sizeof(double) + rhs_.size() * sizeof(float) +
+                 points_.size() * (sizeof(Eigen::Vector3f) + 2 * sizeof(int32_t));
+  for (const auto& b : clip_blocks_) bytes += b.size() * sizeof(float);
+  report->bytes = bytes;
+  return maps;
+}
+
+}  // namespace pif
