@@ -129,7 +129,15 @@ RelitScore TruthRigRow(const SyntheticCapture& capture, const PipelineOptions& o
     std::snprintf(name, sizeof name, "frames/frame_%04d.png", i);
     files.push_back(SessionPath(o, name));
   }
-  ThrowIfError(TrackFrameFiles(files, rig, TrackMode::kSequence, log));
+  PlanarImage ambient_mean;
+  std::vector<std::string> ambient_files;
+  for (int i = 0; i < 4; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "capture/calibration/ambient_%04d.png", i);
+    ambient_files.push_back(SessionPath(o, name));
+  }
+  ThrowIfError(MeanLinearFrameOfFiles(ambient_files, rig.response, &ambient_mean));
+  ThrowIfError(TrackFrameFiles(files, rig, TrackMode::kSequence, log, nullptr, &ambient_mean));
   const FrameLoader load = [&](const LightLogEntry& e, Frame* frame) {
     return ReadFrameFile(SessionPath(o, "frames/" + e.frame), frame);
   };
@@ -276,6 +284,7 @@ class BenchPipelineCommand : public Command {
                              {"solve", s.build.solve_s},
                              {"encode", s.build.encode_s}};
     (*j)["build_accumulator_mb"] = s.build.fit.bytes / 1e6;
+    (*j)["frames_left_out_power"] = s.build.left_out.size();
     (*j)["pixels_masked"] = s.build.fit.pixels_masked;
     (*j)["pixels_dark"] = s.build.fit.pixels_dark;
     (*j)["pixels_fallback"] = s.build.fit.pixels_fallback;

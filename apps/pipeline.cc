@@ -89,7 +89,15 @@ std::pair<std::string, std::string> SphereRadiiAndKinds(const Scene& scene) {
 Status TrackStage(const PipelineOptions& o, PipelineSession* s, std::string* out) {
   if (Status st = ReadRig(SessionPath(o, "rig.json"), &s->rig); !st.ok()) return st;
   const std::vector<std::string> files = RenderedFiles(o, "frames/frame_%04d.png", o.frames);
-  if (Status st = TrackFrameFiles(files, s->rig, TrackMode::kSequence, &s->lights, &s->tracks);
+  PlanarImage ambient;
+  if (o.ambient)
+    if (Status st = MeanLinearFrameOfFiles(
+            RenderedFiles(o, "capture/calibration/ambient_%04d.png", kCalibrationFrames),
+            s->rig.response, &ambient);
+        !st.ok())
+      return st;
+  if (Status st = TrackFrameFiles(files, s->rig, TrackMode::kSequence, &s->lights, &s->tracks,
+                                  o.ambient ? &ambient : nullptr);
       !st.ok())
     return st;
   nlohmann::ordered_json report;
@@ -133,7 +141,8 @@ Status BuildStage(const PipelineOptions& o, PipelineSession* s, std::string* out
   if (Status st = WritePifFile(SessionPath(o, "scene.pif"), b.dataset); !st.ok()) return st;
   std::ostringstream line;
   line << "wrote scene.pif: " << b.frames_used << " frames, light model "
-       << BuildLightModelName(b.model) << ", lmax " << b.maps.lmax << ", " << b.fit.pixels_masked
+       << BuildLightModelName(b.model) << ", lmax " << b.maps.lmax << ", " << b.left_out.size()
+       << " left out (the matte sphere refutes their light position), " << b.fit.pixels_masked
        << " pixels masked (too few samples or never lit), "
        << fs::file_size(SessionPath(o, "scene.pif")) << " bytes, " << b.seconds << " s\n  "
        << b.radiometry << (o.ambient ? "; ambient frames subtracted" : "") << "\n";

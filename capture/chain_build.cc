@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <sstream>
@@ -54,38 +55,31 @@ int MatteSphere(const Rig& rig) {
   return -1;
 }
 
-// Sets light i's relative power from the matte sphere in its frame (clipped pixels left out).
-void MattePower(const Rig& rig, int matte, const LinearFrame& lin, const PlanarImage& ambient,
-                int i, NearLightShAccumulator* acc, double* reference, ChainBuildResult* r) {
+// The matte sphere's reading of each light's power (matte_intensity over the cone factor towards
+// the sphere; 0 where not measured), and their median.
+std::vector<double> MattePowers(const Rig& rig, const NearLightShAccumulator& acc,
+                                const std::vector<const LightLogEntry*>& used, double* median) {
   constexpr double kMinCone = 0.05;  // a sphere at the cone's edge reads too little to trust
-  const PlanarImage& im = lin.radiance;
-  cv::Mat grey(im.height(), im.width(), CV_32F);
-  for (int y = 0; y < im.height(); ++y)
-    for (int x = 0; x < im.width(); ++x) {
-      const size_t k = static_cast<size_t>(y) * im.width() + x;
-      float sum = 0;
-      for (int c = 0; c < im.planes(); ++c)
-        sum += im.plane(c)[k] - (ambient.planes() ? ambient.plane(c)[k] : 0.0f);
-      grey.at<float>(y, x) = lin.clipped[k] ? NAN : sum / im.planes();
-    }
-  const RigSphere& s = rig.spheres[matte];
-  const Eigen::Vector3d light = acc->light(i).position_in_cam;
-  const double cone = acc->ConeFactor(i, s.center_in_cam);
-  double m = MatteLightIntensity(grey, rig.camera, s.center_in_cam, s.radius, light);
-  if (!(m > 0) || cone < kMinCone) return;
-  m /= cone;
-  if (*reference <= 0) *reference = m;
-  const double p = m / *reference;
-  acc->SetRelativePower(i, p);
-  r->matte_power_min = r->matte_power_frames ? std::min(r->matte_power_min, p) : p;
-  r->matte_power_max = r->matte_power_frames ? std::max(r->matte_power_max, p) : p;
-  ++r->matte_power_frames;
+  std::vector<double> power(used.size(), 0.0), valid;
+  const int matte = MatteSphere(rig);
+  for (size_t i = 0; i < used.size() && matte >= 0; ++i) {
+    const double cone = acc.ConeFactor(static_cast<int>(i), rig.spheres[matte].center_in_cam);
+    if (used[i]->matte_intensity > 0 && cone >= kMinCone)
+      valid.push_back(power[i] = used[i]->matte_intensity / cone);
+  }
+  *median = 0;
+  if (!valid.empty()) {
+    std::nth_element(valid.begin(), valid.begin() + valid.size() / 2, valid.end());
+    *median = valid[valid.size() / 2];
+  }
+  return power;
 }
 
 }  // namespace
 
 bool ChainBuildOptions::Check(std::string* why) const {
   if (!(quality >= 1 && quality <= 100)) return *why = "--quality must be 1..100", false;
+  if (!(max_power_disagreement > 0)) return *why = "max_power_disagreement must be > 0", false;
   return fit.Check(why);
 }
 
@@ -141,12 +135,45 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
     NearLightShAccumulator acc(rig.camera, rig.table->plane, rig.table->cam_from_table, rig.spheres,
                                frame.channels, lights, fit);
     LinearFrame lin;
-    const int matte = near && o.matte_power ? MatteSphere(rig) : -1;
-    double matte_ref = 0;
-    for (size_t i = 0; i < used.size(); ++i) {
-      if (i > 0) {
-        if (Status s = load(*used[i], &frame); !s.ok()) return s;
+    std::vector<bool> skip(used.size(), false);
+    if (near) {
+      double median = 0;
+      const std::vector<double> power = MattePowers(rig, acc, used, &median);
+      for (size_t i = 0; i < used.size() && median > 0; ++i) {
+        if (!(power[i] > 0)) continue;
+        const double p = power[i] / median;
+        if (std::abs(std::log(p)) > std::log(1 + o.max_power_disagreement)) {
+          skip[i] = true;
+          r->left_out.push_back(used[i]->frame + " (its light position reads " +
+                                std::to_string(static_cast<int>(std::lround(100 * (p - 1)))) +
+                                "% off in power on the matte sphere)");
+          continue;
+        }
+        if (o.matte_power) acc.SetRelativePower(static_cast<int>(i), p);
+        r->matte_power_min = r->matte_power_frames ? std::min(r->matte_power_min, p) : p;
+        r->matte_power_max = r->matte_power_frames ? std::max(r->matte_power_max, p) : p;
+        ++r->matte_power_frames;
       }
+    }
+    std::vector<size_t> order;
+    for (size_t i = 0; i < used.size(); ++i)
+      if (!skip[i]) order.push_back(i);
+    if (order.empty())
+      return Status::InvalidInput("every frame's light position was refuted by the matte sphere");
+    if (order[0] != 0)
+      if (Status s = load(*used[order[0]], &frame); !s.ok()) return s;
+    // The next frame is read (decoded) on its own thread while this one is accumulated.
+    Frame next;
+    std::future<Status> pending;
+    for (size_t k = 0; k < order.size(); ++k) {
+      const size_t i = order[k];
+      if (k > 0) {
+        if (Status s = pending.get(); !s.ok()) return s;
+        std::swap(frame, next);
+      }
+      if (k + 1 < order.size())
+        pending =
+            std::async(std::launch::async, [&, j = order[k + 1]] { return load(*used[j], &next); });
       if (used[i]->exposure_s > 0) frame.exposure_s = used[i]->exposure_s;
       if ((frame.exposure_s > 0) != (reference_exposure_s > 0))
         return Status::InvalidInput(used[i]->frame +
@@ -159,19 +186,17 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
                                     std::to_string(rig.camera.height_px));
       if (Status s = linearizer.Apply(frame, reference_exposure_s, &lin); !s.ok())
         return Status(s.code(), used[i]->frame + ": " + s.message());
-      if (matte >= 0)
-        MattePower(rig, matte, lin, ambient_mean, static_cast<int>(i), &acc, &matte_ref, r);
       const auto ta = std::chrono::steady_clock::now();
       acc.Add(static_cast<int>(i), lin, ambient.empty() ? nullptr : &ambient_mean);
       r->accumulate_s += Seconds(ta);
     }
-    r->read_s = Seconds(t0) - r->accumulate_s;
+    r->read_s = Seconds(t0) - r->accumulate_s;  // what reading added to the accumulation
     auto ts = std::chrono::steady_clock::now();
     r->maps = acc.Solve(&r->mask, &r->fit);
     r->solve_s = Seconds(ts);
     ts = std::chrono::steady_clock::now();
     r->model = fit.model;
-    r->frames_used = static_cast<int>(used.size());
+    r->frames_used = static_cast<int>(used.size() - r->left_out.size());
     r->radiometry = RadiometryLine(rig.response);
     CodecOptions codec;
     codec.quality = o.quality;
@@ -203,6 +228,7 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
   meta["reference_distance_m"] = r->fit.reference_distance_m;
   meta["frames_used"] = r->frames_used;
   meta["frames_left_out"] = r->frames_left_out;
+  meta["frames_power_outliers"] = static_cast<int>(r->left_out.size());
   meta["matte_power_frames"] = r->matte_power_frames;
   if (r->matte_power_frames) meta["matte_power_range"] = {r->matte_power_min, r->matte_power_max};
   meta["pixels_masked"] = r->fit.pixels_masked;

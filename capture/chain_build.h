@@ -29,6 +29,10 @@ struct ChainBuildOptions {
   // sphere (MatteLightIntensity with the tracked position, over the cone factor towards it). As the
   // sphere stands in the scene, it also takes up most of a frame's error in the light's distance.
   bool matte_power = true;
+  // Near models: a frame whose matte reading of the power is off the median by more than this
+  // fraction (either way) has a wrong light position (the tracker's range along its ray): it is
+  // left out with its reason.
+  double max_power_disagreement = 0.15;
   double quality = 70;  // codec quality 1..100
   // False with the violated rule in *why.
   bool Check(std::string* why) const;
@@ -46,8 +50,9 @@ struct ChainBuildResult {
   NearLightShReport fit;
   BuildLightModel model = BuildLightModel::kDirectional;
   int frames_used = 0;
-  int frames_left_out = 0;                          // accepted, but no position for a near model
-  int matte_power_frames = 0;                       // frames whose power came from the matte sphere
+  int frames_left_out = 0;            // accepted, but no position for a near model
+  std::vector<std::string> left_out;  // frames left out: a position the matte sphere refutes
+  int matte_power_frames = 0;         // frames whose power came from the matte sphere
   double matte_power_min = 0, matte_power_max = 0;  // their range, relative to the first
   std::string radiometry;  // e.g. "linear, black level 0.0156 (rig response)"
   double seconds = 0;      // the whole build

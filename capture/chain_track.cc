@@ -9,7 +9,10 @@
 namespace pif {
 
 Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig, TrackMode mode,
-                       LightLog* log, std::vector<FrameTrack>* tracks) {
+                       LightLog* log, std::vector<FrameTrack>* tracks, const PlanarImage* ambient) {
+  int matte = -1;
+  for (size_t i = 0; i < rig.spheres.size(); ++i)
+    if (rig.spheres[i].kind == RigSphereKind::kMatteWhite) matte = static_cast<int>(i);
   log->frames.clear();
   if (tracks) tracks->clear();
   if (files.empty()) return Status::InvalidInput("no frames to track");
@@ -44,8 +47,14 @@ Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig, Tr
     for (int c = 1; c < p.planes(); ++c)
       for (size_t k = 0; k < grey.size(); ++k) grey[k] = std::max(grey[k], p.plane(c)[k]);
     const FrameTrack t = tracker->Track(grey.data(), p.width(), p.height(), frame.index);
-    log->frames.push_back(
-        LightLogEntryOf(t, std::filesystem::path(files[i]).filename().string(), 0));
+    LightLogEntry e = LightLogEntryOf(t, std::filesystem::path(files[i]).filename().string(), 0);
+    if (matte >= 0 && e.position_in_cam) {
+      const bool fits = ambient && ambient->width() == p.width() && ambient->height() == p.height();
+      e.matte_intensity = MatteIntensityOf(lin, fits ? ambient : nullptr, rig.camera,
+                                           rig.spheres[matte].center_in_cam,
+                                           rig.spheres[matte].radius, *e.position_in_cam);
+    }
+    log->frames.push_back(std::move(e));
     if (tracks) tracks->push_back(t);
   }
   return Status::Ok();

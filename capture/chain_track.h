@@ -7,6 +7,7 @@
 
 #include "calibration/rig.h"
 #include "capture/light_log.h"
+#include "pif/image.h"
 #include "pif/util/status.h"
 #include "tracker/tracker.h"
 
@@ -14,8 +15,11 @@ namespace pif {
 
 // Tracks image files (16-bit linear sensor frames or 8-bit photographs) in order. A file that is
 // unreadable or of another size than the rig's camera stops with one line naming it. `tracks`
-// (may be null) receives the tracker's full outcome per frame.
+// (may be null) receives the tracker's full outcome per frame. With a matte white sphere in the
+// rig, each frame with a light position gets its matte_intensity (`ambient`, the mean of frames
+// with the spotlight off as MeanLinearFrame gives it, subtracted first; may be null).
 Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig, TrackMode mode,
-                       LightLog* log, std::vector<FrameTrack>* tracks = nullptr);
+                       LightLog* log, std::vector<FrameTrack>* tracks = nullptr,
+                       const PlanarImage* ambient = nullptr);
 
 }  // namespace pif

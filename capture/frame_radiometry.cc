@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 namespace pif {
@@ -93,6 +94,35 @@ Status MeanLinearFrame(const std::vector<Frame>& frames, const FrameLinearizer& 
   return Status::Ok();
 }
 
+double MatteIntensityOf(const LinearFrame& frame, const PlanarImage* ambient, const Camera& camera,
+                        const Eigen::Vector3d& center_in_cam, double radius,
+                        const Eigen::Vector3d& light_in_cam) {
+  const PlanarImage& im = frame.radiance;
+  cv::Mat grey(im.height(), im.width(), CV_32F);
+  for (int y = 0; y < im.height(); ++y)
+    for (int x = 0; x < im.width(); ++x) {
+      const size_t k = static_cast<size_t>(y) * im.width() + x;
+      float sum = 0;
+      for (int c = 0; c < im.planes(); ++c)
+        sum += im.plane(c)[k] - (ambient ? ambient->plane(c)[k] : 0.0f);
+      grey.at<float>(y, x) = frame.clipped[k] ? NAN : sum / im.planes();
+    }
+  return MatteLightIntensity(grey, camera, center_in_cam, radius, light_in_cam);
+}
+
+Status MeanLinearFrameOfFiles(const std::vector<std::string>& files, const Response& response,
+                              PlanarImage* mean) {
+  std::vector<Frame> frames(files.size());
+  for (size_t i = 0; i < files.size(); ++i)
+    if (Status s = ReadFrameFile(files[i], &frames[i]); !s.ok()) return s;
+  if (frames.empty()) return Status::InvalidInput("no frames to average");
+  FrameLinearizer lin;
+  if (Status s = FrameLinearizer::Make(response, frames[0].bit_depth, frames[0].channels, &lin);
+      !s.ok())
+    return s;
+  return MeanLinearFrame(frames, lin, mean);
+}
+
 Status ReadFrameFile(const std::string& path, Frame* frame) {
   if (!std::filesystem::exists(path)) return Status::NotFound(path + ": no such file");
   const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
@@ -106,14 +136,14 @@ Status ReadFrameFile(const std::string& path, Frame* frame) {
   frame->bit_depth = m.depth() == CV_8U ? 8 : 16;
   frame->bayer.clear();
   frame->pixels.resize(frame->plane_size() * frame->channels);
-  for (int y = 0; y < m.rows; ++y)
-    for (int x = 0; x < m.cols; ++x)
-      for (int c = 0; c < frame->channels; ++c) {
-        const int src = frame->channels == 3 ? 2 - c : 0;  // OpenCV stores BGR
-        const uint16_t v = m.depth() == CV_8U ? m.ptr<uint8_t>(y)[x * m.channels() + src]
-                                              : m.ptr<uint16_t>(y)[x * m.channels() + src];
-        frame->pixels[c * frame->plane_size() + static_cast<size_t>(y) * m.cols + x] = v;
-      }
+  std::vector<cv::Mat> planes;
+  cv::split(m, planes);
+  for (int c = 0; c < frame->channels; ++c) {
+    // OpenCV stores BGR; the frame's planes are R, G, B.
+    const cv::Mat& src = planes[frame->channels == 3 ? 2 - c : 0];
+    cv::Mat dst(m.rows, m.cols, CV_16UC1, frame->pixels.data() + c * frame->plane_size());
+    src.convertTo(dst, CV_16U);  // 8-bit values are kept as they are (bit depth 8)
+  }
   return Status::Ok();
 }
 

@@ -44,6 +44,17 @@ class FrameLinearizer {
 Status MeanLinearFrame(const std::vector<Frame>& frames, const FrameLinearizer& linearizer,
                        PlanarImage* mean);
 
+// MatteLightIntensity (calibration/radiometry.h) of a linear frame: the channels' mean minus
+// `ambient` (may be null), clipped pixels left out, on a sphere of `center_in_cam` and `radius`
+// lit from `light_in_cam`. 0 when too few pixels face the light.
+double MatteIntensityOf(const LinearFrame& frame, const PlanarImage* ambient, const Camera& camera,
+                        const Eigen::Vector3d& center_in_cam, double radius,
+                        const Eigen::Vector3d& light_in_cam);
+
+// The mean linear frame of image files (ambient or dark frames) through `response`.
+Status MeanLinearFrameOfFiles(const std::vector<std::string>& files, const Response& response,
+                              PlanarImage* mean);
+
 // Reads an image file (PNG/TIFF 8 or 16 bit, 1 or 3 channels) into a Frame (values as stored,
 // bit depth 8 or 16). kNotFound / kInvalidInput with one line naming the file.
 Status ReadFrameFile(const std::string& path, Frame* frame);

@@ -87,10 +87,11 @@ Status ParseLightLog(std::string_view text, const std::string& source, LightLog*
     }
     if (!ReadNumber(f, "dir_std_deg", -1, &e.dir_std_deg) ||
         !ReadNumber(f, "position_std_mm", -1, &e.position_std_mm) ||
-        !ReadNumber(f, "exposure_s", 0, &e.exposure_s) || e.exposure_s < 0)
+        !ReadNumber(f, "exposure_s", 0, &e.exposure_s) || e.exposure_s < 0 ||
+        !ReadNumber(f, "matte_intensity", 0, &e.matte_intensity) || e.matte_intensity < 0)
       return Status::InvalidInput(at + " (" + e.frame +
-                                  "): bad dir_std_deg, position_std_mm or "
-                                  "exposure_s");
+                                  "): bad dir_std_deg, position_std_mm, "
+                                  "exposure_s or matte_intensity");
     log->frames.push_back(std::move(e));
   }
   return Status::Ok();

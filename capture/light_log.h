@@ -24,8 +24,11 @@ struct LightLogEntry {
   Eigen::Vector3d dir_in_cam = Eigen::Vector3d::UnitZ();  // unit, from the spheres to the light
   std::optional<Eigen::Vector3d> position_in_cam;         // metres (a near light's position)
   double dir_std_deg = -1;                                // direction σ; -1 unknown
-  double position_std_mm = -1;                // position σ, sqrt(trace(cov)); -1 unknown
-  double exposure_s = 0;                      // exposure time; 0 unknown (taken as the others')
+  double position_std_mm = -1;  // position σ, sqrt(trace(cov)); -1 unknown
+  double exposure_s = 0;        // exposure time; 0 unknown (taken as the others')
+  // MatteIntensityOf the rig's matte white sphere with this position (0: none measured). Its ratio
+  // between frames is the ratio of the light's power, when the position is right.
+  double matte_intensity = 0;
   std::optional<Eigen::Vector3d> aim_in_cam;  // a spot's axis when known (unit); none: the build
                                               // takes it towards the image centre's table point
 };
