@@ -3,7 +3,7 @@
 // lights from the tracker), its dataset relit at held-out lights and compared with the renderer's
 // true plenoptic function; with oracle rows that locate a loss: the same build from true
 // directional renders (what the model can do), and from the captured frames with the true lights
-// and rig (what tracking and calibration cost).
+// and rig (what tracking and calibration cost); and the path before the chain (rti_build).
 #include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
@@ -21,6 +21,8 @@
 #include "apps/synth_camera.h"
 #include "capture/chain_track.h"
 #include "capture/frame_radiometry.h"
+#include "pif/io/rti_build.h"
+#include "pif/io/rti_capture.h"
 #include "synth/scene_json.h"
 
 namespace pif {
@@ -153,6 +155,26 @@ RelitScore TruthRigRow(const SyntheticCapture& capture, const PipelineOptions& o
   return ScoreRelit(out.maps, out.mask, Eigen::Matrix3d::Identity(), held, truth);
 }
 
+// The path before the chain: the session's frames and lights.lp through `pif build --images --lp
+// --fit-space linear` (one direction per photograph, the frames taken as sRGB).
+RelitScore RtiBuildRow(const SyntheticCapture& capture, const PipelineOptions& o,
+                       const HeldOutLights& held, const TruthRenders& truth) {
+  RtiLoadOptions load;
+  load.images_dir = SessionPath(o, "frames");
+  load.lp_path = SessionPath(o, "lights.lp");
+  load.fit_space = ColorEncoding::kLinear;
+  load.quiet = true;
+  RtiCapture rti;
+  ThrowIfError(LoadRtiCapture(load, &rti));
+  RtiBuildOptions build;
+  build.quality = o.build.quality;
+  build.threads = o.build.fit.threads;
+  const RtiBuildResult r = BuildRtiDataset(rti, build, "");
+  // Its light frame is the .lp's: x right, y up, z towards the camera.
+  const Eigen::Matrix3d lp_from_cam = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  return ScoreRelit(r.maps, {}, lp_from_cam * capture.scene().cam_from_table.linear(), held, truth);
+}
+
 void PutScore(Json* j, const std::string& prefix, const RelitScore& s) {
   (*j)[prefix + "_psnr_db"] = s.psnr_db;
   (*j)[prefix + "_psnr_min_db"] = s.psnr_min_db;
@@ -276,6 +298,10 @@ class BenchPipelineCommand : public Command {
     (*j)["truth_rig_tracker_p95_deg"] = tr["tracker_p95_deg"];
     (*j)["truth_rig_position_err_rel"] = tr["position_err_rel"];
     stages["truth_rig"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    t0 = std::chrono::steady_clock::now();
+    PutScore(j, "rti_build", RtiBuildRow(capture, o, s.held_out, truth));
+    stages["rti_build"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     PutEstimates(capture, centre, s, j);
     (*j)["build_s"] = s.build.seconds;

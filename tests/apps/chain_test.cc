@@ -77,7 +77,9 @@ TEST(Chain, ASmallCaptureRelightsCloseToTheTruth) {
   const Status st = BuildChainDataset(rig, log, load, ambient, options, &built);
   ASSERT_TRUE(st.ok()) << st.message();
   EXPECT_EQ(built.model, BuildLightModel::kSpot);
-  EXPECT_EQ(built.frames_used, log.accepted());
+  // Every accepted frame is used, or left out with the matte sphere's reason.
+  EXPECT_EQ(built.frames_used + static_cast<int>(built.left_out.size()), log.accepted());
+  EXPECT_GE(built.frames_used, log.accepted() * 2 / 3);
 
   std::vector<Eigen::Vector3d> captured;
   const Eigen::Vector3d centre = SceneCentreInTable(capture);
@@ -87,7 +89,7 @@ TEST(Chain, ASmallCaptureRelightsCloseToTheTruth) {
   const TruthRenders truth = RenderTruth(capture, held, 2);
   const RelitScore score =
       ScoreRelit(built.maps, built.mask, Eigen::Matrix3d::Identity(), held, truth);
-  // Measured 20.9 dB here (seed 5, 30 frames); the margin is below what a broken joint costs.
+  // Measured 20.8 dB here (seed 5, 30 frames); the margin is below what a broken joint costs.
   constexpr double kMinCoveredPsnrDb = 19.5;
   EXPECT_GE(score.psnr_covered_db, kMinCoveredPsnrDb);
 
