@@ -111,12 +111,7 @@ RelitScore TruthLightsRow(const SyntheticCapture& capture, const PipelineOptions
     return ReadFrameFile(SessionPath(o, "frames/" + e.frame), frame);
   };
   std::vector<Frame> ambient;
-  for (int i = 0; i < 4 && o.ambient; ++i) {
-    char name[64];
-    std::snprintf(name, sizeof name, "capture/calibration/ambient_%04d.png", i);
-    ambient.emplace_back();
-    ThrowIfError(ReadFrameFile(SessionPath(o, name), &ambient.back()));
-  }
+  if (o.ambient) ThrowIfError(SessionAmbientFrames(o, &ambient));
   ThrowIfError(BuildChainDataset(TruthRigOf(capture), log, load, ambient, build, out));
   return ScoreRelit(out->maps, out->mask, Eigen::Matrix3d::Identity(), held, truth);
 }
@@ -132,24 +127,13 @@ RelitScore TruthRigRow(const SyntheticCapture& capture, const PipelineOptions& o
     files.push_back(SessionPath(o, name));
   }
   PlanarImage ambient_mean;
-  std::vector<std::string> ambient_files;
-  for (int i = 0; i < 4; ++i) {
-    char name[64];
-    std::snprintf(name, sizeof name, "capture/calibration/ambient_%04d.png", i);
-    ambient_files.push_back(SessionPath(o, name));
-  }
-  ThrowIfError(MeanLinearFrameOfFiles(ambient_files, rig.response, &ambient_mean));
+  ThrowIfError(MeanLinearFrameOfFiles(SessionAmbientFiles(o), rig.response, &ambient_mean));
   ThrowIfError(TrackFrameFiles(files, rig, TrackMode::kSequence, log, nullptr, &ambient_mean));
   const FrameLoader load = [&](const LightLogEntry& e, Frame* frame) {
     return ReadFrameFile(SessionPath(o, "frames/" + e.frame), frame);
   };
   std::vector<Frame> ambient;
-  for (int i = 0; i < 4 && o.ambient; ++i) {
-    char name[64];
-    std::snprintf(name, sizeof name, "capture/calibration/ambient_%04d.png", i);
-    ambient.emplace_back();
-    ThrowIfError(ReadFrameFile(SessionPath(o, name), &ambient.back()));
-  }
+  if (o.ambient) ThrowIfError(SessionAmbientFrames(o, &ambient));
   ChainBuildResult out;
   ThrowIfError(BuildChainDataset(rig, *log, load, ambient, o.build, &out));
   return ScoreRelit(out.maps, out.mask, Eigen::Matrix3d::Identity(), held, truth);

@@ -13,6 +13,7 @@
 #include "pif/io/atomic_file.h"
 #include "pif/io/lp_file.h"
 #include "pif/io/pif_file.h"
+#include "synth/output.h"
 #include "synth/scene.h"
 #include "synth/scene_json.h"
 #include "tracker/track_report.h"
@@ -21,8 +22,6 @@ namespace pif {
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr int kCalibrationFrames = 4;  // dark_NNNN and ambient_NNNN frames `pif render` writes
 
 bool HasCommand(const std::string& name) {
   for (const CommandInfo& info : CommandTable())
@@ -91,9 +90,7 @@ Status TrackStage(const PipelineOptions& o, PipelineSession* s, std::string* out
   const std::vector<std::string> files = RenderedFiles(o, "frames/frame_%04d.png", o.frames);
   PlanarImage ambient;
   if (o.ambient)
-    if (Status st = MeanLinearFrameOfFiles(
-            RenderedFiles(o, "capture/calibration/ambient_%04d.png", kCalibrationFrames),
-            s->rig.response, &ambient);
+    if (Status st = MeanLinearFrameOfFiles(SessionAmbientFiles(o), s->rig.response, &ambient);
         !st.ok())
       return st;
   if (Status st = TrackFrameFiles(files, s->rig, TrackMode::kSequence, &s->lights, &s->tracks,
@@ -130,11 +127,7 @@ Status BuildStage(const PipelineOptions& o, PipelineSession* s, std::string* out
   };
   std::vector<Frame> ambient;
   if (o.ambient)
-    for (const std::string& f :
-         RenderedFiles(o, "capture/calibration/ambient_%04d.png", kCalibrationFrames)) {
-      ambient.emplace_back();
-      if (Status st = ReadFrameFile(f, &ambient.back()); !st.ok()) return st;
-    }
+    if (Status st = SessionAmbientFrames(o, &ambient); !st.ok()) return st;
   ChainBuildResult& b = s->build;
   if (Status st = BuildChainDataset(s->rig, s->lights, load, ambient, o.build, &b); !st.ok())
     return st;
@@ -180,6 +173,19 @@ std::string SessionPath(const PipelineOptions& o, const std::string& name) {
   return (fs::path(o.out_dir) / name).string();
 }
 
+std::vector<std::string> SessionAmbientFiles(const PipelineOptions& o) {
+  return RenderedFiles(o, "capture/calibration/ambient_%04d.png", kCaptureCalibrationFrames);
+}
+
+Status SessionAmbientFrames(const PipelineOptions& o, std::vector<Frame>* frames) {
+  frames->clear();
+  for (const std::string& f : SessionAmbientFiles(o)) {
+    frames->emplace_back();
+    if (Status st = ReadFrameFile(f, &frames->back()); !st.ok()) return st;
+  }
+  return Status::Ok();
+}
+
 bool PipelineOptions::Check(std::string* why) const {
   if (out_dir.empty()) return *why = "--out must name a folder", false;
   if (frames < 8 || frames > 100000) return *why = "--frames must be in [8, 100000]", false;
@@ -206,7 +212,7 @@ std::vector<PipelineStage> PipelineStages(const PipelineOptions& o) {
   std::vector<std::string> response = {"calibrate", "response", "--rig", rig,
                                        "--curve",   "linear",   "--dark"};
   for (const std::string& f :
-       RenderedFiles(o, "capture/calibration/dark_%04d.png", kCalibrationFrames))
+       RenderedFiles(o, "capture/calibration/dark_%04d.png", kCaptureCalibrationFrames))
     response.push_back(f);
   std::vector<std::string> camera = {
       "calibrate", "camera", "--rig", rig, "--board", "8x6", "--square-mm", "25", "--board-images"};

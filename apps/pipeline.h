@@ -68,7 +68,10 @@ std::vector<PipelineStage> PipelineStages(const PipelineOptions& options);
 Status RunPipeline(const PipelineOptions& options, CommandContext& ctx,
                    PipelineSession* session = nullptr);
 
-// The relative path names the session folder uses.
+// The path of `name` inside the session folder.
 std::string SessionPath(const PipelineOptions& options, const std::string& name);
+// The session's ambient frames (the spotlight off), as files and read.
+std::vector<std::string> SessionAmbientFiles(const PipelineOptions& options);
+Status SessionAmbientFrames(const PipelineOptions& options, std::vector<Frame>* frames);
 
 }  // namespace pif

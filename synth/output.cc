@@ -119,8 +119,6 @@ bool CaptureWriteOptions::Check(std::string* why) const {
 
 namespace {
 
-constexpr int kCalibrationFrames = 4;  // dark and ambient frames written with a capture
-
 std::string FrameName(int i, const std::string& ext) {
   char name[64];
   std::snprintf(name, sizeof(name), "frame_%04d.%s", i, ext.c_str());
@@ -217,7 +215,7 @@ Status WriteCapture(const SyntheticCapture& capture, const CaptureWriteOptions& 
   progress.Done();
   if (!first_error.ok()) return first_error;
   // The calibration frames a user takes once per session: lens capped, and the spotlight off.
-  for (int i = 0; i < kCalibrationFrames && first_error.ok(); ++i) {
+  for (int i = 0; i < kCaptureCalibrationFrames && first_error.ok(); ++i) {
     for (const bool dark : {true, false}) {
       const Frame frame = dark ? capture.RenderDarkFrame(i) : capture.RenderAmbientFrame(i);
       std::string bytes;
@@ -244,8 +242,9 @@ Status WriteCapture(const SyntheticCapture& capture, const CaptureWriteOptions& 
   truth["bayer"] = capture.scene().nuisances.bayer ? capture.scene().sensor.bayer : "";
   truth["depth_file"] = "depth.exr";
   truth["normals_file"] = "normals.exr";
-  truth["dark_frames"] = kCalibrationFrames;     // calibration/dark_NNNN: lens capped
-  truth["ambient_frames"] = kCalibrationFrames;  // calibration/ambient_NNNN: the spotlight off
+  truth["dark_frames"] = kCaptureCalibrationFrames;  // calibration/dark_NNNN: lens capped
+  truth["ambient_frames"] =
+      kCaptureCalibrationFrames;  // calibration/ambient_NNNN: the spotlight off
   for (auto& f : truth["frames"]) f["file"] = FrameName(f["index"].get<int>(), options.format);
   st = WriteFileAtomically(options.out_dir + "/truth.json", truth.dump(1));
   if (!st.ok()) return st;

@@ -24,6 +24,9 @@ Status EncodeExr(const PlanarImage& image, const std::vector<std::string>& chann
 // Encodes a frame's values (as floats, not rescaled) as an EXR: R, G, B or Y.
 Status EncodeFrameExr(const Frame& frame, std::string* bytes);
 
+// Dark and ambient frames WriteCapture() writes into calibration/.
+constexpr int kCaptureCalibrationFrames = 4;
+
 // How WriteCapture() writes.
 struct CaptureWriteOptions {
   std::string out_dir;         // folder, created if missing
