@@ -87,6 +87,7 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
                          const std::vector<Frame>& ambient, const ChainBuildOptions& o,
                          ChainBuildResult* r) {
   const auto t0 = std::chrono::steady_clock::now();
+  *r = ChainBuildResult{};
   std::string why;
   if (!o.Check(&why)) return Status::InvalidInput(why);
   if (!rig.table)
@@ -122,15 +123,16 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
   if (Status s = FrameLinearizer::Make(rig.response, frame.bit_depth, frame.channels, &linearizer);
       !s.ok())
     return s;
+  const double reference_exposure_s =
+      used[0]->exposure_s > 0 ? used[0]->exposure_s : frame.exposure_s;
   PlanarImage ambient_mean;
   if (!ambient.empty()) {
-    if (Status s = MeanLinearFrame(ambient, linearizer, &ambient_mean); !s.ok())
+    if (Status s = MeanLinearFrame(ambient, linearizer, &ambient_mean, reference_exposure_s);
+        !s.ok())
       return Status(s.code(), "ambient frames: " + s.message());
     if (ambient_mean.width() != frame.width || ambient_mean.height() != frame.height)
       return Status::InvalidInput("the ambient frames differ in size from the capture's frames");
   }
-  const double reference_exposure_s =
-      used[0]->exposure_s > 0 ? used[0]->exposure_s : frame.exposure_s;
   try {
     NearLightShAccumulator acc(rig.camera, rig.table->plane, rig.table->cam_from_table, rig.spheres,
                                frame.channels, lights, fit);

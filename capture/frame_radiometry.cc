@@ -78,11 +78,11 @@ Status FrameLinearizer::Apply(const Frame& frame, double reference_exposure_s,
 }
 
 Status MeanLinearFrame(const std::vector<Frame>& frames, const FrameLinearizer& linearizer,
-                       PlanarImage* mean) {
+                       PlanarImage* mean, double reference_exposure_s) {
   if (frames.empty()) return Status::InvalidInput("no frames to average");
   LinearFrame lin;
   for (size_t i = 0; i < frames.size(); ++i) {
-    if (Status s = linearizer.Apply(frames[i], 0, &lin); !s.ok()) return s;
+    if (Status s = linearizer.Apply(frames[i], reference_exposure_s, &lin); !s.ok()) return s;
     if (i == 0)
       *mean = PlanarImage(lin.radiance.width(), lin.radiance.height(), lin.radiance.planes());
     if (lin.radiance.width() != mean->width() || lin.radiance.height() != mean->height())

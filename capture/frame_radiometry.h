@@ -39,10 +39,11 @@ class FrameLinearizer {
 };
 
 // The mean of dark frames (lens capped) or ambient frames (the spotlight off) as linear values
-// (through `linearizer`, black level removed): subtracted from every lit frame. InvalidInput for
-// no frames or frames of another size.
+// (through `linearizer`, black level removed, scaled to `reference_exposure_s` when it and the
+// frames' exposures are known): subtracted from every lit frame. InvalidInput for no frames or
+// frames of another size.
 Status MeanLinearFrame(const std::vector<Frame>& frames, const FrameLinearizer& linearizer,
-                       PlanarImage* mean);
+                       PlanarImage* mean, double reference_exposure_s = 0);
 
 // MatteLightIntensity (calibration/radiometry.h) of a linear frame: the channels' mean minus
 // `ambient` (may be null), clipped pixels left out, on a sphere of `center_in_cam` and `radius`
