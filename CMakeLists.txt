@@ -14,6 +14,7 @@ option(PIF_CORE_ONLY "Build only the Eigen-only pif core (layering check)" OFF)
 option(PIF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PIF_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(PIF_BENCHMARKS "Build Google Benchmark targets" ON)
+option(PIF_SLOW_TESTS "Build the tests labelled slow (the sanitizer build leaves them out)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PifHelpers)
