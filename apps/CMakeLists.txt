@@ -30,6 +30,7 @@ pif_add_library(pif_commands
     bench_rti.cc
     cmd_run.cc
     cmd_version.cc
+    options.cc
     pipeline.cc
     pipeline_eval.cc
     bench_pipeline.cc

@@ -2,7 +2,6 @@
 // spheres detected automatically in rendered frames (all nuisances on), fitted with the true camera
 // and with the board-calibrated one; the camera calibrated from chessboard views rendered by an
 // exact ray-plane texture lookup through the same distorted camera (synth/ has no board yet).
-#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -256,7 +255,7 @@ RigSphereKind KindOf(SphereKind k) {
 
 class BenchCalibrationCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     BenchCalibrationOptions& o = options_;
     app->add_option("--frames", o.frames, "rendered frames of the scene")->capture_default_str();
     app->add_option("--views", o.views, "chessboard views")->capture_default_str();

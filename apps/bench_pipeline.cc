@@ -6,7 +6,6 @@
 // and rig (what tracking and calibration cost); and the path before the chain (rti_build).
 #include <sys/resource.h>
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -205,7 +204,7 @@ struct BenchPipelineOptions {
 
 class BenchPipelineCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->add_option("--seed", o_.run.seed, "seed of the synthetic capture")->capture_default_str();
     app->add_option("--frames", o_.run.frames, "frames of the capture")->capture_default_str();
     app->add_option("--scene", o_.run.scene_path, "scene JSON (default: the built-in tabletop)");

@@ -1,7 +1,6 @@
 // `pif bench relight`: directional relighting of planar SH maps against the streaming limit (the
 // time to read the same coefficient bytes once), its 2-thread scaling, its error against the
 // slow reference, and the throughput of the batch SH fitter (pixels per second).
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -152,7 +151,7 @@ std::vector<PlanarImage> FitPhotos(const std::vector<Eigen::Vector3d>& dirs, int
 
 class BenchRelightCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     BenchRelightOptions& o = options_;
     app->add_option("--width", o.width, "relit image width, px");
     app->add_option("--height", o.height, "relit image height, px");

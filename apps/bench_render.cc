@@ -1,6 +1,5 @@
 // `pif bench render`: time per synthetic frame (radiance + sensor) on one core and in a two-thread
 // batch, wall and CPU time, for the default scene at a chosen resolution.
-#include <CLI/CLI.hpp>
 #include <chrono>
 #include <ctime>
 #include <nlohmann/json.hpp>
@@ -31,7 +30,7 @@ struct BenchRenderOptions {
 
 class BenchRenderCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->add_option("--width", o_.width, "image width, pixels")->capture_default_str();
     app->add_option("--height", o_.height, "image height, pixels")->capture_default_str();
     app->add_option("--frames", o_.frames, "frames per measurement")->capture_default_str();

@@ -1,7 +1,6 @@
 // `pif bench rti`: leave-one-out on an RTI capture (default ../shared/data/rti-dome-synthetic): for
 // each light, build from the other lights (fit + codec), relight at the held-out direction and
 // compare with its photograph by PSNR over the whole image in 8-bit sRGB.
-#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -119,7 +118,7 @@ nlohmann::ordered_json MeasureSetting(const BenchRtiOptions& o, const RtiBuildOp
 
 class BenchRtiCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->add_option("--data", o_.data_dir, "capture folder")->capture_default_str();
     app->add_option("--lp", o_.lp_name, "light file inside the folder")->capture_default_str();
     app->add_option("--lmax", o_.lmax, "bands to measure")->delimiter(',');

@@ -2,7 +2,6 @@
 // blur, saturation, distortion, hand and environment reflections on). Frames are rendered in
 // batches; every variant (centroid only, sub-pixel fit, + Ceres, 1..4 spheres, orthographic) tracks
 // the same frames with its own Tracker, timed on one thread; the calibration is the scene's truth.
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -89,7 +88,7 @@ TrackerBenchRig RigOf(const Scene& scene, const SceneTruth& truth, int spheres) 
 
 class BenchTrackerCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->add_option("--frames", o_.frames, "synthetic frames")->capture_default_str();
     app->add_option("--seed", o_.seed, "seed of the capture")->capture_default_str();
     app->add_option("--width", o_.width, "image width, px")->capture_default_str();

@@ -1,6 +1,5 @@
 // `pif bench <subject>`: measured figures (speed against error) printed as text or --json. Each
 // subject is a Command in BenchTable(); a new one is a row there.
-#include <CLI/CLI.hpp>
 
 #include "apps/command.h"
 
@@ -37,12 +36,11 @@ namespace {
 
 class BenchCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->require_subcommand(1, 1);
     for (const CommandInfo& info : BenchTable()) {
       subjects_.push_back(info.make());
-      CLI::App* sub = app->add_subcommand(info.name, info.summary);
-      sub->fallthrough();
+      OptionSet* sub = app->add_subcommand(info.name, info.summary);
       subjects_.back()->AddOptions(sub);
       subs_.push_back(sub);
     }
@@ -57,7 +55,7 @@ class BenchCommand : public Command {
 
  private:
   std::vector<std::unique_ptr<Command>> subjects_;
-  std::vector<CLI::App*> subs_;
+  std::vector<OptionSet*> subs_;
 };
 
 }  // namespace

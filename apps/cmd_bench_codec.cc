@@ -1,6 +1,5 @@
 // `pif bench codec`: the rate-distortion table of the SH-map codec on the procedural scene
 // (apps/codec_bench_scene.h): bytes, held-out relit PSNR, encode and decode time per quality.
-#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -89,7 +88,7 @@ double ExactPeak(const ShMaps& maps, const Eigen::MatrixXd& basis) {
 
 class BenchCodecCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->add_option("--width", o_.scene.width, "scene width (px)");
     app->add_option("--height", o_.scene.height, "scene height (px)");
     app->add_option("--lmax", o_.scene.lmax, "SH band of the fit");

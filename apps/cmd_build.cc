@@ -1,6 +1,5 @@
 // `pif build --images DIR --lp FILE --out DATASET.pif`: an existing RTI capture (photographs plus
 // an `.lp` light file) fitted with SH per pixel, DCT-coded and written as a `.pif` dataset.
-#include <CLI/CLI.hpp>
 #include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -39,7 +38,7 @@ struct BuildCommandOptions {
 
 class BuildCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->add_option("--images", o_.images_dir, "folder of photographs (PNG/JPEG/TIFF/EXR)");
     app->add_option("--lp", o_.lp_path, ".lp light file (count, then 'filename x y z' lines)");
     app->add_option("--out", o_.out_path, "output dataset (.pif)");

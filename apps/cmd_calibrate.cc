@@ -1,6 +1,5 @@
 // `pif calibrate camera|spheres|response`: calibrates the rig once per setup, writing or updating
 // rig.json (docs/rig-format.md) and printing a short report (or --json).
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -106,7 +105,7 @@ struct CameraOptions {
 
 class CalibrateCameraCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     CameraOptions& o = options_;
     app->add_option("--rig", o.rig, "rig file to write or update")->capture_default_str();
     app->add_option("--board-images", o.board_images, "board images (15 or more views)");
@@ -341,7 +340,7 @@ Status MaskFromGuesses(const std::vector<std::string>& guesses, cv::Size size, c
 
 class CalibrateSpheresCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     SpheresOptions& o = options_;
     app->add_option("--rig", o.rig, "rig file with the camera (updated)")->capture_default_str();
     app->add_option("--images", o.images, "frames of the static scene");
@@ -558,7 +557,7 @@ struct ResponseOptions {
 
 class CalibrateResponseCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     ResponseOptions& o = options_;
     app->add_option("--rig", o.rig, "rig file to update")->capture_default_str();
     app->add_option("--curve", o.curve, "known response: linear, srgb or gamma");
@@ -645,7 +644,7 @@ class CalibrateResponseCommand : public Command {
 
 class CalibrateCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->require_subcommand(1, 1);
     Add(app, "camera", "camera intrinsics from board images, a focal length, or orthographic",
         std::make_unique<CalibrateCameraCommand>());
@@ -663,16 +662,15 @@ class CalibrateCommand : public Command {
   }
 
  private:
-  void Add(CLI::App* app, const char* name, const char* summary, std::unique_ptr<Command> cmd) {
-    CLI::App* sub = app->add_subcommand(name, summary);
-    sub->fallthrough();
+  void Add(OptionSet* app, const char* name, const char* summary, std::unique_ptr<Command> cmd) {
+    OptionSet* sub = app->add_subcommand(name, summary);
     cmd->AddOptions(sub);
     subs_.push_back(sub);
     parts_.push_back(std::move(cmd));
   }
 
   std::vector<std::unique_ptr<Command>> parts_;
-  std::vector<CLI::App*> subs_;
+  std::vector<OptionSet*> subs_;
 };
 
 }  // namespace

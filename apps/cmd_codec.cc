@@ -1,6 +1,5 @@
 // `pif encode MAPS.exr -o DATASET.pif` and `pif decode DATASET.pif -o MAPS.exr`: the SH-map codec
 // between OpenEXR maps (pif/io/exr_maps.h) and the .pif file, with its rate control.
-#include <CLI/CLI.hpp>
 #include <cmath>
 #include <ostream>
 
@@ -43,7 +42,7 @@ struct EncodeOptions {
 
 class EncodeCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->add_option("maps", o_.input, "SH maps (.exr, as written by pif decode)")->required();
     app->add_option("-o,--output", o_.output, "the .pif dataset to write")->required();
     app->add_option("--quality", o_.quality, "1..100; +6 halves the quantisation step");
@@ -97,7 +96,7 @@ struct DecodeOptions {
 
 class DecodeCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->add_option("dataset", o_.input, "the .pif dataset")->required();
     app->add_option("-o,--output", o_.output, "SH maps to write (.exr)")->required();
     app->add_flag("--half", o_.half, "HALF channels instead of FLOAT");

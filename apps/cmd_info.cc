@@ -1,6 +1,5 @@
 // `pif info DATASET.pif`: what a dataset holds: header, chunk sizes by type, the PSNR the encoder
 // reached, mask and depth, metadata keys. Reads (and so verifies) the whole file.
-#include <CLI/CLI.hpp>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -62,7 +61,7 @@ nlohmann::ordered_json Describe(const PifDataset& ds, const std::vector<PifChunk
 
 class InfoCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->add_option("dataset", o_.path, "the .pif file")->required();
     app->add_flag("--json", o_.json, "print JSON");
   }

@@ -1,6 +1,5 @@
 // `pif relight DATASET.pif --light dir:x,y,z[:r,g,b] ... --out IMAGE.png|.exr [--exposure EV]`:
 // a dataset under any number of coloured directional lights (directions in the `.lp` convention).
-#include <CLI/CLI.hpp>
 #include <cmath>
 #include <filesystem>
 #include <ostream>
@@ -37,7 +36,7 @@ struct RelightCommandOptions {
 
 class RelightCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->add_option("dataset", o_.dataset, "dataset (.pif)");
     app->add_option("--light", o_.lights,
                     "directional light dir:x,y,z[:r,g,b] (.lp frame: x right, y up, z to camera)");

@@ -1,6 +1,5 @@
 // `pif render [SCENE.json] --out DIR [--frames N] [--seed S]`: renders a synthetic tabletop capture
 // (frames, depth and normal maps, truth.json). Without a scene file the built-in default is used.
-#include <CLI/CLI.hpp>
 #include <chrono>
 #include <ostream>
 
@@ -36,7 +35,7 @@ struct RenderOptions {
 
 class RenderCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->add_option("scene", options_.scene_path, "scene JSON (default: the built-in tabletop)");
     app->add_option("--out", options_.out_dir, "output folder (created if missing)");
     app->add_option("--frames", options_.frames, "frames to render (0: the scene's count)")

@@ -1,6 +1,5 @@
 // `pif run`: the main job. Runs the full capture pipeline on the built-in synthetic scene, stage by
 // stage; a stage whose issue has not landed yet is listed as such, and no figure is printed for it.
-#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <ostream>
 
@@ -12,7 +11,7 @@ namespace {
 
 class RunCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->add_option("--out", options_.out_dir, "session folder for every stage's output")
         ->capture_default_str();
     app->add_option("--frames", options_.frames, "frames of the synthetic capture")

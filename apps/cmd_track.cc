@@ -3,7 +3,6 @@
 // workflow. A folder of photographs is a set of independent stills unless --sequence says it is one
 // capture in time order. Writes a standard .lp (count line, then `filename x y z`, x right, y up,
 // z towards the camera), a per-image report and review images.
-#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -69,7 +68,7 @@ std::string CircleText(const ImageCircle& c) {
 
 class TrackCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override {
+  void AddOptions(OptionSet* app) override {
     app->add_option("--images", o_.images, "folder of photographs, tracked in name order");
     app->add_option("--rig", o_.rig, "rig.json: calibrated camera and spheres (perspective)");
     app->add_option("--mask", o_.mask, "image whose white pixels are the sphere");

@@ -3,7 +3,6 @@
 #include <zstd.h>
 
 #include <OpenEXR/OpenEXRConfig.h>
-#include <CLI/CLI.hpp>
 #include <CLI/Version.hpp>
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -27,7 +26,7 @@ namespace {
 
 class VersionCommand : public Command {
  public:
-  void AddOptions(CLI::App* app) override { app->add_flag("--json", json_, "print JSON"); }
+  void AddOptions(OptionSet* app) override { app->add_flag("--json", json_, "print JSON"); }
 
   Status Run(CommandContext& ctx) override {
     nlohmann::ordered_json deps;

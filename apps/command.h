@@ -8,11 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "apps/options.h"
 #include "pif/util/status.h"
-
-namespace CLI {
-class App;
-}
 
 namespace pif {
 
@@ -28,7 +25,7 @@ class Command {
  public:
   virtual ~Command() = default;
   // Declares the subcommand's options on `app`, bound to fields of the command's options struct.
-  virtual void AddOptions(CLI::App* app) = 0;
+  virtual void AddOptions(OptionSet* app) = 0;
   // Runs after parsing; returns a status whose exit_code() becomes the process's.
   virtual Status Run(CommandContext& ctx) = 0;
 };

@@ -31,12 +31,12 @@ int RunPif(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   app.footer("Run 'pif <command> --help' for a command's options.\n");
 
   const auto& table = CommandTable();
+  OptionSet root(&app);
   std::vector<std::unique_ptr<Command>> commands;
-  std::vector<CLI::App*> subs;
+  std::vector<OptionSet*> subs;
   for (const CommandInfo& info : table) {
     commands.push_back(info.make());
-    CLI::App* sub = app.add_subcommand(info.name, info.summary);
-    sub->fallthrough();
+    OptionSet* sub = root.add_subcommand(info.name, info.summary);
     commands.back()->AddOptions(sub);
     subs.push_back(sub);
   }
