@@ -127,7 +127,9 @@ RelitScore TruthRigRow(const SyntheticCapture& capture, const PipelineOptions& o
   }
   PlanarImage ambient_mean;
   ThrowIfError(MeanLinearFrameOfFiles(SessionAmbientFiles(o), rig.response, &ambient_mean));
-  ThrowIfError(TrackFrameFiles(files, rig, TrackMode::kSequence, log, nullptr, &ambient_mean));
+  ChainTrackOptions track = o.track;
+  track.ambient = &ambient_mean;
+  ThrowIfError(TrackFrameFiles(files, rig, track, log));
   const FrameLoader load = [&](const LightLogEntry& e, Frame* frame) {
     return ReadFrameFile(SessionPath(o, "frames/" + e.frame), frame);
   };
@@ -180,6 +182,24 @@ void PutEstimates(const SyntheticCapture& capture, const Eigen::Vector3d& centre
     if (e.position_in_cam)
       pos_err.push_back((*e.position_in_cam - truth).norm() / (truth - centre).norm());
   }
+  // The spot's aims from the table against the true axes, and what aiming every frame at the
+  // scene's centre would be off by.
+  std::vector<double> aim_err, aim_centre_err;
+  for (const LightLogEntry& e : s.lights.frames) {
+    if (!e.accepted || !e.aim_in_cam || !e.position_in_cam) continue;
+    const Eigen::Vector3d truth = t.cam_from_table.linear() * t.frames[e.index].aim_in_table;
+    aim_err.push_back(AngleDeg(*e.aim_in_cam, truth));
+    aim_centre_err.push_back(
+        AngleDeg(s.rig.table ? Eigen::Vector3d(centre - *e.position_in_cam) : truth, truth));
+  }
+  if (!aim_err.empty()) {
+    (*j)["aim_err_median_deg"] = Quantile(aim_err, 0.5);
+    (*j)["aim_err_p95_deg"] = Quantile(aim_err, 0.95);
+    (*j)["aim_at_centre_err_median_deg"] = Quantile(aim_centre_err, 0.5);
+  }
+  if (s.lights.spot_cone_deg)
+    (*j)["spot_cone_deg"] = {s.lights.spot_cone_deg->x(), s.lights.spot_cone_deg->y()};
+  (*j)["aim_s"] = s.aim.seconds;
   (*j)["frames_tracked"] = s.lights.accepted();
   (*j)["tracker_median_deg"] = Quantile(dir_err, 0.5);
   (*j)["tracker_p95_deg"] = Quantile(dir_err, 0.95);
@@ -213,6 +233,10 @@ class BenchPipelineCommand : public Command {
         ->capture_default_str();
     app->add_flag("--reuse", o_.run.reuse_capture,
                   "with --out: keep that session's frames and rig from an earlier run");
+    app->add_flag("--fit-cone", o_.run.track.aim.fit_cone,
+                  "estimate the spot's cone angles with its aims (else the build's)");
+    app->add_flag("--no-aim{false}", o_.run.track.estimate_spot_aim,
+                  "aim every spot at the image centre's table point instead of estimating");
     app->add_flag("--json", o_.json, "print JSON");
   }
 

@@ -93,10 +93,12 @@ Status TrackStage(const PipelineOptions& o, PipelineSession* s, std::string* out
     if (Status st = MeanLinearFrameOfFiles(SessionAmbientFiles(o), s->rig.response, &ambient);
         !st.ok())
       return st;
-  if (Status st = TrackFrameFiles(files, s->rig, TrackMode::kSequence, &s->lights, &s->tracks,
-                                  o.ambient ? &ambient : nullptr);
-      !st.ok())
-    return st;
+  ChainTrackOptions track = o.track;
+  track.ambient = o.ambient ? &ambient : nullptr;
+  ChainTrackResult tracked;
+  if (Status st = TrackFrameFiles(files, s->rig, track, &s->lights, &tracked); !st.ok()) return st;
+  s->tracks = tracked.tracks;
+  s->aim = tracked.aim;
   nlohmann::ordered_json report;
   report["mode"] = "sequence";
   std::vector<LpLight> lp;
@@ -105,6 +107,14 @@ Status TrackStage(const PipelineOptions& o, PipelineSession* s, std::string* out
     report["frames"].push_back(TrackFrameJson(e.frame, s->tracks[i]));
     if (e.accepted) lp.push_back({e.frame, LpDirFromCamDir(e.dir_in_cam), 0});
   }
+  for (size_t i = 0; i < s->lights.frames.size(); ++i) {
+    const LightLogEntry& e = s->lights.frames[i];
+    if (e.matte_intensity > 0) report["frames"][i]["matte_intensity"] = e.matte_intensity;
+    if (e.aim_in_cam)
+      report["frames"][i]["aim_in_cam"] = {e.aim_in_cam->x(), e.aim_in_cam->y(), e.aim_in_cam->z()};
+  }
+  if (s->lights.spot_cone_deg)
+    report["spot_cone_deg"] = {s->lights.spot_cone_deg->x(), s->lights.spot_cone_deg->y()};
   report["tracked"] = s->lights.accepted();
   report["images"] = s->lights.frames.size();
   if (Status st = WriteFileAtomically(SessionPath(o, "track.json"), report.dump(2) + "\n");
@@ -117,6 +127,15 @@ Status TrackStage(const PipelineOptions& o, PipelineSession* s, std::string* out
          std::to_string(s->lights.frames.size()) + " frames (" +
          std::to_string(s->lights.with_position()) +
          " with a light position); wrote track.json, lights.lp\n";
+  if (s->aim.frames > 0) {
+    std::ostringstream aim;
+    aim.precision(3);
+    aim << "  spot aims from the table's brightness: " << s->aim.frames << " frames, median "
+        << s->aim.aim_change_median_deg << " deg from the image centre, cone "
+        << s->aim.cone_inner_deg << "/" << s->aim.cone_outer_deg << " deg, " << s->aim.seconds
+        << " s\n";
+    *out += aim.str();
+  }
   return Status::Ok();
 }
 

@@ -16,7 +16,9 @@
 #include "apps/pipeline_eval.h"
 #include "calibration/rig.h"
 #include "capture/chain_build.h"
+#include "capture/chain_track.h"
 #include "capture/light_log.h"
+#include "capture/spot_aim.h"
 
 namespace pif {
 
@@ -28,6 +30,7 @@ struct PipelineOptions {
   uint64_t seed = 1;                 // seed of the synthetic capture and the board views
   int board_views = 15;              // chessboard views rendered for the camera calibration
   ChainBuildOptions build;           // the chain's build
+  ChainTrackOptions track;           // the chain's tracking (its ambient is the session's)
   bool ambient = true;               // subtract the ambient frames (the spotlight off)
   bool evaluate = true;              // score the dataset against the truth at held-out lights
   int held_out_per_group = 10;       // held-out lights inside and outside the covered region
@@ -45,9 +48,10 @@ struct PipelineSession {
   Rig rig;          // after calibration
   LightLog lights;  // the tracker's light log
   std::vector<FrameTrack> tracks;
-  ChainBuildResult build;                                           // the dataset
-  HeldOutLights held_out;                                           // the evaluation's lights
-  RelitScore score;                                                 // the dataset against the truth
+  SpotAimReport aim;       // the spot's aims from the table (frames = 0: not estimated)
+  ChainBuildResult build;  // the dataset
+  HeldOutLights held_out;  // the evaluation's lights
+  RelitScore score;        // the dataset against the truth
   nlohmann::ordered_json report = nlohmann::ordered_json::array();  // one row per stage
 };
 

@@ -5,6 +5,7 @@ pif_add_library(pif_capture
   SRCS
     chain_build.cc
     chain_track.cc
+    spot_aim.cc
     frame_radiometry.cc
     image_circle_detect.cc
     light_log.cc

@@ -96,6 +96,8 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
         "calibrate spheres with 3+ spheres resting on the table, or a board lying on it");
   NearLightShOptions fit = o.fit;
   fit.model = ChooseModel(log, o);
+  if (o.cone_from_log && log.spot_cone_deg)
+    fit.cone_inner_deg = log.spot_cone_deg->x(), fit.cone_outer_deg = log.spot_cone_deg->y();
   // Never lit above the noise: 3 sigma of the dark frames' temporal noise when the rig has them.
   for (double sd : rig.response.black_level_std)
     fit.min_mean_signal = std::max(fit.min_mean_signal, 3 * sd);

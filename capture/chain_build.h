@@ -33,6 +33,9 @@ struct ChainBuildOptions {
   // fraction (either way) has a wrong light position (the tracker's range along its ray): it is
   // left out with its reason.
   double max_power_disagreement = 0.15;
+  // A spot's cone from the light log (the tracking stage's estimate) when it has one, over
+  // fit.cone_inner_deg / cone_outer_deg.
+  bool cone_from_log = true;
   double quality = 70;  // codec quality 1..100
   // False with the violated rule in *why.
   bool Check(std::string* why) const;

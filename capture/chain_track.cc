@@ -2,19 +2,31 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 
 #include "capture/frame_radiometry.h"
 #include "capture/photo_tracking.h"
 
 namespace pif {
 
-Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig, TrackMode mode,
-                       LightLog* log, std::vector<FrameTrack>* tracks, const PlanarImage* ambient) {
+Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig,
+                       const ChainTrackOptions& options, LightLog* log, ChainTrackResult* result) {
+  const TrackMode mode = options.mode;
+  const PlanarImage* ambient = options.ambient;
+  ChainTrackResult local;
+  ChainTrackResult* r = result ? result : &local;
+  *r = ChainTrackResult{};
+  std::vector<FrameTrack>* tracks = &r->tracks;
   int matte = -1;
   for (size_t i = 0; i < rig.spheres.size(); ++i)
     if (rig.spheres[i].kind == RigSphereKind::kMatteWhite) matte = static_cast<int>(i);
-  log->frames.clear();
-  if (tracks) tracks->clear();
+  *log = LightLog{};
+  std::optional<SpotAimEstimator> aims;
+  try {
+    if (options.estimate_spot_aim && rig.table) aims.emplace(rig, options.aim);
+  } catch (const StatusError& e) {
+    return e.status();
+  }
   if (files.empty()) return Status::InvalidInput("no frames to track");
   TrackerSetup setup;
   if (Status s = RigSetup(rig, rig.camera.width_px, rig.camera.height_px, &setup); !s.ok())
@@ -54,8 +66,18 @@ Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig, Tr
                                            rig.spheres[matte].center_in_cam,
                                            rig.spheres[matte].radius, *e.position_in_cam);
     }
+    if (aims && e.position_in_cam) {
+      const bool fits = ambient && ambient->width() == p.width() && ambient->height() == p.height();
+      aims->Add(static_cast<int>(log->frames.size()), *e.position_in_cam, lin,
+                fits ? ambient : nullptr);
+    }
     log->frames.push_back(std::move(e));
-    if (tracks) tracks->push_back(t);
+    tracks->push_back(t);
+  }
+  // The aims need every frame's light (the albedo is shared), so they come after the last frame.
+  if (aims && aims->frames() > 0) {
+    if (Status s = aims->Estimate(log, &r->aim); !s.ok()) return s;
+    r->aim_estimated = true;
   }
   return Status::Ok();
 }

@@ -61,10 +61,20 @@ LightLogEntry LightLogEntryOf(const FrameTrack& track, const std::string& frame,
 }
 
 Status ParseLightLog(std::string_view text, const std::string& source, LightLog* log) {
-  log->frames.clear();
+  *log = LightLog{};
   const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object() || !j.contains("frames") || !j["frames"].is_array())
     return Status::InvalidInput(source + ": not a pif track report (no \"frames\" array)");
+  if (j.contains("spot_cone_deg")) {
+    const nlohmann::json& c = j["spot_cone_deg"];
+    if (!c.is_array() || c.size() != 2 || !c[0].is_number() || !c[1].is_number() ||
+        !(c[0].get<double>() >= 0 && c[0].get<double>() < c[1].get<double>() &&
+          c[1].get<double>() < 90))
+      return Status::InvalidInput(source +
+                                  ": bad spot_cone_deg (want [inner, outer], 0 <= inner < outer "
+                                  "< 90 degrees)");
+    log->spot_cone_deg = Eigen::Vector2d(c[0].get<double>(), c[1].get<double>());
+  }
   int64_t index = 0;
   for (const nlohmann::json& f : j["frames"]) {
     const std::string at = source + ": frame " + std::to_string(index);
@@ -84,6 +94,11 @@ Status ParseLightLog(std::string_view text, const std::string& source, LightLog*
       if (!ReadVector3(f, "position_in_cam_m", &p))
         return Status::InvalidInput(at + " (" + e.frame + "): bad position_in_cam_m");
       e.position_in_cam = p;
+    }
+    if (f.contains("aim_in_cam")) {
+      if (!ReadVector3(f, "aim_in_cam", &p) || !(p.norm() > 0))
+        return Status::InvalidInput(at + " (" + e.frame + "): bad aim_in_cam");
+      e.aim_in_cam = p.normalized();
     }
     if (!ReadNumber(f, "dir_std_deg", -1, &e.dir_std_deg) ||
         !ReadNumber(f, "position_std_mm", -1, &e.position_std_mm) ||

@@ -36,6 +36,9 @@ struct LightLogEntry {
 // The light log of a capture.
 struct LightLog {
   std::vector<LightLogEntry> frames;
+  // The spot's cone (inner, outer angle in degrees) when the tracking stage estimated it or the
+  // user gave it; none: the build's options.
+  std::optional<Eigen::Vector2d> spot_cone_deg;
   // Number of accepted frames, and of those with a position.
   int accepted() const;
   int with_position() const;
@@ -46,7 +49,8 @@ LightLogEntry LightLogEntryOf(const FrameTrack& track, const std::string& frame,
 
 // Parses the frames of a track.json report (`pif track --report`, TrackFrameJson): per frame
 // "file", "status", "reason", "dir_lp", "position_in_cam_m", "dir_std_deg", "position_std_mm",
-// "exposure_s". InvalidInput naming `source` and the first bad field (never throws).
+// "exposure_s", "matte_intensity", "aim_in_cam", and the report's "spot_cone_deg". InvalidInput
+// naming `source` and the first bad field (never throws).
 Status ParseLightLog(std::string_view track_json, const std::string& source, LightLog* log);
 
 }  // namespace pif

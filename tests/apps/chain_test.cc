@@ -64,7 +64,7 @@ TEST(Chain, ASmallCaptureRelightsCloseToTheTruth) {
   EXPECT_NEAR(rig.response.black_level.at(0), true_black, kBlackTolerance);
 
   LightLog log;
-  ASSERT_TRUE(TrackFrameFiles(files, rig, TrackMode::kSequence, &log).ok());
+  ASSERT_TRUE(TrackFrameFiles(files, rig, ChainTrackOptions{}, &log).ok());
   EXPECT_GE(log.accepted(), kFrames * 3 / 4);
   EXPECT_EQ(log.with_position(), log.accepted());
 
