@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <random>
+#include <sstream>
 
 #include "apps/command.h"
 #include "apps/pipeline.h"
@@ -140,6 +141,22 @@ RelitScore TruthRigRow(const SyntheticCapture& capture, const PipelineOptions& o
   return ScoreRelit(out.maps, out.mask, Eigen::Matrix3d::Identity(), held, truth);
 }
 
+// The session's frames and light log through the build with other options (the other route).
+RelitScore OtherRouteRow(const SyntheticCapture& capture, const PipelineOptions& o,
+                         const PipelineSession& s, const ChainBuildOptions& build,
+                         const HeldOutLights& held, const TruthRenders& truth,
+                         ChainBuildResult* out) {
+  const FrameLoader load = [&](const LightLogEntry& e, Frame* frame) {
+    return ReadFrameFile(SessionPath(o, "frames/" + e.frame), frame);
+  };
+  std::vector<Frame> ambient;
+  if (o.ambient) ThrowIfError(SessionAmbientFrames(o, &ambient));
+  ThrowIfError(BuildChainDataset(s.rig, s.lights, load, ambient, build, out));
+  const Eigen::Matrix3d maps_from_table =
+      s.rig.table->cam_from_table.linear().transpose() * capture.scene().cam_from_table.linear();
+  return ScoreRelit(out->maps, out->mask, maps_from_table, held, truth);
+}
+
 // The path before the chain: the session's frames and lights.lp through `pif build --images --lp
 // --fit-space linear` (one direction per photograph, the frames taken as sRGB).
 RelitScore RtiBuildRow(const SyntheticCapture& capture, const PipelineOptions& o,
@@ -218,7 +235,8 @@ void PutEstimates(const SyntheticCapture& capture, const Eigen::Vector3d& centre
 
 struct BenchPipelineOptions {
   PipelineOptions run;
-  std::string out;  // session folder (empty: a temporary one, removed afterwards)
+  std::string out;                    // session folder (empty: a temporary one, removed afterwards)
+  std::string resampling = "direct";  // the chain's route; the other is measured beside it
   bool json = false;
 };
 
@@ -231,10 +249,16 @@ class BenchPipelineCommand : public Command {
     app->add_option("--out", o_.out, "keep the session in this folder (default: a temporary one)");
     app->add_option("--tile-px", o_.run.build.fit.tile_px, "pixels sharing a light direction")
         ->capture_default_str();
+    app->add_option("--resampling", o_.resampling, "the build's route: direct or grid")
+        ->capture_default_str();
+    app->add_option("--grid-cell-deg", o_.run.build.fit.grid_cell_deg, "the grid's cell size")
+        ->capture_default_str();
+    app->add_option("--grid-kernel-deg", o_.run.build.fit.grid_kernel_deg, "the grid's kernel σ")
+        ->capture_default_str();
     app->add_flag("--reuse", o_.run.reuse_capture,
                   "with --out: keep that session's frames and rig from an earlier run");
-    app->add_flag("--fit-cone", o_.run.track.aim.fit_cone,
-                  "estimate the spot's cone angles with its aims (else the build's)");
+    app->add_flag("--no-fit-cone{false}", o_.run.track.aim.fit_cone,
+                  "keep the spot's cone at the build's angles instead of estimating it");
     app->add_flag("--no-aim{false}", o_.run.track.estimate_spot_aim,
                   "aim every spot at the image centre's table point instead of estimating");
     app->add_flag("--json", o_.json, "print JSON");
@@ -243,6 +267,9 @@ class BenchPipelineCommand : public Command {
   Status Run(CommandContext& ctx) override {
     const auto t0 = std::chrono::steady_clock::now();
     PipelineOptions o = o_.run;
+    if (!ParseShResampling(o_.resampling, &o.build.fit.resampling))
+      return Status::InvalidInput("--resampling must be direct or grid, not '" + o_.resampling +
+                                  "'");
     const bool temporary = o_.out.empty();
     o.out_dir = temporary ? (fs::temp_directory_path() /
                              ("pif-bench-pipeline-" + std::to_string(std::random_device{}())))
@@ -310,6 +337,21 @@ class BenchPipelineCommand : public Command {
     PutScore(j, "rti_build", RtiBuildRow(capture, o, s.held_out, truth));
     stages["rti_build"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // The other resampling route on the same frames and light log.
+    t0 = std::chrono::steady_clock::now();
+    ChainBuildOptions other = o.build;
+    other.fit.resampling =
+        o.build.fit.resampling == ShResampling::kGrid ? ShResampling::kDirect : ShResampling::kGrid;
+    ChainBuildResult other_build;
+    const std::string other_name = ShResamplingName(other.fit.resampling);
+    PutScore(j, other_name, OtherRouteRow(capture, o, s, other, s.held_out, truth, &other_build));
+    (*j)[other_name + "_build_s"] = other_build.seconds;
+    stages[other_name] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (other.fit.resampling == ShResampling::kGrid) {
+      (*j)["grid_cells"] = other_build.fit.grid_cells;
+      (*j)["grid_empty_fraction"] = other_build.fit.grid_empty_fraction;
+    }
     PutEstimates(capture, centre, s, j);
     (*j)["build_s"] = s.build.seconds;
     (*j)["build_parts_s"] = {{"read", s.build.read_s},
@@ -323,12 +365,14 @@ class BenchPipelineCommand : public Command {
     (*j)["pixels_fallback"] = s.build.fit.pixels_fallback;
     (*j)["samples_clipped"] = s.build.fit.samples_clipped;
     (*j)["stage_s"] = stages;
-    (*j)["resampling"] = "direct";
-    (*j)["near_light_model"] = std::string(BuildLightModelName(s.build.model)) +
-                               (s.build.model == BuildLightModel::kSpot
-                                    ? " (cone " + std::to_string(o.build.fit.cone_inner_deg) + "/" +
-                                          std::to_string(o.build.fit.cone_outer_deg) + " deg given)"
-                                    : "");
+    (*j)["resampling"] = ShResamplingName(o.build.fit.resampling);
+    std::ostringstream model;
+    model << BuildLightModelName(s.build.model);
+    if (s.build.model == BuildLightModel::kSpot && s.lights.spot_cone_deg)
+      model << " (aims from the table, cone " << s.lights.spot_cone_deg->x() << "/"
+            << s.lights.spot_cone_deg->y() << " deg "
+            << (o.track.aim.fit_cone ? "estimated" : "given") << ")";
+    (*j)["near_light_model"] = model.str();
     (*j)["held_out_nearest_deg"] = s.held_out.nearest_deg;
     (*j)["relit_per_light_db"] = s.score.per_light_db;
     return Status::Ok();

@@ -20,17 +20,22 @@ class RunCommand : public Command {
         ->capture_default_str();
     app->add_option("--board-views", options_.board_views, "chessboard views for the camera")
         ->capture_default_str();
+    app->add_option("--resampling", resampling_, "the build's route: direct or grid")
+        ->capture_default_str();
     app->add_flag("--json", options_.json, "print the stage report as JSON");
   }
 
   Status Run(CommandContext& ctx) override {
     std::string why;
+    if (!ParseShResampling(resampling_, &options_.build.fit.resampling))
+      return Status::InvalidInput("--resampling must be direct or grid, not '" + resampling_ + "'");
     if (!options_.Check(&why)) return Status::InvalidInput(why);
     return RunPipeline(options_, ctx);
   }
 
  private:
   PipelineOptions options_;
+  std::string resampling_ = "direct";
 };
 
 }  // namespace

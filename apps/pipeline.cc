@@ -153,7 +153,8 @@ Status BuildStage(const PipelineOptions& o, PipelineSession* s, std::string* out
   if (Status st = WritePifFile(SessionPath(o, "scene.pif"), b.dataset); !st.ok()) return st;
   std::ostringstream line;
   line << "wrote scene.pif: " << b.frames_used << " frames, light model "
-       << BuildLightModelName(b.model) << ", lmax " << b.maps.lmax << ", " << b.left_out.size()
+       << BuildLightModelName(b.model) << ", " << ShResamplingName(o.build.fit.resampling)
+       << " resampling, lmax " << b.maps.lmax << ", " << b.left_out.size()
        << " left out (the matte sphere refutes their light position), " << b.fit.pixels_masked
        << " pixels masked (too few samples or never lit), "
        << fs::file_size(SessionPath(o, "scene.pif")) << " bytes, " << b.seconds << " s\n  "

@@ -148,6 +148,7 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
         const double p = power[i] / median;
         if (std::abs(std::log(p)) > std::log(1 + o.max_power_disagreement)) {
           skip[i] = true;
+          acc.LeaveOut(static_cast<int>(i));
           r->left_out.push_back(used[i]->frame + " (its light position reads " +
                                 std::to_string(static_cast<int>(std::lround(100 * (p - 1)))) +
                                 "% off in power on the matte sphere)");
@@ -224,6 +225,12 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
   if (fit.model == BuildLightModel::kSpot)
     meta["spot_cone_deg"] = {fit.cone_inner_deg, fit.cone_outer_deg};
   meta["tile_px"] = fit.tile_px;
+  meta["resampling"] = ShResamplingName(fit.resampling);
+  if (fit.resampling == ShResampling::kGrid) {
+    meta["grid_cell_deg"] = fit.grid_cell_deg;
+    meta["grid_kernel_deg"] = fit.grid_kernel_deg;
+    meta["grid_empty_fraction"] = r->fit.grid_empty_fraction;
+  }
   meta["radiometry"] = r->radiometry;
   meta["ambient_frames"] = static_cast<int>(ambient.size());
   meta["unit"] = near ? "linear code at the reference exposure, as if lit from "

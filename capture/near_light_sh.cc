@@ -99,6 +99,16 @@ const char* BuildLightModelName(BuildLightModel m) {
   return "?";
 }
 
+const char* ShResamplingName(ShResampling r) {
+  return r == ShResampling::kGrid ? "grid" : "direct";
+}
+
+bool ParseShResampling(const std::string& name, ShResampling* r) {
+  if (name == "direct") return *r = ShResampling::kDirect, true;
+  if (name == "grid") return *r = ShResampling::kGrid, true;
+  return false;
+}
+
 bool NearLightShOptions::Check(std::string* why) const {
   if (lmax < 0 || lmax > 15) return *why = "lmax must be 0..15 (the .pif limit)", false;
   if (!(lambda >= 0)) return *why = "lambda must be >= 0", false;
@@ -111,6 +121,8 @@ bool NearLightShOptions::Check(std::string* why) const {
   if (!(fallback_lambda >= 0)) return *why = "fallback_lambda must be >= 0", false;
   if (!(min_mean_signal >= 0)) return *why = "min_mean_signal must be >= 0", false;
   if (threads < 1) return *why = "threads must be >= 1", false;
+  if (!(grid_cell_deg >= 1 && grid_cell_deg <= 30 && grid_kernel_deg > 0 && grid_kernel_deg <= 30))
+    return *why = "the grid's cells must be 1..30 deg and its kernel 0..30 deg", false;
   return true;
 }
 
@@ -141,16 +153,7 @@ NearLightShAccumulator::NearLightShAccumulator(const Camera& camera, const Plane
       ThrowIfError(Status::InvalidInput("a light at the scene's centre or not finite"));
     ref_dirs_.push_back((table_from_cam_ * d).normalized());
   }
-  // The fitter of the reference directions gives the density weights and the conditioning λ.
-  ShFitOptions fit;
-  fit.lmax = options.lmax;
-  fit.basis = ShFitBasis::kHemisphereSh;
-  fit.lambda = options.lambda;
-  fit.allow_rank_deficient = options.lambda > 0;
-  const ShFitter fitter(ref_dirs_, fit);
-  lambda_ = fitter.summary().lambda;
-  coverage_sr_ = fitter.summary().coverage_sr;
-  weights_.assign(fitter.weights().data(), fitter.weights().data() + fitter.weights().size());
+  left_out_.assign(lights.size(), false);
   const Eigen::MatrixXd t = ShFromBasis(ShBasisKind::kHemisphereSh, options.lmax);
   basis_from_sh_ = t.transpose();
   Eigen::VectorXd band(K_);
@@ -184,14 +187,113 @@ NearLightShAccumulator::NearLightShAccumulator(const Camera& camera, const Plane
   signal_.assign(points_.size(), 0.0f);
   clip_index_.assign(points_.size(), -1);
   clip_blocks_.resize(tiles_y_);
-  report_.lambda = lambda_;
-  report_.coverage_sr = coverage_sr_;
   report_.reference_distance_m = std::sqrt(ref_d2_);
 }
 
+void NearLightShAccumulator::LeaveOut(int light) {
+  if (prepared_) ThrowIfError(Status::Internal("LeaveOut after the first Add"));
+  left_out_.at(light) = true;
+}
+
+void NearLightShAccumulator::Prepare() {
+  prepared_ = true;
+  // The fitter of the kept reference directions gives the density weights and the conditioning
+  // λ; a light left out weighs nothing (and fills no grid cell).
+  std::vector<Eigen::Vector3d> kept;
+  for (size_t i = 0; i < ref_dirs_.size(); ++i)
+    if (!left_out_[i]) kept.push_back(ref_dirs_[i]);
+  if (kept.empty()) ThrowIfError(Status::InvalidInput("every frame was left out"));
+  ShFitOptions fit;
+  fit.lmax = options_.lmax;
+  fit.basis = ShFitBasis::kHemisphereSh;
+  fit.lambda = options_.lambda;
+  fit.allow_rank_deficient = options_.lambda > 0;
+  const ShFitter fitter(kept, fit);
+  lambda_ = fitter.summary().lambda;
+  coverage_sr_ = fitter.summary().coverage_sr;
+  weights_.assign(ref_dirs_.size(), 0.0);
+  for (size_t i = 0, k = 0; i < ref_dirs_.size(); ++i)
+    if (!left_out_[i]) weights_[i] = fitter.weights()[k++];
+  report_.lambda = lambda_;
+  report_.coverage_sr = coverage_sr_;
+  if (options_.resampling == ShResampling::kGrid) MakeGrid();
+}
+
+bool NearLightShAccumulator::TileSample(const BuildFrameLight& l, const Eigen::Vector3d& pt,
+                                        Eigen::Vector3d* dir, double* cone) const {
+  const bool near = options_.model != BuildLightModel::kDirectional;
+  const Eigen::Vector3d to_light = near ? Eigen::Vector3d(l.position_in_cam - pt) : l.dir_in_cam;
+  *dir = (table_from_cam_ * to_light).normalized();
+  *cone = 1;
+  if (options_.model != BuildLightModel::kSpot) return true;
+  *cone = Cone(l, centre_point_, options_)(-to_light.normalized());
+  return *cone > 0 && *cone >= options_.min_cone_factor;
+}
+
+void NearLightShAccumulator::MakeGrid() {
+  // Rings of equal height on the hemisphere (table frame, z up), cells of equal azimuth in each.
+  const int rings = std::max(1, static_cast<int>(std::lround(90 / options_.grid_cell_deg)));
+  for (int i = 0; i < rings; ++i) {
+    const double lo = M_PI / 2 * i / rings, hi = M_PI / 2 * (i + 1) / rings, el = 0.5 * (lo + hi);
+    const int n =
+        std::max(1, static_cast<int>(std::lround(360 * std::cos(el) / options_.grid_cell_deg)));
+    for (int j = 0; j < n; ++j) {
+      const double az = 2 * M_PI * (j + 0.5) / n;
+      cell_dirs_.emplace_back(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                              std::sin(el));
+      cell_sr_.push_back((std::sin(hi) - std::sin(lo)) * 2 * M_PI / n);
+    }
+  }
+  const int C = static_cast<int>(cell_dirs_.size());
+  cell_basis_.resize(K_, C);
+  std::vector<double> y_sh(K_);
+  for (int c = 0; c < C; ++c) {
+    EvalSh(options_.lmax, cell_dirs_[c], y_sh.data());
+    cell_basis_.col(c) = basis_from_sh_ * Eigen::Map<const Eigen::VectorXd>(y_sh.data(), K_);
+  }
+  // Each tile's kernel sums over every light; cells under 1.5σ's kernel value stay empty.
+  const double sigma = options_.grid_kernel_deg * M_PI / 180, cos_cut = std::cos(3 * sigma);
+  const double min_weight = std::exp(-0.5 * 1.5 * 1.5);
+  cell_weight_.assign(tile_points_.size() * C, 0.0f);
+  const int packed = K_ * (K_ + 1) / 2;
+  std::vector<int64_t> empty(tiles_y_, 0);
+  ParallelFor(tiles_y_, options_.threads, [&](int ty) {
+    for (int tx = 0; tx < tiles_x_; ++tx) {
+      const size_t tile = static_cast<size_t>(ty) * tiles_x_ + tx;
+      if (!tile_points_[tile].allFinite()) continue;
+      float* w = &cell_weight_[tile * C];
+      for (int j = 0; j < static_cast<int>(lights_.size()); ++j) {
+        if (left_out_[j]) continue;
+        Eigen::Vector3d d;
+        double cone;
+        if (!TileSample(lights_[j], tile_points_[tile], &d, &cone)) continue;
+        for (int c = 0; c < C; ++c) {
+          const double cos_a = d.dot(cell_dirs_[c]);
+          if (cos_a < cos_cut) continue;
+          const double a = std::acos(std::min(1.0, cos_a)) / sigma;
+          w[c] += static_cast<float>(cone * std::exp(-0.5 * a * a));  // as the direct route
+        }
+      }
+      for (int c = 0; c < C; ++c) {
+        if (w[c] < min_weight) {
+          w[c] = 0, ++empty[ty];
+          continue;
+        }
+        AddOuter(cell_basis_.col(c).data(), cell_sr_[c], K_, &normal_[tile * packed]);
+      }
+    }
+  });
+  int64_t tiles = 0, cells_empty = 0;
+  for (const Eigen::Vector3d& p : tile_points_) tiles += p.allFinite();
+  for (int64_t e : empty) cells_empty += e;
+  report_.grid_cells = C;
+  report_.grid_empty_fraction = tiles > 0 ? static_cast<double>(cells_empty) / (tiles * C) : 0;
+}
+
 void NearLightShAccumulator::Add(int light, const LinearFrame& frame, const PlanarImage* ambient) {
-  if (light < 0 || light >= static_cast<int>(lights_.size()))
-    ThrowIfError(Status::InvalidInput("light index out of range"));
+  if (light < 0 || light >= static_cast<int>(lights_.size()) || left_out_[light])
+    ThrowIfError(Status::InvalidInput("light index out of range or left out"));
+  if (!prepared_) Prepare();
   if (frame.radiance.width() != width_ || frame.radiance.height() != height_ ||
       frame.radiance.planes() != channels_)
     ThrowIfError(Status::InvalidInput("a frame of another size or channel count than the rig's"));
@@ -214,6 +316,9 @@ void NearLightShAccumulator::AddTileRow(int ty, int light, const LinearFrame& fr
   const bool near = options_.model != BuildLightModel::kDirectional;
   const bool spot = options_.model == BuildLightModel::kSpot;
   const Cone cone(l, centre_point_, options_);
+  const bool grid = options_.resampling == ShResampling::kGrid;
+  const int C = static_cast<int>(cell_dirs_.size());
+  const double sigma = options_.grid_kernel_deg * M_PI / 180, cos_cut = std::cos(3 * sigma);
   std::vector<double> y_sh(K_);
   Eigen::VectorXd b(K_);
   std::vector<float> bf(K_);
@@ -227,14 +332,28 @@ void NearLightShAccumulator::AddTileRow(int ty, int light, const LinearFrame& fr
     const size_t tile = static_cast<size_t>(ty) * tiles_x_ + tx;
     const Eigen::Vector3d& pt = tile_points_[tile];
     if (!pt.allFinite()) continue;
-    const Eigen::Vector3d to_light = near ? Eigen::Vector3d(l.position_in_cam - pt) : l.dir_in_cam;
-    const Eigen::Vector3d dir = (table_from_cam_ * to_light).normalized();
-    double w = weights_[light];
-    if (spot) w *= cone(-to_light.normalized());
-    if (!(w > 0) || (spot && w < options_.min_cone_factor * weights_[light])) continue;
-    EvalSh(options_.lmax, dir, y_sh.data());
-    b = basis_from_sh_ * Eigen::Map<const Eigen::VectorXd>(y_sh.data(), K_);
-    AddOuter(b.data(), w, K_, &normal_[tile * packed]);
+    Eigen::Vector3d dir;
+    double cone_factor;
+    if (!TileSample(l, pt, &dir, &cone_factor)) continue;
+    const double w = grid ? 1.0 : weights_[light] * cone_factor;
+    if (!(w > 0)) continue;
+    if (grid) {
+      // The sample's share of each filled cell's average, through the cells' quadrature:
+      // h = sum_c sr_c cone k(d_c, d) / W_c b(d_c), W_c = sum over the lights of cone k.
+      b.setZero();
+      const float* wc = &cell_weight_[tile * C];
+      for (int c = 0; c < C; ++c) {
+        const double cos_a = dir.dot(cell_dirs_[c]);
+        if (wc[c] <= 0 || cos_a < cos_cut) continue;
+        const double a = std::acos(std::min(1.0, cos_a)) / sigma;
+        b += (cell_sr_[c] * cone_factor * std::exp(-0.5 * a * a) / wc[c]) * cell_basis_.col(c);
+      }
+      if (b.isZero()) continue;
+    } else {
+      EvalSh(options_.lmax, dir, y_sh.data());
+      b = basis_from_sh_ * Eigen::Map<const Eigen::VectorXd>(y_sh.data(), K_);
+      AddOuter(b.data(), w, K_, &normal_[tile * packed]);
+    }
     for (int k = 0; k < K_; ++k) bf[k] = static_cast<float>(b[k]);
     for (int y = ty * s; y < std::min(height_, ty * s + s); ++y)
       for (int x = tx * s; x < std::min(width_, tx * s + s); ++x) {
@@ -266,13 +385,16 @@ void NearLightShAccumulator::AddTileRow(int ty, int light, const LinearFrame& fr
           signal_[p] += (v[0] + v[1] + v[2] + v[3]) / channels_;
           continue;
         }
+        ++*clipped;
+        // The grid's cells are shared by the tile: a clipped sample is only left out of the sum
+        // (the direct route's exact correction has no counterpart there).
+        if (grid) continue;
         // Left out: keep the outer product, to subtract from the tile's normal matrix.
         if (clip_index_[p] < 0) {
           clip_index_[p] = static_cast<int32_t>(clip_blocks_[ty].size());
           clip_blocks_[ty].resize(clip_blocks_[ty].size() + packed, 0.0f);
         }
         AddOuter(b.data(), w, K_, &clip_blocks_[ty][clip_index_[p]]);
-        ++*clipped;
       }
   }
 }
@@ -330,6 +452,7 @@ ShMaps NearLightShAccumulator::Solve(std::vector<uint8_t>* mask, NearLightShRepo
   double bytes = normal_.size() * sizeof(double) + rhs_.size() * sizeof(float) +
                  points_.size() * (sizeof(Eigen::Vector3f) + 2 * sizeof(int32_t));
   for (const auto& b : clip_blocks_) bytes += b.size() * sizeof(float);
+  bytes += cell_weight_.size() * sizeof(float);
   report->bytes = bytes;
   return maps;
 }

@@ -32,6 +32,16 @@ enum class BuildLightModel {
 };
 const char* BuildLightModelName(BuildLightModel m);
 
+// How a pixel's irregular samples become SH coefficients.
+enum class ShResampling {
+  kDirect,  // regularised least squares of the samples (density-weighted) at their directions
+  kGrid,    // the paper's route: a kernel average onto a spherical grid of cells (cells with no
+            // sample near enough are left empty, not filled), then the grid's quadrature
+};
+const char* ShResamplingName(ShResampling r);
+// "direct" / "grid"; false for another name.
+bool ParseShResampling(const std::string& name, ShResampling* r);
+
 // Options of the accumulation.
 struct NearLightShOptions {
   int lmax = 4;          // highest SH band
@@ -48,6 +58,13 @@ struct NearLightShOptions {
   // A pixel whose kept samples average less than this (linear, before 1/r^2 is divided out) never
   // rose above the noise (a ray past the table's edge): masked out, not amplified into a guess.
   double min_mean_signal = 1e-3;
+  ShResampling resampling = ShResampling::kDirect;
+  // kGrid: cells of about this size on the hemisphere (rings of equal height, equal-angle
+  // cells), a Gaussian kernel of σ = grid_kernel_deg cut at 3σ; a cell is empty unless a sample
+  // lies within 1.5σ. The SH fit of the cells weighs each by its solid angle (the quadrature) and
+  // takes lambda's penalty, so it is the plain quadrature projection when every cell is filled.
+  double grid_cell_deg = 10;
+  double grid_kernel_deg = 8;
   int threads = 2;
   // False with the violated rule in *why.
   bool Check(std::string* why) const;
@@ -75,6 +92,8 @@ struct NearLightShReport {
   double coverage_sr = 0;           // solid angle of the capture's directions
   double reference_distance_m = 0;  // samples read as lit from this distance (image centre)
   double bytes = 0;                 // memory of the accumulators
+  int grid_cells = 0;               // kGrid: cells on the hemisphere
+  double grid_empty_fraction = 0;   // kGrid: of the tiles' cells, the share left empty
 };
 
 // The streaming accumulator.
@@ -94,6 +113,9 @@ class NearLightShAccumulator {
   void SetRelativePower(int light, double power) { lights_.at(light).relative_power = power; }
   // The spot's cone factor of light `light` towards a point (1 for the other models).
   double ConeFactor(int light, const Eigen::Vector3d& point_in_cam) const;
+  // Leaves light `light` out of the fit (a frame whose light the matte sphere refutes): it gets
+  // no density weight and fills no grid cell. Only before the first Add.
+  void LeaveOut(int light);
   // Adds frame `light` (index into the lights): linear values, minus `ambient` when given.
   // Throws StatusError(InvalidInput) for a frame of another size or channel count.
   void Add(int light, const LinearFrame& frame, const PlanarImage* ambient);
@@ -105,13 +127,23 @@ class NearLightShAccumulator {
  private:
   void AddTileRow(int ty, int light, const LinearFrame& frame, const PlanarImage* ambient,
                   int64_t* kept, int64_t* clipped);
+  // At the first Add: the density weights of the lights kept, and the grid.
+  void Prepare();
+  // kGrid: the cells, each tile's kernel sums over every light, and its normal matrix.
+  void MakeGrid();
+  // A light's direction from tile point `pt` (table frame, unit) and its cone factor there;
+  // false when the cone leaves the tile out.
+  bool TileSample(const BuildFrameLight& l, const Eigen::Vector3d& pt, Eigen::Vector3d* dir,
+                  double* cone) const;
 
   Camera camera_;
   NearLightShOptions options_;
   Eigen::Matrix3d table_from_cam_;
   std::vector<BuildFrameLight> lights_;
   std::vector<Eigen::Vector3d> ref_dirs_;  // table frame
-  std::vector<double> weights_;            // per light (density, sr)
+  std::vector<double> weights_;            // per light (density, sr; 0: left out)
+  std::vector<bool> left_out_;             // per light: LeaveOut
+  bool prepared_ = false;                  // Prepare ran (at the first Add)
   Eigen::Vector3d centre_point_;           // the image centre's table point, camera frame
   double ref_d2_ = 1;
   int width_ = 0, height_ = 0, channels_ = 0, K_ = 0, tiles_x_ = 0, tiles_y_ = 0;
@@ -127,6 +159,10 @@ class NearLightShAccumulator {
   std::vector<int32_t> clip_index_;              // per pixel: offset into clip_blocks_[tile row]
   std::vector<std::vector<float>> clip_blocks_;  // per tile row: packed K(K+1)/2 blocks
   NearLightShReport report_;
+  std::vector<Eigen::Vector3d> cell_dirs_;  // kGrid: table frame
+  std::vector<double> cell_sr_;             // kGrid: solid angle per cell
+  Eigen::MatrixXd cell_basis_;              // kGrid: K x cells, b(d_c)
+  std::vector<float> cell_weight_;          // kGrid: per tile x cell, the kernel sum (0: empty)
 };
 
 }  // namespace pif

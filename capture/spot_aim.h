@@ -26,7 +26,7 @@ struct SpotAimOptions {
   int thumb_max_px = 64;       // the thumbnail's longer side (blocks of ceil(size / this) px)
   double cone_inner_deg = 25;  // the cone model: full intensity within this angle of the axis
   double cone_outer_deg = 45;  // zero beyond
-  bool fit_cone = false;       // refine the two angles over all frames
+  bool fit_cone = true;        // refine the two angles over all frames
   int rounds = 3;              // alternations of albedo and aims
   double prior_deg = 15;       // σ of a weak prior on each aim around its start (where the
                                // cone's edge misses the table the aim is not observable)

@@ -86,7 +86,8 @@ double Relit(const ShMaps& maps, const Eigen::Vector3d& dir_in_table, int x, int
 }
 
 ShMaps Fit(BuildLightModel model, int tile_px, std::vector<uint8_t>* mask,
-           NearLightShReport* report, double* scale) {
+           NearLightShReport* report, double* scale,
+           ShResampling resampling = ShResampling::kDirect) {
   const Camera cam = TestCamera();
   std::vector<BuildFrameLight> lights = Lights(150, 7);
   NearLightShOptions o;
@@ -95,6 +96,7 @@ ShMaps Fit(BuildLightModel model, int tile_px, std::vector<uint8_t>* mask,
   o.tile_px = tile_px;
   o.cone_inner_deg = kInner, o.cone_outer_deg = kOuter;
   o.min_mean_signal = 0;
+  o.resampling = resampling;
   NearLightShAccumulator acc(cam, TablePlane(), CamFromTable(), {}, 1, lights, o);
   std::mt19937_64 rng(11);
   for (size_t i = 0; i < lights.size(); ++i) acc.Add(i, Render(cam, lights[i], &rng), nullptr);
@@ -141,6 +143,19 @@ TEST(NearLightSh, EveryPixelGetsItsOwnDirectionDistanceAndCone) {
   const ShMaps tiled = Fit(BuildLightModel::kSpot, 4, &mask, &report, &scale);
   constexpr double kTiledTolerance = 0.06;
   EXPECT_LT(WorstError(tiled, mask, scale), kTiledTolerance);
+}
+
+TEST(NearLightSh, TheGridRouteFitsTheSameScene) {
+  std::vector<uint8_t> mask;
+  NearLightShReport report;
+  double scale = 0;
+  const ShMaps grid = Fit(BuildLightModel::kSpot, 1, &mask, &report, &scale, ShResampling::kGrid);
+  EXPECT_GT(report.grid_cells, 200);
+  EXPECT_GT(report.grid_empty_fraction, 0);  // the lights stand 30-80 deg: low cells stay empty
+  // The kernel average over σ = 8 deg flattens the cosine's curvature a little more than the
+  // direct fit's noise (measured 0.060 against the direct route's 0.020).
+  constexpr double kGridTolerance = 0.08;
+  EXPECT_LT(WorstError(grid, mask, scale), kGridTolerance);
 }
 
 TEST(NearLightSh, LeavingTheConeOutBakesItsFalloffIn) {
