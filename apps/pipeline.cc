@@ -99,6 +99,7 @@ Status TrackStage(const PipelineOptions& o, PipelineSession* s, std::string* out
   if (Status st = TrackFrameFiles(files, s->rig, track, &s->lights, &tracked); !st.ok()) return st;
   s->tracks = tracked.tracks;
   s->aim = tracked.aim;
+  const std::string aim_why = tracked.aim_why;
   nlohmann::ordered_json report;
   report["mode"] = "sequence";
   std::vector<LpLight> lp;
@@ -127,6 +128,7 @@ Status TrackStage(const PipelineOptions& o, PipelineSession* s, std::string* out
          std::to_string(s->lights.frames.size()) + " frames (" +
          std::to_string(s->lights.with_position()) +
          " with a light position); wrote track.json, lights.lp\n";
+  if (!aim_why.empty()) *out += "  spot aims not estimated (" + aim_why + ")\n";
   if (s->aim.frames > 0) {
     std::ostringstream aim;
     aim.precision(3);

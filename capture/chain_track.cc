@@ -25,7 +25,7 @@ Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig,
   try {
     if (options.estimate_spot_aim && rig.table) aims.emplace(rig, options.aim);
   } catch (const StatusError& e) {
-    return e.status();
+    return e.status();  // bad aim options
   }
   if (files.empty()) return Status::InvalidInput("no frames to track");
   TrackerSetup setup;
@@ -76,8 +76,10 @@ Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig,
   }
   // The aims need every frame's light (the albedo is shared), so they come after the last frame.
   if (aims && aims->frames() > 0) {
-    if (Status s = aims->Estimate(log, &r->aim); !s.ok()) return s;
-    r->aim_estimated = true;
+    // No lit table block: the frames keep no aim (the build aims at the image centre), and say so.
+    const Status s = aims->Estimate(log, &r->aim);
+    r->aim_estimated = s.ok();
+    if (!s.ok()) r->aim_why = s.message();
   }
   return Status::Ok();
 }

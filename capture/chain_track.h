@@ -30,6 +30,7 @@ struct ChainTrackOptions {
 struct ChainTrackResult {
   std::vector<FrameTrack> tracks;  // the tracker's full outcome per frame
   bool aim_estimated = false;      // whether the aims were estimated (SpotAimReport below)
+  std::string aim_why;             // why not, when there were positions and a table
   SpotAimReport aim;
 };
 

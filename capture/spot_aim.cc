@@ -124,8 +124,10 @@ SpotAimEstimator::SpotAimEstimator(const Rig& rig, const SpotAimOptions& o)
   };
   normal_ = table.normal_in_cam.normalized();
   Eigen::Vector3d centre;
-  if (!table_point(0.5 * (cam.width_px - 1), 0.5 * (cam.height_px - 1), 0, &centre))
-    throw StatusError(Status::InvalidInput("the image centre does not see the table"));
+  if (!table_point(0.5 * (cam.width_px - 1), 0.5 * (cam.height_px - 1), 0, &centre)) {
+    unusable_ = "the image centre does not see the table (no start for the aims)";
+    return;
+  }
   centre_ = centre;
   const ViewRay centre_ray = PixelToRay(cam, {0.5 * (cam.width_px - 1), 0.5 * (cam.height_px - 1)});
   if (normal_.dot(centre_ray.dir_in_cam) > 0) normal_ = -normal_;  // towards the camera
@@ -140,6 +142,7 @@ SpotAimEstimator::SpotAimEstimator(const Rig& rig, const SpotAimOptions& o)
 
 void SpotAimEstimator::Add(int log_index, const Eigen::Vector3d& light_in_cam,
                            const LinearFrame& frame, const PlanarImage* ambient) {
+  if (!unusable_.empty()) return;
   const PlanarImage& p = frame.radiance;
   const bool sub = ambient && ambient->width() == p.width() && ambient->height() == p.height();
   log_index_.push_back(log_index);
@@ -162,6 +165,7 @@ void SpotAimEstimator::Add(int log_index, const Eigen::Vector3d& light_in_cam,
 Status SpotAimEstimator::Estimate(LightLog* log, SpotAimReport* rep) {
   const auto t0 = std::chrono::steady_clock::now();
   *rep = SpotAimReport{};
+  if (!unusable_.empty()) return Status::InvalidInput(unusable_);
   const int F = frames(), N = static_cast<int>(blocks_.size());
   if (F == 0 || N == 0) return Status::InvalidInput("no frame or no table block for the aim");
   std::vector<double> lit;

@@ -11,6 +11,7 @@
 // angles over every frame. Works on thumbnails (block means) gathered while tracking, so the
 // frames are read once; memory is frames x thumbnail blocks floats (about 25 KB a frame).
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "calibration/rig.h"
@@ -48,7 +49,8 @@ struct SpotAimReport {
 // Gathers the thumbnails while frames are tracked, then estimates the aims.
 class SpotAimEstimator {
  public:
-  // Throws StatusError(InvalidInput) for bad options or a rig without the table plane.
+  // Throws StatusError(InvalidInput) for bad options or a rig without the table plane. A view
+  // whose centre misses the table gathers nothing; Estimate then says so.
   SpotAimEstimator(const Rig& rig, const SpotAimOptions& options);
   // Adds frame `log_index` (an index into the light log the estimate will fill) lit from
   // `light_in_cam` (metres): its linear values minus `ambient` (may be null), block means of the
@@ -74,6 +76,7 @@ class SpotAimEstimator {
   std::vector<int> log_index_;
   std::vector<Eigen::Vector3d> lights_;
   std::vector<float> values_;  // frames x blocks, NaN: clipped
+  std::string unusable_;       // why the rig's view gives no aims (empty: usable)
 };
 
 }  // namespace pif
