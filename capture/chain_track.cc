@@ -66,7 +66,7 @@ Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig,
                                            rig.spheres[matte].center_in_cam,
                                            rig.spheres[matte].radius, *e.position_in_cam);
     }
-    if (aims && e.position_in_cam) {
+    if (aims && e.accepted && e.position_in_cam) {
       const bool fits = ambient && ambient->width() == p.width() && ambient->height() == p.height();
       aims->Add(static_cast<int>(log->frames.size()), *e.position_in_cam, lin,
                 fits ? ambient : nullptr);
