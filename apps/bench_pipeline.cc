@@ -107,9 +107,7 @@ RelitScore TruthLightsRow(const SyntheticCapture& capture, const PipelineOptions
   ChainBuildOptions build = o.build;
   TruthCone(capture.scene(), &build.fit);
   build.auto_model = false;
-  const FrameLoader load = [&](const LightLogEntry& e, Frame* frame) {
-    return ReadFrameFile(SessionPath(o, "frames/" + e.frame), frame);
-  };
+  const FrameLoader load = SessionFrameLoader(o);
   std::vector<Frame> ambient;
   if (o.ambient) ThrowIfError(SessionAmbientFrames(o, &ambient));
   ThrowIfError(BuildChainDataset(TruthRigOf(capture), log, load, ambient, build, out));
@@ -127,13 +125,12 @@ RelitScore TruthRigRow(const SyntheticCapture& capture, const PipelineOptions& o
     files.push_back(SessionPath(o, name));
   }
   PlanarImage ambient_mean;
-  ThrowIfError(MeanLinearFrameOfFiles(SessionAmbientFiles(o), rig.response, &ambient_mean));
+  if (o.ambient)
+    ThrowIfError(MeanLinearFrameOfFiles(SessionAmbientFiles(o), rig.response, &ambient_mean));
   ChainTrackOptions track = o.track;
-  track.ambient = &ambient_mean;
+  track.ambient = o.ambient ? &ambient_mean : nullptr;
   ThrowIfError(TrackFrameFiles(files, rig, track, log));
-  const FrameLoader load = [&](const LightLogEntry& e, Frame* frame) {
-    return ReadFrameFile(SessionPath(o, "frames/" + e.frame), frame);
-  };
+  const FrameLoader load = SessionFrameLoader(o);
   std::vector<Frame> ambient;
   if (o.ambient) ThrowIfError(SessionAmbientFrames(o, &ambient));
   ChainBuildResult out;
@@ -146,9 +143,7 @@ RelitScore OtherRouteRow(const SyntheticCapture& capture, const PipelineOptions&
                          const PipelineSession& s, const ChainBuildOptions& build,
                          const HeldOutLights& held, const TruthRenders& truth,
                          ChainBuildResult* out) {
-  const FrameLoader load = [&](const LightLogEntry& e, Frame* frame) {
-    return ReadFrameFile(SessionPath(o, "frames/" + e.frame), frame);
-  };
+  const FrameLoader load = SessionFrameLoader(o);
   std::vector<Frame> ambient;
   if (o.ambient) ThrowIfError(SessionAmbientFrames(o, &ambient));
   ThrowIfError(BuildChainDataset(s.rig, s.lights, load, ambient, build, out));
@@ -206,8 +201,7 @@ void PutEstimates(const SyntheticCapture& capture, const Eigen::Vector3d& centre
     if (!e.accepted || !e.aim_in_cam || !e.position_in_cam) continue;
     const Eigen::Vector3d truth = t.cam_from_table.linear() * t.frames[e.index].aim_in_table;
     aim_err.push_back(AngleDeg(*e.aim_in_cam, truth));
-    aim_centre_err.push_back(
-        AngleDeg(s.rig.table ? Eigen::Vector3d(centre - *e.position_in_cam) : truth, truth));
+    aim_centre_err.push_back(AngleDeg(centre - *e.position_in_cam, truth));
   }
   if (!aim_err.empty()) {
     (*j)["aim_err_median_deg"] = Quantile(aim_err, 0.5);

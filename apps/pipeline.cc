@@ -97,22 +97,18 @@ Status TrackStage(const PipelineOptions& o, PipelineSession* s, std::string* out
   track.ambient = o.ambient ? &ambient : nullptr;
   ChainTrackResult tracked;
   if (Status st = TrackFrameFiles(files, s->rig, track, &s->lights, &tracked); !st.ok()) return st;
-  s->tracks = tracked.tracks;
+  s->tracks = std::move(tracked.tracks);
   s->aim = tracked.aim;
-  const std::string aim_why = tracked.aim_why;
   nlohmann::ordered_json report;
   report["mode"] = "sequence";
   std::vector<LpLight> lp;
   for (size_t i = 0; i < s->tracks.size(); ++i) {
     const LightLogEntry& e = s->lights.frames[i];
-    report["frames"].push_back(TrackFrameJson(e.frame, s->tracks[i]));
+    nlohmann::ordered_json f = TrackFrameJson(e.frame, s->tracks[i]);
+    if (e.matte_intensity > 0) f["matte_intensity"] = e.matte_intensity;
+    if (e.aim_in_cam) f["aim_in_cam"] = {e.aim_in_cam->x(), e.aim_in_cam->y(), e.aim_in_cam->z()};
+    report["frames"].push_back(std::move(f));
     if (e.accepted) lp.push_back({e.frame, LpDirFromCamDir(e.dir_in_cam), 0});
-  }
-  for (size_t i = 0; i < s->lights.frames.size(); ++i) {
-    const LightLogEntry& e = s->lights.frames[i];
-    if (e.matte_intensity > 0) report["frames"][i]["matte_intensity"] = e.matte_intensity;
-    if (e.aim_in_cam)
-      report["frames"][i]["aim_in_cam"] = {e.aim_in_cam->x(), e.aim_in_cam->y(), e.aim_in_cam->z()};
   }
   if (s->lights.spot_cone_deg)
     report["spot_cone_deg"] = {s->lights.spot_cone_deg->x(), s->lights.spot_cone_deg->y()};
@@ -128,7 +124,7 @@ Status TrackStage(const PipelineOptions& o, PipelineSession* s, std::string* out
          std::to_string(s->lights.frames.size()) + " frames (" +
          std::to_string(s->lights.with_position()) +
          " with a light position); wrote track.json, lights.lp\n";
-  if (!aim_why.empty()) *out += "  spot aims not estimated (" + aim_why + ")\n";
+  if (!tracked.aim_why.empty()) *out += "  spot aims not estimated (" + tracked.aim_why + ")\n";
   if (s->aim.frames > 0) {
     std::ostringstream aim;
     aim.precision(3);
@@ -143,9 +139,7 @@ Status TrackStage(const PipelineOptions& o, PipelineSession* s, std::string* out
 
 // Typed step: frames + light log + rig -> scene.pif.
 Status BuildStage(const PipelineOptions& o, PipelineSession* s, std::string* out) {
-  const FrameLoader load = [&](const LightLogEntry& e, Frame* frame) {
-    return ReadFrameFile(SessionPath(o, "frames/" + e.frame), frame);
-  };
+  const FrameLoader load = SessionFrameLoader(o);
   std::vector<Frame> ambient;
   if (o.ambient)
     if (Status st = SessionAmbientFrames(o, &ambient); !st.ok()) return st;
@@ -206,6 +200,12 @@ Status SessionAmbientFrames(const PipelineOptions& o, std::vector<Frame>* frames
     if (Status st = ReadFrameFile(f, &frames->back()); !st.ok()) return st;
   }
   return Status::Ok();
+}
+
+FrameLoader SessionFrameLoader(const PipelineOptions& o) {
+  return [o](const LightLogEntry& e, Frame* frame) {
+    return ReadFrameFile(SessionPath(o, "frames/" + e.frame), frame);
+  };
 }
 
 bool PipelineOptions::Check(std::string* why) const {

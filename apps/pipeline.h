@@ -77,5 +77,7 @@ std::string SessionPath(const PipelineOptions& options, const std::string& name)
 // The session's ambient frames (the spotlight off), as files and read.
 std::vector<std::string> SessionAmbientFiles(const PipelineOptions& options);
 Status SessionAmbientFrames(const PipelineOptions& options, std::vector<Frame>* frames);
+// The build's loader of the session's frames (frames/<entry's file>).
+FrameLoader SessionFrameLoader(const PipelineOptions& options);
 
 }  // namespace pif

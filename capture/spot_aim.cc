@@ -31,38 +31,35 @@ T ConeOf(const T& cos_axis, const C& cos_inner, const C& cos_outer) {
 struct Sample {
   Eigen::Vector3d from_light;  // unit, from the light to the block's point
   double shading;              // max(0, n.u) / r^2, relative to the image centre's
-  double albedo;               // rho_b (fixed within a frame's solve)
   double value;                // Y_fb
 };
 
-// Y_fb = exp(log_power) rho g cone(aim . from_light) for a frame's aim and power.
+// Y_fb = exp(log_power) rho g cone(aim . from_light) for a frame's aim and power (rho fixed).
 struct AimResidual {
-  explicit AimResidual(const Sample& s) : s_(s) {}
+  AimResidual(const Sample& s, double albedo, double cos_inner, double cos_outer)
+      : s_(s), gain_(albedo * s.shading), cos_inner_(cos_inner), cos_outer_(cos_outer) {}
   template <typename T>
   bool operator()(const T* aim, const T* log_power, T* residual) const {
     const T c =
         aim[0] * s_.from_light.x() + aim[1] * s_.from_light.y() + aim[2] * s_.from_light.z();
-    residual[0] =
-        exp(log_power[0]) * s_.albedo * s_.shading * ConeOf(c, cos_inner, cos_outer) - s_.value;
+    residual[0] = exp(log_power[0]) * gain_ * ConeOf(c, cos_inner_, cos_outer_) - s_.value;
     return true;
   }
   Sample s_;
-  double cos_inner = 1, cos_outer = 0;
+  double gain_, cos_inner_, cos_outer_;
 };
 
 // The same with the cone's two angles (degrees) free and the aim and power fixed.
 struct ConeResidual {
-  ConeResidual(const Sample& s, const Eigen::Vector3d& aim, double power)
-      : s_(s), cos_axis_(aim.dot(s.from_light)), power_(power) {}
+  ConeResidual(const Sample& s, double albedo, const Eigen::Vector3d& aim, double power)
+      : cos_axis_(aim.dot(s.from_light)), gain_(power * albedo * s.shading), value_(s.value) {}
   template <typename T>
   bool operator()(const T* cone_deg, T* residual) const {
     const T cos_inner = cos(cone_deg[0] * kDeg), cos_outer = cos(cone_deg[1] * kDeg);
-    residual[0] =
-        power_ * s_.albedo * s_.shading * ConeOf(T(cos_axis_), cos_inner, cos_outer) - s_.value;
+    residual[0] = gain_ * ConeOf(T(cos_axis_), cos_inner, cos_outer) - value_;
     return true;
   }
-  Sample s_;
-  double cos_axis_, power_;
+  double cos_axis_, gain_, value_;
 };
 
 // A weak prior holding an aim near its start (unobservable where the cone covers the table).
@@ -94,8 +91,7 @@ bool SpotAimOptions::Check(std::string* why) const {
   return true;
 }
 
-SpotAimEstimator::SpotAimEstimator(const Rig& rig, const SpotAimOptions& o)
-    : rig_(rig), options_(o) {
+SpotAimEstimator::SpotAimEstimator(const Rig& rig, const SpotAimOptions& o) : options_(o) {
   std::string why;
   if (!o.Check(&why)) throw StatusError(Status::InvalidInput(why));
   if (!rig.table)
@@ -214,7 +210,6 @@ Status SpotAimEstimator::Estimate(LightLog* log, SpotAimReport* rep) {
         if (aim[f].dot(x.from_light) > cos_core) core_num += m * x.value, core_den += m * m;
       }
       albedo[b] = core_den > 0 ? core_num / core_den : den > 0 ? num / den : 0;
-      for (int f = 0; f < F; ++f) s[static_cast<size_t>(f) * N + b].albedo = albedo[b];
     }
     // Each frame's aim and power, given the albedo.
     ParallelFor(F, options_.threads, [&](int f) {
@@ -228,13 +223,13 @@ Status SpotAimEstimator::Estimate(LightLog* log, SpotAimReport* rep) {
       const double cos_far = std::cos(std::min(89.0, outer + kEdgeBandDeg) * kDeg);
       for (int b = 0; b < N; ++b) {
         const Sample& x = s[static_cast<size_t>(f) * N + b];
-        if (!std::isfinite(x.value) || !(x.albedo > 0) || x.shading <= 0) continue;
+        if (!std::isfinite(x.value) || !(albedo[b] > 0) || x.shading <= 0) continue;
         const double c = aim[f].dot(x.from_light);
         if ((c > cos_near || c < cos_far) && b % 4 != 0) continue;
-        auto* r = new AimResidual(x);
-        r->cos_inner = std::cos(inner * kDeg), r->cos_outer = std::cos(outer * kDeg);
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AimResidual, 1, 3, 1>(r), &loss, a,
-                                 &log_power[f]);
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<AimResidual, 1, 3, 1>(
+                new AimResidual(x, albedo[b], std::cos(inner * kDeg), std::cos(outer * kDeg))),
+            &loss, a, &log_power[f]);
       }
       if (problem.NumResidualBlocks() == 0) return;
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AimPrior, 3, 3>(
@@ -265,10 +260,11 @@ Status SpotAimEstimator::Estimate(LightLog* log, SpotAimReport* rep) {
       for (int f = 0; f < F; f += step)
         for (int b = 0; b < N; ++b) {
           const Sample& x = s[static_cast<size_t>(f) * N + b];
-          if (!std::isfinite(x.value) || !(x.albedo > 0) || x.shading <= 0) continue;
-          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ConeResidual, 1, 2>(
-                                       new ConeResidual(x, aim[f], std::exp(log_power[f]))),
-                                   &loss, cone);
+          if (!std::isfinite(x.value) || !(albedo[b] > 0) || x.shading <= 0) continue;
+          problem.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<ConeResidual, 1, 2>(
+                  new ConeResidual(x, albedo[b], aim[f], std::exp(log_power[f]))),
+              &loss, cone);
         }
       problem.SetParameterLowerBound(cone, 0, 1.0);
       problem.SetParameterUpperBound(cone, 1, 89.0);
@@ -287,8 +283,8 @@ Status SpotAimEstimator::Estimate(LightLog* log, SpotAimReport* rep) {
     change.push_back(std::acos(std::clamp(aim[f].dot(start[f]), -1.0, 1.0)) / kDeg);
     for (int b = 0; b < N; ++b) {
       const Sample& x = s[static_cast<size_t>(f) * N + b];
-      if (std::isfinite(x.value) && x.albedo > 0)
-        resid.push_back(std::abs(model(f, b) * x.albedo - x.value));
+      if (std::isfinite(x.value) && albedo[b] > 0)
+        resid.push_back(std::abs(model(f, b) * albedo[b] - x.value));
     }
   }
   log->spot_cone_deg = Eigen::Vector2d(inner, outer);

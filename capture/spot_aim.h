@@ -67,7 +67,6 @@ class SpotAimEstimator {
     int x0, y0;             // top-left pixel
     Eigen::Vector3d point;  // table point of the block's centre ray, camera frame
   };
-  Rig rig_;
   SpotAimOptions options_;
   int block_px_ = 1;
   Eigen::Vector3d normal_;  // the table's normal, towards the camera
