@@ -38,6 +38,10 @@ pif_add_library(pif_commands
     CLI11::CLI11 nlohmann_json::nlohmann_json Ceres::ceres ${OpenCV_LIBS} OpenEXR::OpenEXR zstd::libzstd_shared)
 target_compile_definitions(pif_commands PRIVATE
   PIF_VERSION="${PROJECT_VERSION}" PIF_GIT_HASH="${PIF_GIT_HASH}")
+# nlohmann/json and Eigen are parsed once for the ~30 command files, not once each: measured on
+# cmd_info.cc at -O3, 23.6 s without the precompiled header, 17.2 s with it.
+target_precompile_headers(pif_commands PRIVATE
+  <nlohmann/json.hpp> <Eigen/Core> <map> <string> <vector> <functional> <memory>)
 if(LIBCAMERA_FOUND)
   target_compile_definitions(pif_commands PRIVATE PIF_LIBCAMERA_VERSION="${LIBCAMERA_VERSION}")
 endif()
