@@ -48,7 +48,7 @@ if(PIF_CORE_ONLY)
   return()
 endif()
 
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d photo aruco)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d photo aruco videoio highgui)
 find_package(Ceres 2.1 REQUIRED)
 find_package(OpenEXR 3.1 REQUIRED)
 find_package(zstd REQUIRED)

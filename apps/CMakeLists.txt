@@ -17,12 +17,15 @@ pif_add_library(pif_commands
     tracker_eval.cc
     tracker_real_eval.cc
     cmd_track.cc
+    cmd_capture.cc
+    capture_view.cc
     track_review.cc
     cmd_bench.cc
     cmd_render.cc
     cmd_bench_codec.cc
     cmd_codec.cc
     cmd_info.cc
+    cmd_coverage.cc
     codec_bench_scene.cc
     cmd_build.cc
     near_light_build.cc
@@ -36,8 +39,10 @@ pif_add_library(pif_commands
     bench_pipeline.cc
   DEPS pif_core pif_io pif_synth pif_calibration pif_tracker pif_capture
     CLI11::CLI11 nlohmann_json::nlohmann_json Ceres::ceres ${OpenCV_LIBS} OpenEXR::OpenEXR zstd::libzstd_shared)
-target_compile_definitions(pif_commands PRIVATE
-  PIF_VERSION="${PROJECT_VERSION}" PIF_GIT_HASH="${PIF_GIT_HASH}")
+# Only the version command sees the hash: a new commit then recompiles one file, not the library
+# (a target-wide definition also invalidates the precompiled header).
+set_source_files_properties(cmd_version.cc PROPERTIES COMPILE_DEFINITIONS
+  "PIF_VERSION=\"${PROJECT_VERSION}\";PIF_GIT_HASH=\"${PIF_GIT_HASH}\"")
 # nlohmann/json and Eigen are parsed once for the ~30 command files, not once each: measured on
 # cmd_info.cc at -O3, 23.6 s without the precompiled header, 17.2 s with it.
 target_precompile_headers(pif_commands PRIVATE

@@ -1,3 +1,5 @@
+// `pif build SESSION --out DATASET.pif`: a capture session (pif capture, pif run) built through
+// the chain: frames + light log + rig, per-pixel near light, into a `.pif` dataset.
 // `pif build --images DIR --lp FILE --out DATASET.pif`: an existing RTI capture (photographs plus
 // an `.lp` light file) fitted with SH per pixel, DCT-coded and written as a `.pif` dataset.
 #include <chrono>
@@ -7,6 +9,8 @@
 
 #include "apps/command.h"
 #include "apps/near_light_build.h"
+#include "capture/chain_build.h"
+#include "capture/session_folder.h"
 #include "pif/io/rti_build.h"
 
 namespace pif {
@@ -14,6 +18,7 @@ namespace {
 
 // Options of `pif build`.
 struct BuildCommandOptions {
+  std::string session;             // a session folder (pif capture, pif run)
   std::string images_dir;          // folder of photographs
   std::string lp_path;             // .lp light file
   std::string out_path;            // output .pif
@@ -23,10 +28,18 @@ struct BuildCommandOptions {
   bool json = false;               // print the result as JSON
 
   bool Check(std::string* why) const {
-    if (images_dir.empty() || lp_path.empty()) {
-      return *why = "give --images DIR and --lp FILE (an existing RTI capture)", false;
-    }
     if (out_path.empty()) return *why = "give --out DATASET.pif", false;
+    if (!session.empty()) {
+      if (!images_dir.empty() || !lp_path.empty())
+        return *why = "give a SESSION folder or --images and --lp, not both", false;
+      return build.Check(why);
+    }
+    if (images_dir.empty() || lp_path.empty()) {
+      return *why =
+                 "give a SESSION folder (pif capture) or --images DIR and --lp FILE (an "
+                 "existing RTI capture)",
+             false;
+    }
     if (fit_space != "srgb" && fit_space != "linear") {
       return *why = "--fit-space must be srgb or linear", false;
     }
@@ -39,6 +52,9 @@ struct BuildCommandOptions {
 class BuildCommand : public Command {
  public:
   void AddOptions(OptionSet* app) override {
+    app->add_option("session", o_.session,
+                    "a session folder (pif capture, pif run): rig.json, frames/, journal or "
+                    "track.json");
     app->add_option("--images", o_.images_dir, "folder of photographs (PNG/JPEG/TIFF/EXR)");
     app->add_option("--lp", o_.lp_path, ".lp light file (count, then 'filename x y z' lines)");
     app->add_option("--out", o_.out_path, "output dataset (.pif)");
@@ -71,6 +87,7 @@ class BuildCommand : public Command {
   Status Run(CommandContext& ctx) override {
     std::string why;
     if (!o_.Check(&why)) return Status::InvalidInput(why);
+    if (!o_.session.empty()) return RunSession(ctx);
     const auto t0 = std::chrono::steady_clock::now();
     RtiLoadOptions load;
     load.images_dir = o_.images_dir;
@@ -124,6 +141,48 @@ class BuildCommand : public Command {
   }
 
  private:
+  // The session route: the chain's build (BuildChainDataset), as `pif run` builds.
+  Status RunSession(CommandContext& ctx) {
+    SessionContents session;
+    if (Status s = ReadSessionFolder(o_.session, &session); !s.ok()) return s;
+    ChainBuildOptions options;
+    options.fit.lmax = o_.build.lmax;
+    options.fit.lambda = o_.build.lambda;
+    options.fit.threads = o_.build.threads;
+    options.quality = o_.build.quality;
+    const std::string dir = o_.session;
+    const FrameLoader load = [dir](const LightLogEntry& e, Frame* f) {
+      return LoadSessionFrame(dir, e, f);
+    };
+    ChainBuildResult r;
+    if (Status s = BuildChainDataset(session.rig, session.log, load, session.ambient, options, &r);
+        !s.ok())
+      return s;
+    if (Status s = WritePifFile(o_.out_path, r.dataset); !s.ok()) return s;
+    nlohmann::ordered_json j;
+    j["out"] = o_.out_path;
+    j["session"] = o_.session;
+    j["light_log"] = session.log_file;
+    j["frames_used"] = r.frames_used;
+    j["frames_left_out"] = r.frames_left_out + static_cast<int>(r.left_out.size());
+    j["light_model"] = BuildLightModelName(r.model);
+    j["ambient_frames"] = session.ambient.size();
+    j["lmax"] = r.maps.lmax;
+    j["radiometry"] = r.radiometry;
+    j["bytes"] = std::filesystem::file_size(o_.out_path);
+    j["codec_psnr_db"] = r.codec.psnr_db;
+    j["build_s"] = r.seconds;
+    if (o_.json) {
+      ctx.out << j.dump(2) << "\n";
+    } else {
+      ctx.out << "wrote " << o_.out_path << ": " << r.frames_used << " frames of " << o_.session
+              << ", light model " << j["light_model"].get<std::string>() << ", lmax " << r.maps.lmax
+              << ", " << j["bytes"] << " bytes, codec " << r.codec.psnr_db << " dB, " << r.seconds
+              << " s\n  " << r.radiometry << "\n";
+    }
+    return Status::Ok();
+  }
+
   BuildCommandOptions o_;
 };
 

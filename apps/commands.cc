@@ -7,8 +7,10 @@ namespace pif {
 std::unique_ptr<Command> MakeBenchCommand();
 std::unique_ptr<Command> MakeCalibrateCommand();
 std::unique_ptr<Command> MakeTrackCommand();
+std::unique_ptr<Command> MakeCaptureCommand();
 std::unique_ptr<Command> MakeRenderCommand();
 std::unique_ptr<Command> MakeInfoCommand();
+std::unique_ptr<Command> MakeCoverageCommand();
 std::unique_ptr<Command> MakeBuildCommand();
 std::unique_ptr<Command> MakeRelightCommand();
 std::unique_ptr<Command> MakeEncodeCommand();
@@ -24,6 +26,9 @@ const std::vector<CommandInfo>& CommandTable() {
        MakeRenderCommand},
       {"calibrate", "calibrate the rig: camera, spheres and table, response (writes rig.json)",
        MakeCalibrateCommand},
+      {"capture",
+       "live capture session (camera, video, images or synthetic) with coverage hints, journaled",
+       MakeCaptureCommand},
       {"track", "light directions from sphere highlights in an image folder, to a .lp file",
        MakeTrackCommand},
       {"build", "an RTI capture (photos + .lp) fitted and coded into a .pif dataset",
@@ -34,6 +39,8 @@ const std::vector<CommandInfo>& CommandTable() {
        MakeEncodeCommand},
       {"decode", "a .pif dataset to SH maps (.exr)", MakeDecodeCommand},
       {"info", "what a .pif dataset holds: header, chunk sizes, encoder PSNR", MakeInfoCommand},
+      {"coverage", "light directions' coverage of the hemisphere (.lp or session), to a PNG",
+       MakeCoverageCommand},
       {"bench", "measured speed and error figures (--json for scripts)", MakeBenchCommand},
       {"version", "version, git hash and dependency versions", MakeVersionCommand},
   };

@@ -4,11 +4,26 @@
 pif_add_library(pif_capture
   SRCS
     chain_build.cc
+    capture_session.cc
     chain_track.cc
+    session_folder.cc
     spot_aim.cc
     frame_radiometry.cc
+    frame_sources.cc
     image_circle_detect.cc
     light_log.cc
+    coverage.cc
+    coverage_plot.cc
     near_light_sh.cc
     photo_tracking.cc
+    v4l2_io.cc
+    v4l2_source.cc
   DEPS pif_tracker pif_calibration pif_io pif_core ${OpenCV_LIBS})
+# The optional libcamera source: options and pixel unpacking always, the device part with libcamera.
+target_sources(pif_capture PRIVATE libcamera_common.cc)
+if(LIBCAMERA_FOUND)
+  target_sources(pif_capture PRIVATE libcamera_source.cc)
+  target_link_libraries(pif_capture PRIVATE PkgConfig::LIBCAMERA)
+else()
+  target_sources(pif_capture PRIVATE libcamera_source_stub.cc)
+endif()

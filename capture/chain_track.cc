@@ -4,22 +4,61 @@
 #include <filesystem>
 #include <optional>
 
-#include "capture/frame_radiometry.h"
 #include "capture/photo_tracking.h"
 
 namespace pif {
 
+Status ChainFrameTracker::Make(const Rig& rig, const ChainTrackOptions& options,
+                               std::unique_ptr<ChainFrameTracker>* out) {
+  std::unique_ptr<ChainFrameTracker> t(new ChainFrameTracker(rig, options));
+  if (Status s = RigSetup(rig, rig.camera.width_px, rig.camera.height_px, &t->setup_); !s.ok())
+    return s;
+  for (size_t i = 0; i < rig.spheres.size(); ++i)
+    if (rig.spheres[i].kind == RigSphereKind::kMatteWhite) t->matte_ = static_cast<int>(i);
+  *out = std::move(t);
+  return Status::Ok();
+}
+
+Status ChainFrameTracker::Track(const Frame& frame, const std::string& name, FrameTrack* track,
+                                LightLogEntry* entry, LinearFrame* lin) {
+  const Camera& cam = rig_.camera;
+  if (frame.width != cam.width_px || frame.height != cam.height_px)
+    return Status::InvalidInput(name + " is " + std::to_string(frame.width) + "x" +
+                                std::to_string(frame.height) + ", the rig's camera " +
+                                std::to_string(cam.width_px) + "x" + std::to_string(cam.height_px));
+  if (!tracker_) {
+    if (Status s =
+            FrameLinearizer::Make(rig_.response, frame.bit_depth, frame.channels, &linearizer_);
+        !s.ok())
+      return s;
+    tracker_ =
+        std::make_unique<Tracker>(setup_, PhotoTrackerOptions(options_.mode, frame.bit_depth));
+  }
+  LinearFrame& l = lin ? *lin : lin_;
+  if (Status s = linearizer_.Apply(frame, 0, &l); !s.ok())
+    return Status(s.code(), name + ": " + s.message());
+  // A highlight clips in its brightest channel first: the maximum over channels.
+  const PlanarImage& p = l.radiance;
+  grey_.assign(p.plane(0), p.plane(0) + p.plane_size());
+  for (int c = 1; c < p.planes(); ++c)
+    for (size_t k = 0; k < grey_.size(); ++k) grey_[k] = std::max(grey_[k], p.plane(c)[k]);
+  *track = tracker_->Track(grey_.data(), p.width(), p.height(), frame.index);
+  *entry = LightLogEntryOf(*track, name, frame.exposure_s);
+  const PlanarImage* ambient = options_.ambient;
+  const bool fits = ambient && ambient->width() == p.width() && ambient->height() == p.height();
+  if (matte_ >= 0 && entry->position_in_cam)
+    entry->matte_intensity =
+        MatteIntensityOf(l, fits ? ambient : nullptr, cam, rig_.spheres[matte_].center_in_cam,
+                         rig_.spheres[matte_].radius, *entry->position_in_cam);
+  return Status::Ok();
+}
+
 Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig,
                        const ChainTrackOptions& options, LightLog* log, ChainTrackResult* result) {
-  const TrackMode mode = options.mode;
   const PlanarImage* ambient = options.ambient;
   ChainTrackResult local;
   ChainTrackResult* r = result ? result : &local;
   *r = ChainTrackResult{};
-  std::vector<FrameTrack>* tracks = &r->tracks;
-  int matte = -1;
-  for (size_t i = 0; i < rig.spheres.size(); ++i)
-    if (rig.spheres[i].kind == RigSphereKind::kMatteWhite) matte = static_cast<int>(i);
   *log = LightLog{};
   std::optional<SpotAimEstimator> aims;
   try {
@@ -28,51 +67,27 @@ Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig,
     return e.status();  // bad aim options
   }
   if (files.empty()) return Status::InvalidInput("no frames to track");
-  TrackerSetup setup;
-  if (Status s = RigSetup(rig, rig.camera.width_px, rig.camera.height_px, &setup); !s.ok())
-    return s;
-  std::unique_ptr<Tracker> tracker;
-  FrameLinearizer linearizer;
+  std::unique_ptr<ChainFrameTracker> tracker;
+  if (Status s = ChainFrameTracker::Make(rig, options, &tracker); !s.ok()) return s;
   Frame frame;
   LinearFrame lin;
-  std::vector<float> grey;
   for (size_t i = 0; i < files.size(); ++i) {
     if (Status s = ReadFrameFile(files[i], &frame); !s.ok()) return s;
     frame.index = static_cast<int64_t>(i);
-    if (frame.width != rig.camera.width_px || frame.height != rig.camera.height_px)
-      return Status::InvalidInput(files[i] + " is " + std::to_string(frame.width) + "x" +
-                                  std::to_string(frame.height) + ", the rig's camera " +
-                                  std::to_string(rig.camera.width_px) + "x" +
-                                  std::to_string(rig.camera.height_px));
-    if (!tracker) {
-      if (Status s =
-              FrameLinearizer::Make(rig.response, frame.bit_depth, frame.channels, &linearizer);
-          !s.ok())
-        return s;
-      tracker = std::make_unique<Tracker>(setup, PhotoTrackerOptions(mode, frame.bit_depth));
-    }
-    if (Status s = linearizer.Apply(frame, 0, &lin); !s.ok())
-      return Status(s.code(), files[i] + ": " + s.message());
-    // A highlight clips in its brightest channel first: the maximum over channels.
-    const PlanarImage& p = lin.radiance;
-    grey.assign(p.plane(0), p.plane(0) + p.plane_size());
-    for (int c = 1; c < p.planes(); ++c)
-      for (size_t k = 0; k < grey.size(); ++k) grey[k] = std::max(grey[k], p.plane(c)[k]);
-    const FrameTrack t = tracker->Track(grey.data(), p.width(), p.height(), frame.index);
-    LightLogEntry e = LightLogEntryOf(t, std::filesystem::path(files[i]).filename().string(), 0);
-    if (matte >= 0 && e.position_in_cam) {
-      const bool fits = ambient && ambient->width() == p.width() && ambient->height() == p.height();
-      e.matte_intensity = MatteIntensityOf(lin, fits ? ambient : nullptr, rig.camera,
-                                           rig.spheres[matte].center_in_cam,
-                                           rig.spheres[matte].radius, *e.position_in_cam);
-    }
+    frame.exposure_s = 0;  // image files carry no exposure here
+    FrameTrack t;
+    LightLogEntry e;
+    const std::string name = std::filesystem::path(files[i]).filename().string();
+    if (Status s = tracker->Track(frame, files[i], &t, &e, &lin); !s.ok()) return s;
+    e.frame = name;
     if (aims && e.accepted && e.position_in_cam) {
+      const PlanarImage& p = lin.radiance;
       const bool fits = ambient && ambient->width() == p.width() && ambient->height() == p.height();
       aims->Add(static_cast<int>(log->frames.size()), *e.position_in_cam, lin,
                 fits ? ambient : nullptr);
     }
     log->frames.push_back(std::move(e));
-    tracks->push_back(t);
+    r->tracks.push_back(std::move(t));
   }
   // The aims need every frame's light (the albedo is shared), so they come after the last frame.
   if (aims && aims->frames() > 0) {

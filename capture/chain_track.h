@@ -2,10 +2,12 @@
 // The chain's tracking stage: frames in capture order, each read once through the rig's
 // radiometry (black level removed, response inverted: the same linear values the build reads),
 // tracked on the rig's chrome and glossy black spheres, into the light log.
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "calibration/rig.h"
+#include "capture/frame_radiometry.h"
 #include "capture/light_log.h"
 #include "capture/spot_aim.h"
 #include "pif/image.h"
@@ -32,6 +34,32 @@ struct ChainTrackResult {
   bool aim_estimated = false;      // whether the aims were estimated (SpotAimReport below)
   std::string aim_why;             // why not, when there were positions and a table
   SpotAimReport aim;
+};
+
+// Tracks frames one at a time through the rig's radiometry, as the tracking stage and the live
+// capture session do: linear values, the maximum over channels to the tracker, the light log's
+// entry with the matte sphere's reading. Not thread-safe (the tracker carries the sequence).
+class ChainFrameTracker {
+ public:
+  // InvalidInput (Make) for a rig the tracker cannot set up.
+  static Status Make(const Rig& rig, const ChainTrackOptions& options,
+                     std::unique_ptr<ChainFrameTracker>* out);
+  // Tracks one frame (the rig's size; the first frame fixes the bit depth and channels) named
+  // `name` in the log. `lin` (may be null) receives the frame's linear values.
+  Status Track(const Frame& frame, const std::string& name, FrameTrack* track, LightLogEntry* entry,
+               LinearFrame* lin = nullptr);
+
+ private:
+  ChainFrameTracker(const Rig& rig, const ChainTrackOptions& options)
+      : rig_(rig), options_(options) {}
+  const Rig& rig_;
+  ChainTrackOptions options_;
+  TrackerSetup setup_;
+  int matte_ = -1;  // the rig's matte white sphere, -1 none
+  std::unique_ptr<Tracker> tracker_;
+  FrameLinearizer linearizer_;
+  LinearFrame lin_;
+  std::vector<float> grey_;
 };
 
 // Tracks image files (16-bit linear sensor frames or 8-bit photographs) in order. A file that is

@@ -5,6 +5,7 @@ pif_add_library(pif_synth
     camera_model.cc
     geometry.cc
     light_path.cc
+    live_person.cc
     renderer.cc
     scene.cc
     scene_json.cc

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "pif/image.h"
+#include "pif/io/frame_file.h"
 #include "pif/io/frame_source.h"
 #include "pif/util/status.h"
 #include "synth/board.h"
@@ -13,11 +14,6 @@
 
 namespace pif {
 
-// Encodes a frame as a 16-bit PNG, values MSB-aligned (value << (16 - bit_depth)); RGB planes as a
-// colour PNG, a single plane (grey or Bayer mosaic) as a grey PNG.
-Status EncodeFramePng(const Frame& frame, std::string* bytes);
-// Decodes a PNG written by EncodeFramePng back into values at `bit_depth` (for tests and tools).
-Status DecodeFramePng(const std::string& bytes, int bit_depth, Frame* frame);
 // Encodes float planes as an EXR with the given channel names (FLOAT, ZIP compression).
 Status EncodeExr(const PlanarImage& image, const std::vector<std::string>& channels,
                  std::string* bytes);

@@ -4,6 +4,7 @@ pif_add_library(pif_io
     atomic_file.cc
     crc32.cc
     exr_maps.cc
+    frame_file.cc
     image_file.cc
     lp_file.cc
     pif_file.cc

@@ -2,3 +2,6 @@ pif_add_test(capture photo_tracking SRCS photo_tracking_test.cc DEPS pif_capture
 pif_add_test(capture near_light_sh SRCS near_light_sh_test.cc DEPS pif_capture)
 pif_add_test(capture spot_aim SRCS spot_aim_test.cc DEPS pif_capture)
 pif_add_test(capture light_log SRCS light_log_test.cc DEPS pif_capture)
+pif_add_test(capture coverage SRCS coverage_test.cc DEPS pif_capture)
+pif_add_test(capture v4l2_source SRCS v4l2_source_test.cc DEPS pif_capture)
+pif_add_test(capture libcamera_source SRCS libcamera_source_test.cc DEPS pif_capture)

@@ -1,0 +1,106 @@
+#include "apps/capture_view.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <opencv2/highgui.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "capture/coverage.h"
+
+namespace pif {
+namespace {
+
+constexpr int kDiskPx = 480;  // the hemisphere view's size
+
+cv::Point DiskPixel(const Eigen::Vector3d& dir) {
+  const Eigen::Vector2d p = HemisphereToDisk(dir);  // unit disk, pole at the centre
+  return {static_cast<int>(kDiskPx / 2 + p.x() * (kDiskPx / 2 - 10)),
+          static_cast<int>(kDiskPx / 2 - p.y() * (kDiskPx / 2 - 10))};
+}
+
+// The frame as 8-bit BGR, its brightest 0.1 % at white.
+cv::Mat Preview(const Frame& f) {
+  cv::Mat out(f.height, f.width, CV_8UC3);
+  const double scale = 255.0 / std::max(1, f.max_value());
+  for (int y = 0; y < f.height; ++y)
+    for (int x = 0; x < f.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const int in_c = f.channels == 3 ? c : 0;
+        const double v = 255 * std::sqrt(f.at(x, y, in_c) * scale / 255);  // a viewing gamma
+        out.at<cv::Vec3b>(y, x)[2 - c] = static_cast<uint8_t>(std::min(255.0, v));
+      }
+  if (f.width > 960) cv::resize(out, out, cv::Size(960, 960 * f.height / f.width));
+  return out;
+}
+
+}  // namespace
+
+Eigen::Vector2d AzimuthElevationDeg(const Eigen::Vector3d& d) {
+  const double az = std::atan2(d.y(), d.x()) * 180 / M_PI;
+  const double el = std::asin(std::clamp(d.normalized().z(), -1.0, 1.0)) * 180 / M_PI;
+  return {az < 0 ? az + 360 : az, el};
+}
+
+std::string ProgressLine(const CaptureProgress& p) {
+  std::ostringstream s;
+  s.precision(3);
+  int64_t rejected = 0;
+  for (const auto& [why, n] : p.rejected) rejected += n;
+  s << p.grabbed << " frames, " << p.accepted << " accepted, " << rejected << " rejected";
+  if (rejected > 0) {
+    s << " (";
+    bool first = true;
+    for (const auto& [why, n] : p.rejected)
+      s << (first ? "" : ", ") << why << " " << n, first = false;
+    s << ")";
+  }
+  const Eigen::Vector2d ae = AzimuthElevationDeg(p.hint_dir);
+  s << ", " << p.dropped << " dropped, largest gap " << p.max_gap_deg
+    << " deg; move the light to azimuth " << std::lround(ae.x()) << ", elevation "
+    << std::lround(ae.y()) << " deg; " << p.fps << " fps";
+  return s.str();
+}
+
+bool CaptureWindow::DisplayAvailable() {
+  const char* d = std::getenv("DISPLAY");
+  const char* w = std::getenv("WAYLAND_DISPLAY");
+  return (d && *d) || (w && *w);
+}
+
+CaptureWindow::CaptureWindow() : name_("pif capture (q: stop)") {
+  cv::namedWindow(name_, cv::WINDOW_AUTOSIZE);
+}
+
+CaptureWindow::~CaptureWindow() { cv::destroyWindow(name_); }
+
+bool CaptureWindow::Show(const Frame& frame, const CaptureProgress& p,
+                         const std::vector<Eigen::Vector3d>& held) {
+  cv::Mat disk(kDiskPx, kDiskPx, CV_8UC3, cv::Scalar(30, 30, 30));
+  const cv::Point c(kDiskPx / 2, kDiskPx / 2);
+  cv::circle(disk, c, kDiskPx / 2 - 10, cv::Scalar(120, 120, 120), 1, cv::LINE_AA);
+  for (const Eigen::Vector3d& h : held)
+    cv::circle(disk, DiskPixel(h), 3, cv::Scalar(80, 200, 80), -1);
+  const int gap_px = static_cast<int>(p.max_gap_deg / 90 * (kDiskPx / 2 - 10));
+  cv::circle(disk, DiskPixel(p.largest_gap_dir), std::max(4, gap_px), cv::Scalar(60, 60, 255), 2,
+             cv::LINE_AA);
+  cv::drawMarker(disk, DiskPixel(p.hint_dir), cv::Scalar(60, 60, 255), cv::MARKER_TRIANGLE_UP, 16,
+                 2);
+  if (p.last_dir)
+    cv::drawMarker(disk, DiskPixel(*p.last_dir), cv::Scalar(0, 255, 255), cv::MARKER_CROSS, 18, 2);
+  std::ostringstream t;
+  t.precision(3);
+  t << "gap " << p.max_gap_deg << " deg, " << p.accepted << " held";
+  cv::putText(disk, t.str(), {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 1);
+  cv::Mat view = Preview(frame);
+  cv::Mat canvas(std::max(view.rows, disk.rows), view.cols + disk.cols, CV_8UC3,
+                 cv::Scalar(0, 0, 0));
+  view.copyTo(canvas(cv::Rect(0, 0, view.cols, view.rows)));
+  disk.copyTo(canvas(cv::Rect(view.cols, 0, disk.cols, disk.rows)));
+  cv::imshow(name_, canvas);
+  const int key = cv::waitKey(1);
+  return key != 'q' && key != 27 && cv::getWindowProperty(name_, cv::WND_PROP_VISIBLE) >= 1;
+}
+
+}  // namespace pif
