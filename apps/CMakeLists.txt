@@ -37,6 +37,7 @@ pif_add_library(pif_commands
     pipeline.cc
     pipeline_eval.cc
     bench_pipeline.cc
+    bench_capture.cc
   DEPS pif_core pif_io pif_synth pif_calibration pif_tracker pif_capture
     CLI11::CLI11 nlohmann_json::nlohmann_json Ceres::ceres ${OpenCV_LIBS} OpenEXR::OpenEXR zstd::libzstd_shared)
 # Only the version command sees the hash: a new commit then recompiles one file, not the library

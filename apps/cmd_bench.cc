@@ -12,6 +12,7 @@ std::unique_ptr<Command> MakeBenchCodecCommand();
 std::unique_ptr<Command> MakeBenchRtiCommand();
 std::unique_ptr<Command> MakeBenchRenderCommand();
 std::unique_ptr<Command> MakeBenchPipelineCommand();
+std::unique_ptr<Command> MakeBenchCaptureCommand();
 
 const std::vector<CommandInfo>& BenchTable() {
   static const std::vector<CommandInfo> table = {
@@ -28,6 +29,9 @@ const std::vector<CommandInfo>& BenchTable() {
       {"render", "synthetic camera: ms per frame, one core and a batch", MakeBenchRenderCommand},
       {"pipeline", "the user's chain end to end against the truth, with oracle rows",
        MakeBenchPipelineCommand},
+      {"capture",
+       "the live session: sustained fps at 1080p, drops, latency, frames to the target gap",
+       MakeBenchCaptureCommand},
   };
   return table;
 }

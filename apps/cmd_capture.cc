@@ -34,10 +34,11 @@ struct CaptureCommandOptions {
   bool json = false;
   CaptureOptions session;
   CameraSettings camera;
-  double exposure_ms = 10;     // the locked exposure
-  bool ignore_hints = false;   // synthetic: the person ignores the hints
-  int synthetic_frames = 900;  // synthetic: frames before the source ends
-  uint64_t seed = 1;           // synthetic: the walk and the noise
+  double exposure_ms = 10;            // the locked exposure
+  std::string frame_format = "tiff";  // how frames/ holds the accepted frames
+  bool ignore_hints = false;          // synthetic: the person ignores the hints
+  int synthetic_frames = 900;         // synthetic: frames before the source ends
+  uint64_t seed = 1;                  // synthetic: the walk and the noise
   LivePersonOptions person;
 
   bool Check(std::string* why) const {
@@ -49,6 +50,8 @@ struct CaptureCommandOptions {
     if (out.empty()) return *why = "give --out SESSION (the session folder)", false;
     if (!(exposure_ms > 0)) return *why = "--exposure-ms must be > 0", false;
     if (synthetic_frames < 1) return *why = "--synthetic-frames must be >= 1", false;
+    if (frame_format != "tiff" && frame_format != "png")
+      return *why = "--frame-format must be tiff or png", false;
     return session.Check(why) && person.Check(why);
   }
 };
@@ -86,6 +89,7 @@ nlohmann::ordered_json ReportJson(const CaptureCommandOptions& o, const CaptureR
   j["accepted"] = p.accepted;
   j["rejected"] = p.rejected;
   j["dropped"] = p.dropped;
+  j["dropped_at_write"] = p.dropped_at_write;
   j["samples"] = p.samples;
   j["max_gap_deg"] = p.max_gap_deg;
   j["target_gap_deg"] = o.session.target_gap_deg;
@@ -132,6 +136,9 @@ class CaptureCommand : public Command {
     app->add_option("--height", o_.camera.height, "camera: height (0: the rig's)");
     app->add_flag("--allow-mjpeg", o_.camera.allow_mjpeg,
                   "v4l2: accept MJPEG (lossy, not radiometric)");
+    app->add_option("--frame-format", o_.frame_format,
+                    "frames/ as tiff (uncompressed, fast) or png (smaller, slow at 1080p)")
+        ->capture_default_str();
     app->add_flag("--ignore-hints", o_.ignore_hints,
                   "synthetic: the simulated person ignores the coverage hints");
     app->add_option("--synthetic-frames", o_.synthetic_frames, "synthetic: frames of the source")
@@ -167,6 +174,7 @@ class CaptureCommand : public Command {
     info.source_line = source_->Describe();
     info.camera = {first.width, first.height, first.channels, first.bit_depth, first.bayer};
     info.controls = controls_;
+    info.frame_format = o_.frame_format;
     info.settings = {{"target_gap_deg", o_.session.target_gap_deg},
                      {"min_separation_deg", o_.session.min_separation_deg},
                      {"max_dir_std_deg", o_.session.max_dir_std_deg},

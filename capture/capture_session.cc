@@ -10,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "capture/frame_radiometry.h"
 #include "tracker/track_report.h"
 
 namespace pif {
@@ -164,17 +165,28 @@ std::vector<Eigen::Vector3d> CaptureSession::HeldDirections() const {
 Status CaptureSession::Run(FrameSource* source, CaptureReport* report) {
   Impl impl(options_.queue_frames);
   impl.start = Clock::now();
-  std::unique_ptr<ChainFrameTracker> tracker;
-  if (Status s = ChainFrameTracker::Make(rig_, options_.track, &tracker); !s.ok()) return s;
+  std::unique_ptr<ChainFrameTracker> chain;
+  SessionFrameTracker track = tracker_;
+  if (!track) {
+    if (Status s = ChainFrameTracker::Make(rig_, options_.track, &chain); !s.ok()) return s;
+    track = [&chain](const Frame& f, FrameTrack* t, LightLogEntry* e) {
+      return chain->Track(f, "frame " + std::to_string(f.index), t, e);
+    };
+  }
   // The track thread: tracks in order, decides, hands the outcome to the writer.
   std::thread track_thread([&] {
     Grabbed g;
     while (impl.grabbed.Pop(&g)) {
       Outcome o;
       o.grabbed_at = g.at;
-      if (Status s = tracker->Track(g.frame, "frame " + std::to_string(g.frame.index), &o.track,
-                                    &o.entry.light);
-          !s.ok()) {
+      // A mosaic is demosaiced once: the tracker, the journal and the build see three planes.
+      if (!g.frame.bayer.empty())
+        if (Status s = DemosaicFrame(g.frame, &g.frame); !s.ok()) {
+          impl.Fail(s);
+          stop_ = true;
+          continue;
+        }
+      if (Status s = track(g.frame, &o.track, &o.entry.light); !s.ok()) {
         impl.Fail(s);
         stop_ = true;
         continue;
@@ -215,7 +227,7 @@ Status CaptureSession::Run(FrameSource* source, CaptureReport* report) {
       std::lock_guard<std::mutex> lock(mutex_);
       ++progress_.tracked;
       if (dir) progress_.last_dir = dir;
-      if (dropped) ++progress_.dropped;
+      if (dropped) ++progress_.dropped, ++progress_.dropped_at_write;
       if (!dropped && accepted) {
         coverage_.Add(*dir);
         progress_.samples = static_cast<int>(coverage_.samples().size());

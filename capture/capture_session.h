@@ -31,7 +31,7 @@ struct CaptureOptions {
   double min_separation_deg = 3;   // reject a light within this angle of one already held
   double max_dir_std_deg = 2;      // reject a light whose direction σ is larger (degrees)
   bool reject_motion_blur = true;  // reject frames whose highlights are smeared
-  int queue_frames = 4;            // capacity of each queue between the threads (frames)
+  int queue_frames = 8;  // capacity of each queue between the threads (frames: 0.27 s at 30 fps)
   // A live camera does not wait: a frame that finds the track queue full is dropped (counted).
   // A file or a replay waits instead.
   bool drop_when_full = true;
@@ -49,10 +49,11 @@ struct CaptureOptions {
 // What the session has done so far (a snapshot; every count since this run started, plus what a
 // resumed journal held).
 struct CaptureProgress {
-  int64_t grabbed = 0;   // frames the source delivered
-  int64_t tracked = 0;   // frames the tracker saw
-  int64_t accepted = 0;  // frames journaled as accepted (with a resumed journal's)
-  int64_t dropped = 0;   // frames lost because a queue was full
+  int64_t grabbed = 0;           // frames the source delivered
+  int64_t tracked = 0;           // frames the tracker saw
+  int64_t accepted = 0;          // frames journaled as accepted (with a resumed journal's)
+  int64_t dropped = 0;           // frames lost because a queue was full (track or write)
+  int64_t dropped_at_write = 0;  // of those, accepted frames the writer could not take in time
   std::map<std::string, int64_t> rejected;                     // reason -> frames
   int samples = 0;                                             // light directions held
   double max_gap_deg = 90;                                     // the largest gap of the coverage
@@ -80,6 +81,11 @@ Eigen::Vector3d HemisphereDirOf(const Rig& rig, const Eigen::Vector3d& dir_in_ca
 // The inverse: a hemisphere direction back in the camera frame.
 Eigen::Vector3d CamDirOfHemisphere(const Rig& rig, const Eigen::Vector3d& dir_in_hemisphere);
 
+// Tracks one frame into the tracker's outcome and the light log's entry. The session's own is a
+// ChainFrameTracker on the rig; a bench may plug in the truth to tell the tracker's share.
+using SessionFrameTracker =
+    std::function<Status(const Frame& frame, FrameTrack* track, LightLogEntry* entry)>;
+
 // A capture session into a session folder.
 class CaptureSession {
  public:
@@ -100,6 +106,8 @@ class CaptureSession {
   CaptureProgress Progress() const;
   // The held light directions, hemisphere frame (thread-safe copy).
   std::vector<Eigen::Vector3d> HeldDirections() const;
+  // Replaces the tracker (call before Run()).
+  void set_tracker(SessionFrameTracker tracker) { tracker_ = std::move(tracker); }
   // Called on the track thread after each tracked frame (for a live view); may be empty.
   std::function<void(const Frame& frame, const CaptureProgress& progress)> on_frame;
 
@@ -112,6 +120,7 @@ class CaptureSession {
   mutable std::mutex mutex_;  // guards progress_ and coverage_
   CaptureProgress progress_;
   HemisphereCoverage coverage_;
+  SessionFrameTracker tracker_;
   std::vector<Eigen::Vector3d> held_;  // the held lights, hemisphere frame (the track thread's)
 };
 

@@ -35,13 +35,10 @@ Status ChainFrameTracker::Track(const Frame& frame, const std::string& name, Fra
         std::make_unique<Tracker>(setup_, PhotoTrackerOptions(options_.mode, frame.bit_depth));
   }
   LinearFrame& l = lin ? *lin : lin_;
-  if (Status s = linearizer_.Apply(frame, 0, &l); !s.ok())
-    return Status(s.code(), name + ": " + s.message());
   // A highlight clips in its brightest channel first: the maximum over channels.
+  if (Status s = linearizer_.Apply(frame, 0, &l, &grey_); !s.ok())
+    return Status(s.code(), name + ": " + s.message());
   const PlanarImage& p = l.radiance;
-  grey_.assign(p.plane(0), p.plane(0) + p.plane_size());
-  for (int c = 1; c < p.planes(); ++c)
-    for (size_t k = 0; k < grey_.size(); ++k) grey_[k] = std::max(grey_[k], p.plane(c)[k]);
   *track = tracker_->Track(grey_.data(), p.width(), p.height(), frame.index);
   *entry = LightLogEntryOf(*track, name, frame.exposure_s);
   const PlanarImage* ambient = options_.ambient;

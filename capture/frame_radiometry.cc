@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace pif {
 
@@ -46,8 +47,8 @@ Status FrameLinearizer::Make(const Response& response, int bit_depth, int channe
   return Status::Ok();
 }
 
-Status FrameLinearizer::Apply(const Frame& frame, double reference_exposure_s,
-                              LinearFrame* out) const {
+Status FrameLinearizer::Apply(const Frame& frame, double reference_exposure_s, LinearFrame* out,
+                              std::vector<float>* channel_max) const {
   if (!frame.bayer.empty())
     return Status::InvalidInput("a Bayer mosaic frame: demosaic it first (not supported yet)");
   if (frame.bit_depth != bit_depth_ || frame.channels != channels_)
@@ -60,19 +61,31 @@ Status FrameLinearizer::Apply(const Frame& frame, double reference_exposure_s,
   const float scale = frame.exposure_s > 0 && reference_exposure_s > 0
                           ? static_cast<float>(reference_exposure_s / frame.exposure_s)
                           : 1.0f;
-  out->radiance = PlanarImage(frame.width, frame.height, frame.channels);
+  // The buffers are kept from frame to frame (a live session: no 24 MB of fresh pages per frame).
+  PlanarImage& r = out->radiance;
+  if (r.width() != frame.width || r.height() != frame.height || r.planes() != frame.channels)
+    r = PlanarImage(frame.width, frame.height, frame.channels);
   out->clipped.assign(frame.plane_size(), 0);
   out->exposure_s = frame.exposure_s;
+  if (channel_max) channel_max->resize(frame.plane_size());
   const int top = (1 << bit_depth_) - 1;
   for (int c = 0; c < frame.channels; ++c) {
     const uint16_t* in = frame.pixels.data() + c * frame.plane_size();
-    float* o = out->radiance.plane(c);
+    float* o = r.plane(c);
     const std::vector<float>& lut = lut_[c];
+    const uint16_t clip = clip_code_[c];
+    uint8_t* clipped = out->clipped.data();
     for (size_t i = 0; i < frame.plane_size(); ++i) {
       const uint16_t v = std::min<int>(in[i], top);
       o[i] = lut[v] * scale;
-      out->clipped[i] |= v >= clip_code_[c];
+      clipped[i] |= v >= clip;
     }
+    if (!channel_max) continue;
+    float* m = channel_max->data();
+    if (c == 0)
+      std::copy(o, o + frame.plane_size(), m);
+    else
+      for (size_t i = 0; i < frame.plane_size(); ++i) m[i] = std::max(m[i], o[i]);
   }
   return Status::Ok();
 }
@@ -98,9 +111,17 @@ double MatteIntensityOf(const LinearFrame& frame, const PlanarImage* ambient, co
                         const Eigen::Vector3d& center_in_cam, double radius,
                         const Eigen::Vector3d& light_in_cam) {
   const PlanarImage& im = frame.radiance;
+  // Only the sphere's box is read (MatteLightIntensity's box, 1.2 radii + 2 px, with a margin):
+  // the rest of the image is left unset.
   cv::Mat grey(im.height(), im.width(), CV_32F);
-  for (int y = 0; y < im.height(); ++y)
-    for (int x = 0; x < im.width(); ++x) {
+  const Eigen::Vector2d c_px = ProjectToPixel(camera, center_in_cam);
+  const double r_px = 1.3 * camera.fx_px * radius / center_in_cam.z() + 4;
+  const int x0 = std::max(0, static_cast<int>(c_px.x() - r_px));
+  const int x1 = std::min(im.width() - 1, static_cast<int>(c_px.x() + r_px));
+  const int y0 = std::max(0, static_cast<int>(c_px.y() - r_px));
+  const int y1 = std::min(im.height() - 1, static_cast<int>(c_px.y() + r_px));
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
       const size_t k = static_cast<size_t>(y) * im.width() + x;
       float sum = 0;
       for (int c = 0; c < im.planes(); ++c)
@@ -121,6 +142,33 @@ Status MeanLinearFrameOfFiles(const std::vector<std::string>& files, const Respo
       !s.ok())
     return s;
   return MeanLinearFrame(frames, lin, mean);
+}
+
+Status DemosaicFrame(const Frame& m, Frame* rgb) {
+  // OpenCV names a pattern by the 2x2 block that starts at pixel (1, 1): a sensor's RGGB is its
+  // "BayerBG" (tests/capture/demosaic in frame_radiometry_test.cc pins this).
+  int code = -1;
+  if (m.bayer == "RGGB") code = cv::COLOR_BayerBG2RGB;
+  if (m.bayer == "BGGR") code = cv::COLOR_BayerRG2RGB;
+  if (m.bayer == "GRBG") code = cv::COLOR_BayerGB2RGB;
+  if (m.bayer == "GBRG") code = cv::COLOR_BayerGR2RGB;
+  if (code < 0 || m.channels != 1 || m.width < 2 || m.height < 2)
+    return Status::InvalidInput("not a Bayer mosaic (pattern '" + m.bayer +
+                                "'; want RGGB, BGGR, GRBG or GBRG, one plane)");
+  const cv::Mat in(m.height, m.width, CV_16UC1, const_cast<uint16_t*>(m.pixels.data()));
+  cv::Mat out;
+  cv::cvtColor(in, out, code);
+  Frame f = m;
+  f.channels = 3;
+  f.bayer.clear();
+  f.pixels.resize(f.plane_size() * 3);
+  std::vector<cv::Mat> planes;
+  cv::split(out, planes);
+  for (int c = 0; c < 3; ++c)
+    std::copy(planes[c].begin<uint16_t>(), planes[c].end<uint16_t>(),
+              f.pixels.begin() + c * f.plane_size());
+  *rgb = std::move(f);
+  return Status::Ok();
 }
 
 Status ReadFrameFile(const std::string& path, Frame* frame) {

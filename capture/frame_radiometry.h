@@ -28,8 +28,10 @@ class FrameLinearizer {
   // invert), or the bit depth is not in 8..16.
   static Status Make(const Response& response, int bit_depth, int channels, FrameLinearizer* out);
   // Converts `frame` (same bit depth and channels; a Bayer mosaic is refused) dividing by
-  // frame.exposure_s / reference_exposure_s when both are known.
-  Status Apply(const Frame& frame, double reference_exposure_s, LinearFrame* out) const;
+  // frame.exposure_s / reference_exposure_s when both are known. `channel_max` (may be null)
+  // receives each pixel's largest linear value over the channels, in the same pass.
+  Status Apply(const Frame& frame, double reference_exposure_s, LinearFrame* out,
+               std::vector<float>* channel_max = nullptr) const;
   int bit_depth() const { return bit_depth_; }
 
  private:
@@ -55,6 +57,11 @@ double MatteIntensityOf(const LinearFrame& frame, const PlanarImage* ambient, co
 // The mean linear frame of image files (ambient or dark frames) through `response`.
 Status MeanLinearFrameOfFiles(const std::vector<std::string>& files, const Response& response,
                               PlanarImage* mean);
+
+// A single-plane Bayer mosaic (frame.bayer "RGGB", "BGGR", "GRBG" or "GBRG") as three planes R, G,
+// B at the same bit depth (OpenCV's bilinear demosaicing; the sensor's values are kept: no white
+// balance, no curve). InvalidInput for another pattern or a frame that is no mosaic.
+Status DemosaicFrame(const Frame& mosaic, Frame* rgb);
 
 // Reads an image file (PNG/TIFF 8 or 16 bit, 1 or 3 channels) into a Frame (values as stored,
 // bit depth 8 or 16). kNotFound / kInvalidInput with one line naming the file.

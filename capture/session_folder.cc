@@ -42,6 +42,7 @@ Json InfoJson(const SessionInfo& info) {
   j["rig_crc32"] = info.rig_crc32;
   j["controls"] = info.controls;
   j["settings"] = info.settings;
+  j["frame_format"] = info.frame_format;
   return j;
 }
 
@@ -65,9 +66,12 @@ Status InfoFromJson(const nlohmann::json& j, const std::string& source, SessionI
     info->rig_crc32 = j.at("rig_crc32").get<std::string>();
     info->controls = j.value("controls", std::map<std::string, std::string>{});
     info->settings = j.value("settings", std::map<std::string, double>{});
+    info->frame_format = j.value("frame_format", "png");
   } catch (const nlohmann::json::exception&) {
     return bad("missing or mistyped source, camera or rig_crc32");
   }
+  if (info->frame_format != "tiff" && info->frame_format != "png")
+    return bad("frame_format must be tiff or png");
   return Status::Ok();
 }
 
@@ -101,9 +105,13 @@ Status ReadSessionInfo(const std::string& dir, SessionInfo* info) {
     return Status::NotFound(dir + " holds no capture session (no session.json)");
   std::string text;
   if (Status s = ReadFile(path, &text); !s.ok()) return s;
+  return ParseSessionInfo(text, path, info);
+}
+
+Status ParseSessionInfo(const std::string& text, const std::string& source, SessionInfo* info) {
   const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_discarded()) return Status::InvalidInput(path + ": not JSON");
-  return InfoFromJson(j, path, info);
+  if (j.is_discarded()) return Status::InvalidInput(source + ": not JSON");
+  return InfoFromJson(j, source, info);
 }
 
 Status ParseJournal(const std::string& text, const std::string& source, LightLog* log,
@@ -213,7 +221,10 @@ Status SessionWriter::Create(const std::string& dir, const SessionInfo& info, co
   std::error_code ec;
   fs::create_directories(SessionFile(dir, "frames"), ec);
   if (ec) return Status::IoError("cannot create " + dir + "/frames: " + ec.message());
+  if (info.frame_format != "tiff" && info.frame_format != "png")
+    return Status::InvalidInput("the frame format must be tiff or png");
   dir_ = dir;
+  frame_ext_ = info.frame_format == "png" ? ".png" : ".tif";
   SessionInfo with_rig = info;
   with_rig.rig_crc32 = RigChecksum(rig);
   if (Status s = WriteRig(SessionFile(dir, "rig.json"), rig); !s.ok()) return s;
@@ -238,6 +249,7 @@ Status SessionWriter::Resume(const std::string& dir, const SessionInfo& info, co
         std::to_string(held.camera.height) + ", " + std::to_string(held.camera.bit_depth) +
         " bit, " + std::to_string(held.camera.channels) + " channel(s): this camera differs");
   dir_ = dir;
+  frame_ext_ = held.frame_format == "png" ? ".png" : ".tif";
   LightLog log;
   const std::string path = SessionFile(dir, "journal.jsonl");
   std::string text;
@@ -275,11 +287,12 @@ Status SessionWriter::Append(const std::string& line, bool sync) {
 
 Status SessionWriter::Accept(const Frame& frame, const FrameTrack& track, JournalEntry* entry) {
   char name[32];
-  std::snprintf(name, sizeof name, "frame_%06lld.png", static_cast<long long>(next_sequence_));
+  std::snprintf(name, sizeof name, "frame_%06lld%s", static_cast<long long>(next_sequence_),
+                frame_ext_.c_str());
   entry->sequence = next_sequence_;
   entry->light.frame = name;
   entry->light.accepted = true;
-  if (Status s = WriteFramePng(SessionFile(dir_, std::string("frames/") + name), frame); !s.ok())
+  if (Status s = WriteFrameFile(SessionFile(dir_, std::string("frames/") + name), frame); !s.ok())
     return s;
   if (Status s = Append(LineOf(track, *entry), true); !s.ok()) return s;
   ++next_sequence_;

@@ -2,7 +2,7 @@
 // The capture session's folder: what `pif capture` writes and `pif build SESSION` reads.
 //   session.json   the source, the camera's format and controls, the rig's checksum, the settings
 //   rig.json       the rig the session is captured with (a copy)
-//   frames/        every accepted frame as a 16-bit PNG, each written atomically
+//   frames/        every accepted frame as a 16-bit TIFF (or PNG), each written atomically
 //   journal.jsonl  one line per frame seen (accepted or rejected and why), appended; a line is
 //                  fsync'ed after its frame's file, so a kill loses at most the frame in flight
 //   track.json     the light log (the `pif track --report` format), rewritten from the journal
@@ -40,6 +40,9 @@ struct SessionInfo {
   std::string rig_crc32;  // CRC-32 of the rig's JSON (hex): refuses another rig
   std::map<std::string, std::string> controls;  // what the camera reported (e.g. V4L2 readback)
   std::map<std::string, double> settings;       // e.g. target_gap_deg, min_separation_deg
+  // How frames/ holds the frames: "tiff" (uncompressed: fast enough for video rates at 1080p) or
+  // "png" (about a quarter smaller, ~15x slower to encode).
+  std::string frame_format = "tiff";
 };
 
 // One journal line: a frame seen by the session.
@@ -63,6 +66,8 @@ std::string SessionFile(const std::string& dir, const std::string& name);
 
 // Reads session.json. NotFound when the folder holds no session; InvalidInput naming the field.
 Status ReadSessionInfo(const std::string& dir, SessionInfo* info);
+// Parses session.json text (`source` names it in messages); never throws (fuzzed).
+Status ParseSessionInfo(const std::string& text, const std::string& source, SessionInfo* info);
 
 // Reads journal.jsonl into the light log (accepted and rejected frames in the order seen). A torn
 // last line is dropped and reported; any other bad line is InvalidInput naming its number.
@@ -89,7 +94,8 @@ class SessionWriter {
   // camera, when known); the journal continues after its last complete line (a torn tail is cut).
   Status Resume(const std::string& dir, const SessionInfo& info, const Rig& rig,
                 JournalReadReport* report);
-  // Writes the frame (frames/frame_NNNNNN.png, atomically), then appends its line and fsyncs.
+  // Writes the frame (frames/frame_NNNNNN.tif or .png, atomically), then appends its line and
+  // fsyncs.
   // Sets entry->light.frame to the file's name and entry->sequence.
   Status Accept(const Frame& frame, const FrameTrack& track, JournalEntry* entry);
   // Appends a rejected frame's line (synced with the next accepted frame, or by Finish()).
@@ -105,6 +111,7 @@ class SessionWriter {
   Status Append(const std::string& line, bool sync);
 
   std::string dir_;
+  std::string frame_ext_ = ".tif";
   int journal_fd_ = -1;
   int64_t next_sequence_ = 0;
 };

@@ -14,6 +14,7 @@ packages=(
   nlohmann-json3-dev       # JSON for --json output, rig.json, truth.json, metadata
   libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
   libcamera-dev            # optional libcamera frame source
+  linux-libc-dev           # <linux/videodev2.h>: the V4L2 frame source
   clang clang-format libclang-rt-14-dev        # libFuzzer, the format check, sanitizers
 )
 

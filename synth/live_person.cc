@@ -82,11 +82,21 @@ Status SyntheticLiveSource::Next(Frame* frame, bool* end_of_stream) {
   const int i = static_cast<int>(lights_.size());
   if (i >= capture_->frames()) return *end_of_stream = true, Status::Ok();
   lights_.push_back(Step());
-  Lighting lighting;
-  lighting.samples.push_back(lights_.back());
   const Scene& scene = capture_->scene();
-  ApplySensor(capture_->renderer().Render(lighting), scene.sensor, scene.nuisances,
-              MixSeed(capture_->seed(), static_cast<uint64_t>(i), 0xF4A3u), frame);
+  if (!options_.render) {
+    *frame = Frame{};
+    frame->width = frame->height = frame->channels = 1;
+    frame->bit_depth = scene.sensor.bit_depth;
+    frame->pixels.assign(1, 0);
+    const Eigen::Vector3d& p = lights_.back().position_in_table;
+    frame->metadata["light_in_table"] =
+        std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z());
+  } else {
+    Lighting lighting;
+    lighting.samples.push_back(lights_.back());
+    ApplySensor(capture_->renderer().Render(lighting), scene.sensor, scene.nuisances,
+                MixSeed(capture_->seed(), static_cast<uint64_t>(i), 0xF4A3u), frame);
+  }
   frame->index = i;
   frame->timestamp_s = i / scene.light.fps;
   frame->exposure_s = scene.sensor.exposure_s;

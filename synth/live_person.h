@@ -29,6 +29,9 @@ struct LivePersonOptions {
   uint64_t seed = 1;           // the walk, the tremor and the sensor noise
   double speed_deg_per_s = 0;  // angular speed around the target (0: the scene's sweep speed)
   double tremor_deg = 1.0;     // random direction change per frame (degrees, 1σ)
+  // False: no render; each frame is one black pixel whose metadata "light_in_table" holds the
+  // light's position ("x y z", metres): the coverage loop at the cost of its logic alone.
+  bool render = true;
   bool Check(std::string* why) const;
 };
 

@@ -7,25 +7,48 @@
 
 namespace pif {
 
-Status EncodeFramePng(const Frame& frame, std::string* bytes) {
+namespace {
+
+// The frame as an OpenCV matrix: 16-bit, MSB-aligned, BGR for three planes.
+Status FrameMat(const Frame& frame, cv::Mat* mat) {
   if (frame.channels != 1 && frame.channels != 3)
-    return Status::InvalidInput("a PNG frame needs 1 or 3 channels");
+    return Status::InvalidInput("a frame file needs 1 or 3 channels");
+  if (frame.bit_depth < 1 || frame.bit_depth > 16 ||
+      frame.pixels.size() != frame.plane_size() * frame.channels)
+    return Status::InvalidInput("a frame's bit depth or pixel buffer is inconsistent");
   const int shift = 16 - frame.bit_depth;
-  cv::Mat mat(frame.height, frame.width, frame.channels == 3 ? CV_16UC3 : CV_16UC1);
-  for (int y = 0; y < frame.height; ++y) {
-    uint16_t* row = mat.ptr<uint16_t>(y);
-    for (int x = 0; x < frame.width; ++x) {
-      for (int c = 0; c < frame.channels; ++c) {
-        const int out_c = frame.channels == 3 ? 2 - c : 0;  // OpenCV stores BGR
-        row[x * frame.channels + out_c] = static_cast<uint16_t>(frame.at(x, y, c) << shift);
-      }
-    }
+  std::vector<cv::Mat> planes(frame.channels);
+  for (int c = 0; c < frame.channels; ++c) {
+    const cv::Mat in(frame.height, frame.width, CV_16UC1,
+                     const_cast<uint16_t*>(frame.pixels.data() + c * frame.plane_size()));
+    planes[frame.channels == 3 ? 2 - c : 0] = in * (1 << shift);  // OpenCV stores BGR
   }
+  if (frame.channels == 1)
+    *mat = planes[0];
+  else
+    cv::merge(planes, *mat);
+  return Status::Ok();
+}
+
+Status Encode(const Frame& frame, const char* ext, const std::vector<int>& params,
+              std::string* bytes) {
+  cv::Mat mat;
+  if (Status s = FrameMat(frame, &mat); !s.ok()) return s;
   std::vector<uchar> buffer;
-  if (!cv::imencode(".png", mat, buffer, {cv::IMWRITE_PNG_COMPRESSION, 1}))
-    return Status::Internal("PNG encoding failed");
+  if (!cv::imencode(ext, mat, buffer, params))
+    return Status::Internal(std::string("frame encoding as ") + ext + " failed");
   bytes->assign(buffer.begin(), buffer.end());
   return Status::Ok();
+}
+
+}  // namespace
+
+Status EncodeFramePng(const Frame& frame, std::string* bytes) {
+  return Encode(frame, ".png", {cv::IMWRITE_PNG_COMPRESSION, 1}, bytes);
+}
+
+Status EncodeFrameTiff(const Frame& frame, std::string* bytes) {
+  return Encode(frame, ".tiff", {cv::IMWRITE_TIFF_COMPRESSION, 1}, bytes);  // 1: none
 }
 
 Status DecodeFramePng(const std::string& bytes, int bit_depth, Frame* frame) {
@@ -52,9 +75,11 @@ Status DecodeFramePng(const std::string& bytes, int bit_depth, Frame* frame) {
   return Status::Ok();
 }
 
-Status WriteFramePng(const std::string& path, const Frame& frame) {
+Status WriteFrameFile(const std::string& path, const Frame& frame) {
   std::string bytes;
-  if (Status s = EncodeFramePng(frame, &bytes); !s.ok())
+  const bool tiff = path.size() > 4 && (path.substr(path.size() - 4) == ".tif" ||
+                                        path.substr(path.size() - 5) == ".tiff");
+  if (Status s = tiff ? EncodeFrameTiff(frame, &bytes) : EncodeFramePng(frame, &bytes); !s.ok())
     return Status(s.code(), path + ": " + s.message());
   return WriteFileAtomically(path, bytes);
 }

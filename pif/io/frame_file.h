@@ -1,7 +1,8 @@
 #pragma once
-// Frames as PNG files: 16-bit PNG with the values MSB-aligned (value << (16 - bit_depth)), RGB
-// planes as a colour PNG, a single plane (grey or Bayer mosaic) as a grey PNG. What the synthetic
-// camera writes and the capture session journals.
+// Frames as image files: 16-bit PNG or TIFF with the values MSB-aligned (value << (16 -
+// bit_depth)), RGB planes as a colour image, a single plane (grey or Bayer mosaic) as a grey one.
+// What the synthetic camera writes (PNG) and the capture session journals (TIFF by default: at
+// 1920x1080 an uncompressed TIFF encodes in ~45 ms, a PNG at zlib level 1 in ~800 ms).
 
 #include <string>
 
@@ -14,7 +15,10 @@ namespace pif {
 Status EncodeFramePng(const Frame& frame, std::string* bytes);
 // Decodes a PNG written by EncodeFramePng back into values at `bit_depth` (for tests and tools).
 Status DecodeFramePng(const std::string& bytes, int bit_depth, Frame* frame);
-// Encodes the frame and writes it atomically (write, fsync, rename) to `path`.
-Status WriteFramePng(const std::string& path, const Frame& frame);
+// Encodes a frame as an uncompressed 16-bit TIFF.
+Status EncodeFrameTiff(const Frame& frame, std::string* bytes);
+// Encodes the frame (TIFF for a .tif/.tiff path, else PNG) and writes it atomically (write, fsync,
+// rename) to `path`.
+Status WriteFrameFile(const std::string& path, const Frame& frame);
 
 }  // namespace pif
