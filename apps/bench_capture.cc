@@ -29,6 +29,9 @@ namespace pif {
 namespace {
 
 namespace fs = std::filesystem;
+// The rendered loop's person moves the light 3x the scene's 40 deg/s: ~100 rendered frames
+// instead of ~300 to the coarse gap (the light-only loops keep the scene's speed).
+constexpr double kRenderedSpeedDegPerS = 120;
 using Clock = std::chrono::steady_clock;
 using Json = nlohmann::ordered_json;
 
@@ -227,6 +230,7 @@ class BenchCaptureCommand : public Command {
       (*j)["rendered_loop_gap_deg"] = o_.rendered_gap_deg;
       (*j)["rendered_frames_to_gap"] = frames;
       (*j)["rendered_final_gap_deg"] = gap;
+      (*j)["rendered_person_speed_deg_per_s"] = kRenderedSpeedDegPerS;
     }
     if (!ctx.quiet) ctx.err << "capture: coverage loops done\n";
     return Status::Ok();
@@ -292,7 +296,9 @@ class BenchCaptureCommand : public Command {
       if (!live) return std::nullopt;
       return table_from_cam.linear() * CamDirOfHemisphere(rig, live->Progress().hint_dir);
     };
-    SyntheticLiveSource source(capture, LivePersonOptions{}, hint);
+    LivePersonOptions person;
+    person.speed_deg_per_s = kRenderedSpeedDegPerS;
+    SyntheticLiveSource source(capture, person, hint);
     CaptureReport report;
     const fs::path dir = TempSession("rendered");
     const Status s = RunSession(rig, options, &source, dir, nullptr, &report, &live);

@@ -30,6 +30,9 @@ function(pif_add_test module name)
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${target} PRIVATE
     PIF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PIF_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  if(TARGET pif_test_pch)
+    target_precompile_headers(${target} REUSE_FROM pif_test_pch)
+  endif()
   gtest_discover_tests(${target} TEST_PREFIX "${module}/${name}."
     DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${module};${ARG_LABELS}")
 endfunction()

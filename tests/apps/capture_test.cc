@@ -16,6 +16,7 @@
 #include "capture/capture_session.h"
 #include "capture/session_folder.h"
 #include "pif/io/atomic_file.h"
+#include "pif/io/frame_file.h"
 #include "synth/scene.h"
 #include "tests/apps/cli_runner.h"
 
@@ -195,6 +196,83 @@ TEST(CaptureCli, SurvivesKillNineAndResumes) {
   EXPECT_EQ(j["frames_used"].get<int>() + j["frames_left_out"].get<int>(), jr.accepted);
   fs::remove_all(dir);
   fs::remove(dir.parent_path() / "other_rig.json");
+}
+
+// A camera that delivers a few frames, then is unplugged.
+class UnpluggedAfter : public FrameSource {
+ public:
+  explicit UnpluggedAfter(std::vector<Frame> frames) : frames_(std::move(frames)) {}
+  Status Next(Frame* frame, bool*) override {
+    if (next_ >= frames_.size()) return Status::DeviceError("v4l2 /dev/video0: camera unplugged");
+    *frame = frames_[next_++];
+    return Status::Ok();
+  }
+  std::string Describe() const override { return "a camera that is unplugged"; }
+
+ private:
+  std::vector<Frame> frames_;
+  size_t next_ = 0;
+};
+
+// An unplugged camera ends the session cleanly: its status returned, everything captured kept,
+// the journal whole and track.json written.
+TEST(CaptureSession, AnUnpluggedCameraEndsTheSessionKeepingItsFrames) {
+  const fs::path dir = TempDir("unplug");
+  const SyntheticCapture capture(DefaultScene(), 6, 3);
+  const Rig rig = TruthRigOf(capture);
+  SessionWriter writer;
+  ASSERT_TRUE(writer.Create(dir.string(), SessionInfo{}, rig).ok());
+  CaptureOptions options;
+  options.drop_when_full = false;
+  options.min_separation_deg = 0;
+  CaptureSession session(rig, options, &writer);
+  UnpluggedAfter source(capture.RenderFrames(0, 6, 0));
+  CaptureReport report;
+  const Status s = session.Run(&source, &report);
+  EXPECT_EQ(s.code(), StatusCode::kDeviceError);
+  EXPECT_EQ(report.stopped_by, "camera failed");
+  EXPECT_EQ(report.progress.tracked, 6);
+  LightLog log;
+  JournalReadReport jr;
+  ASSERT_TRUE(ReadSessionJournal(dir.string(), &log, &jr).ok());
+  EXPECT_EQ(jr.lines, 6);
+  EXPECT_EQ(jr.accepted, report.progress.accepted);
+  EXPECT_GT(jr.accepted, 0);
+  EXPECT_TRUE(fs::exists(dir / "track.json"));
+  fs::remove_all(dir);
+}
+
+// Bad sources and a rig of another size: one line each, exit 2 (usage) or 1 (no camera).
+TEST(CaptureCli, BadSourcesAndRigsFailWithOneLine) {
+  const fs::path dir = TempDir("bad");
+  fs::create_directories(dir / "images");
+  const Rig rig = TruthRigOf(SyntheticCapture(DefaultScene(), 8, 1));
+  ASSERT_TRUE(WriteRig((dir / "rig.json").string(), rig).ok());
+  ASSERT_TRUE(WriteFrameFile((dir / "images" / "a.png").string(), SmallFrame(8, 6, 100)).ok());
+  const std::string r = (dir / "rig.json").string(), out = (dir / "session").string();
+  struct Case {
+    std::vector<std::string> args;
+    int code;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {{"--source", "bogus"}, 2, "v4l2:/dev/videoN"},
+      {{"--source", "v4l2:"}, 2, "names nothing"},
+      {{"--source", "images:" + (dir / "none").string()}, 2, "no such folder"},
+      {{"--source", "images:" + (dir / "images").string()}, 2, "the rig was calibrated at"},
+      {{"--source", "video:" + (dir / "none.mp4").string()}, 2, "no such video"},
+      {{"--source", "libcamera:"}, 1, "libcamera"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"capture", "--rig", r, "--out", out, "--headless"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const Result res = RunCli(args);
+    EXPECT_EQ(res.code, c.code) << c.args[1] << ": " << res.err;
+    EXPECT_EQ(Lines(res.err), 1) << c.args[1] << ": " << res.err;
+    EXPECT_NE(res.err.find(c.says), std::string::npos) << c.args[1] << ": " << res.err;
+    EXPECT_FALSE(fs::exists(dir / "session" / "session.json")) << c.args[1];
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace
