@@ -41,7 +41,7 @@ struct BenchCaptureOptions {
   int replay_frames = 300;   // frames each replay delivers (10 s at 30 fps)
   double camera_fps = 30;    // the paced replay's rate
   double target_gap_deg = 15;
-  int loop_max_frames = 4000;      // the light-only loop's limit per person
+  int loop_max_frames = 12000;     // the light-only loop's limit per person
   double rendered_gap_deg = 30;    // the rendered loop's target
   int rendered_max_frames = 400;   // and its limit
   double tracker_noise_deg = 0.5;  // the light-only loop's direction noise (1σ per axis)

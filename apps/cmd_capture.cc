@@ -2,6 +2,8 @@
 // [--headless] [--resume]`: the live capture session. Frames are grabbed, tracked, accepted or
 // rejected and journaled into the session folder while the person holding the light is told which
 // directions are still missing; the session stops when the largest gap is below the target.
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -10,6 +12,8 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <thread>
+
+#include <unistd.h>
 
 #include "apps/capture_view.h"
 #include "apps/command.h"
@@ -205,7 +209,7 @@ class CaptureCommand : public Command {
     std::signal(SIGTERM, SIG_DFL);
     g_stop = nullptr;
     session_ = nullptr;
-    if (!ctx.quiet) ctx.err << "\n";
+    if (!ctx.quiet && ::isatty(STDERR_FILENO)) ctx.err << "\n";  // ends the \r line
     if (o_.json)
       ctx.out << ReportJson(o_, report, info.source_line).dump(2) << "\n";
     else
@@ -249,11 +253,15 @@ class CaptureCommand : public Command {
   Status RunHeadless(CommandContext& ctx, CaptureSession* session, FrameSource* source,
                      CaptureReport* report) {
     std::atomic<bool> done{false};
+    // A terminal gets the line rewritten every second; a log a new line every 10 s.
+    const bool tty = ::isatty(STDERR_FILENO);
     std::thread progress([&] {
       while (!done) {
-        for (int i = 0; i < 10 && !done; ++i)
+        for (int i = 0; i < (tty ? 10 : 100) && !done; ++i)
           std::this_thread::sleep_for(std::chrono::milliseconds(100));
-        if (!ctx.quiet && !done) ctx.err << "\r" << ProgressLine(session->Progress()) << std::flush;
+        if (!ctx.quiet && !done)
+          ctx.err << (tty ? "\r" : "") << ProgressLine(session->Progress()) << (tty ? "" : "\n")
+                  << std::flush;
       }
     });
     const Status s = session->Run(source, report);

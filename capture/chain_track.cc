@@ -35,18 +35,25 @@ Status ChainFrameTracker::Track(const Frame& frame, const std::string& name, Fra
         std::make_unique<Tracker>(setup_, PhotoTrackerOptions(options_.mode, frame.bit_depth));
   }
   LinearFrame& l = lin ? *lin : lin_;
-  // A highlight clips in its brightest channel first: the maximum over channels.
-  if (Status s = linearizer_.Apply(frame, 0, &l, &grey_); !s.ok())
-    return Status(s.code(), name + ": " + s.message());
-  const PlanarImage& p = l.radiance;
-  *track = tracker_->Track(grey_.data(), p.width(), p.height(), frame.index);
+  // A highlight clips in its brightest channel first: the maximum over channels. Without a caller
+  // for the whole linear frame, only the maximum, and the linear values of the matte sphere's box.
+  const Status s =
+      lin ? linearizer_.Apply(frame, 0, &l, &grey_) : linearizer_.ChannelMax(frame, &grey_);
+  if (!s.ok()) return Status(s.code(), name + ": " + s.message());
+  const int w = frame.width, h = frame.height;
+  *track = tracker_->Track(grey_.data(), w, h, frame.index);
   *entry = LightLogEntryOf(*track, name, frame.exposure_s);
+  if (matte_ < 0 || !entry->position_in_cam) return Status::Ok();
+  const RigSphere& matte = rig_.spheres[matte_];
+  if (!lin)
+    if (Status b =
+            linearizer_.ApplyBox(frame, MatteBox(cam, matte.center_in_cam, matte.radius), &l);
+        !b.ok())
+      return b;
   const PlanarImage* ambient = options_.ambient;
-  const bool fits = ambient && ambient->width() == p.width() && ambient->height() == p.height();
-  if (matte_ >= 0 && entry->position_in_cam)
-    entry->matte_intensity =
-        MatteIntensityOf(l, fits ? ambient : nullptr, cam, rig_.spheres[matte_].center_in_cam,
-                         rig_.spheres[matte_].radius, *entry->position_in_cam);
+  const bool fits = ambient && ambient->width() == w && ambient->height() == h;
+  entry->matte_intensity = MatteIntensityOf(l, fits ? ambient : nullptr, cam, matte.center_in_cam,
+                                            matte.radius, *entry->position_in_cam);
   return Status::Ok();
 }
 

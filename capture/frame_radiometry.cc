@@ -107,21 +107,31 @@ Status MeanLinearFrame(const std::vector<Frame>& frames, const FrameLinearizer& 
   return Status::Ok();
 }
 
+Eigen::AlignedBox2i MatteBox(const Camera& camera, const Eigen::Vector3d& center_in_cam,
+                             double radius) {
+  Eigen::AlignedBox2i box;  // empty
+  if (!(center_in_cam.z() > radius)) return box;
+  // MatteLightIntensity reads 1.2 radii + 2 px about the centre: a margin over that.
+  const Eigen::Vector2d c_px = ProjectToPixel(camera, center_in_cam);
+  const double r_px = 1.3 * camera.fx_px * radius / center_in_cam.z() + 4;
+  const Eigen::Vector2i lo(std::max(0, static_cast<int>(c_px.x() - r_px)),
+                           std::max(0, static_cast<int>(c_px.y() - r_px)));
+  const Eigen::Vector2i hi(std::min(camera.width_px - 1, static_cast<int>(c_px.x() + r_px)),
+                           std::min(camera.height_px - 1, static_cast<int>(c_px.y() + r_px)));
+  if (lo.x() <= hi.x() && lo.y() <= hi.y()) box = Eigen::AlignedBox2i(lo, hi);
+  return box;
+}
+
 double MatteIntensityOf(const LinearFrame& frame, const PlanarImage* ambient, const Camera& camera,
                         const Eigen::Vector3d& center_in_cam, double radius,
                         const Eigen::Vector3d& light_in_cam) {
   const PlanarImage& im = frame.radiance;
-  // Only the sphere's box is read (MatteLightIntensity's box, 1.2 radii + 2 px, with a margin):
-  // the rest of the image is left unset.
+  // Only the sphere's box is read: the rest of the image is left unset.
   cv::Mat grey(im.height(), im.width(), CV_32F);
-  const Eigen::Vector2d c_px = ProjectToPixel(camera, center_in_cam);
-  const double r_px = 1.3 * camera.fx_px * radius / center_in_cam.z() + 4;
-  const int x0 = std::max(0, static_cast<int>(c_px.x() - r_px));
-  const int x1 = std::min(im.width() - 1, static_cast<int>(c_px.x() + r_px));
-  const int y0 = std::max(0, static_cast<int>(c_px.y() - r_px));
-  const int y1 = std::min(im.height() - 1, static_cast<int>(c_px.y() + r_px));
-  for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) {
+  const Eigen::AlignedBox2i box = MatteBox(camera, center_in_cam, radius);
+  if (box.isEmpty()) return 0;
+  for (int y = box.min().y(); y <= box.max().y(); ++y)
+    for (int x = box.min().x(); x <= box.max().x(); ++x) {
       const size_t k = static_cast<size_t>(y) * im.width() + x;
       float sum = 0;
       for (int c = 0; c < im.planes(); ++c)
@@ -144,9 +154,58 @@ Status MeanLinearFrameOfFiles(const std::vector<std::string>& files, const Respo
   return MeanLinearFrame(frames, lin, mean);
 }
 
+Status FrameLinearizer::ChannelMax(const Frame& frame, std::vector<float>* channel_max) const {
+  if (!frame.bayer.empty() || frame.bit_depth != bit_depth_ || frame.channels != channels_ ||
+      frame.pixels.size() != frame.plane_size() * frame.channels)
+    return Status::InvalidInput("frame " + std::to_string(frame.index) +
+                                ": not the linearizer's format (bit depth, channels, mosaic)");
+  const size_t n = frame.plane_size();
+  channel_max->resize(n);
+  float* m = channel_max->data();
+  const int top = (1 << bit_depth_) - 1;
+  const uint16_t* in = frame.pixels.data();
+  const float* lut0 = lut_[0].data();
+  if (channels_ == 1) {
+    for (size_t i = 0; i < n; ++i) m[i] = lut0[std::min<int>(in[i], top)];
+    return Status::Ok();
+  }
+  const float *lut1 = lut_[1].data(), *lut2 = lut_[2].data();
+  for (size_t i = 0; i < n; ++i)
+    m[i] = std::max({lut0[std::min<int>(in[i], top)], lut1[std::min<int>(in[n + i], top)],
+                     lut2[std::min<int>(in[2 * n + i], top)]});
+  return Status::Ok();
+}
+
+Status FrameLinearizer::ApplyBox(const Frame& frame, const Eigen::AlignedBox2i& box,
+                                 LinearFrame* out) const {
+  if (!frame.bayer.empty() || frame.bit_depth != bit_depth_ || frame.channels != channels_ ||
+      frame.pixels.size() != frame.plane_size() * frame.channels)
+    return Status::InvalidInput("frame " + std::to_string(frame.index) +
+                                ": not the linearizer's format (bit depth, channels, mosaic)");
+  PlanarImage& r = out->radiance;
+  if (r.width() != frame.width || r.height() != frame.height || r.planes() != frame.channels)
+    r = PlanarImage(frame.width, frame.height, frame.channels);
+  out->clipped.resize(frame.plane_size());
+  out->exposure_s = frame.exposure_s;
+  if (box.isEmpty()) return Status::Ok();
+  const int top = (1 << bit_depth_) - 1;
+  for (int y = std::max(0, box.min().y()); y <= std::min(frame.height - 1, box.max().y()); ++y)
+    for (int x = std::max(0, box.min().x()); x <= std::min(frame.width - 1, box.max().x()); ++x) {
+      const size_t i = static_cast<size_t>(y) * frame.width + x;
+      uint8_t clipped = 0;
+      for (int c = 0; c < frame.channels; ++c) {
+        const uint16_t v = std::min<int>(frame.pixels[c * frame.plane_size() + i], top);
+        r.plane(c)[i] = lut_[c][v];
+        clipped |= v >= clip_code_[c];
+      }
+      out->clipped[i] = clipped;
+    }
+  return Status::Ok();
+}
+
 Status DemosaicFrame(const Frame& m, Frame* rgb) {
   // OpenCV names a pattern by the 2x2 block that starts at pixel (1, 1): a sensor's RGGB is its
-  // "BayerBG" (tests/capture/demosaic in frame_radiometry_test.cc pins this).
+  // "BayerBG" (tests/capture/frame_radiometry_test.cc pins this).
   int code = -1;
   if (m.bayer == "RGGB") code = cv::COLOR_BayerBG2RGB;
   if (m.bayer == "BGGR") code = cv::COLOR_BayerRG2RGB;

@@ -3,6 +3,7 @@
 // response inverted (linear, sRGB, gamma, a fitted table or polynomial), divided by the frame's
 // exposure relative to a reference exposure, with a mask of the pixels where a channel clipped.
 // Every later stage (tracking, the build) reads these values, so none decodes a frame twice.
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -32,6 +33,12 @@ class FrameLinearizer {
   // receives each pixel's largest linear value over the channels, in the same pass.
   Status Apply(const Frame& frame, double reference_exposure_s, LinearFrame* out,
                std::vector<float>* channel_max = nullptr) const;
+  // Only each pixel's largest linear value over the channels (what the tracker reads), in one
+  // pass: a third of Apply's memory traffic, for the live session.
+  Status ChannelMax(const Frame& frame, std::vector<float>* channel_max) const;
+  // Apply inside the box [x0, x1] x [y0, y1] only (inclusive pixels); `out` keeps its size and
+  // what it held outside the box.
+  Status ApplyBox(const Frame& frame, const Eigen::AlignedBox2i& box, LinearFrame* out) const;
   int bit_depth() const { return bit_depth_; }
 
  private:
@@ -46,6 +53,11 @@ class FrameLinearizer {
 // frames of another size.
 Status MeanLinearFrame(const std::vector<Frame>& frames, const FrameLinearizer& linearizer,
                        PlanarImage* mean, double reference_exposure_s = 0);
+
+// The pixels MatteIntensityOf reads for a sphere (its image disc with a margin), clipped to the
+// image; empty when the sphere is not in front of the camera.
+Eigen::AlignedBox2i MatteBox(const Camera& camera, const Eigen::Vector3d& center_in_cam,
+                             double radius);
 
 // MatteLightIntensity (calibration/radiometry.h) of a linear frame: the channels' mean minus
 // `ambient` (may be null), clipped pixels left out, on a sphere of `center_in_cam` and `radius`

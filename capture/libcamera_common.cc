@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "capture/yuyv.h"
+
 #include "capture/libcamera_source.h"
 
 namespace pif {
@@ -89,11 +91,6 @@ size_t RowBytes(Packing packing, int width) {
   return 0;
 }
 
-// 0..255 from a real value, rounded half up.
-uint16_t Clamp8(double v) {
-  return v <= 0.0 ? 0 : v >= 255.0 ? 255 : static_cast<uint16_t>(v + 0.5);
-}
-
 // One row of single-plane values (8-bit, 16-bit little-endian or MIPI CSI-2 packed).
 void UnpackMonoRow(const FormatInfo& f, const uint8_t* row, int width, uint16_t* out) {
   const uint16_t mask = static_cast<uint16_t>((1u << f.bit_depth) - 1);
@@ -125,12 +122,9 @@ void UnpackMonoRow(const FormatInfo& f, const uint8_t* row, int width, uint16_t*
 void UnpackColourRow(const FormatInfo& f, const uint8_t* row, int width, size_t n, uint16_t* rgb) {
   const int step = f.packing == Packing::kRgb24 ? 3 : 4;
   for (int x = 0; x < width; ++x) {
-    if (f.packing == Packing::kYuyv) {  // Y0 U Y1 V per pixel pair, BT.601 full range
-      const uint8_t* pair = row + 4 * (x / 2);
-      const double luma = row[2 * x], cb = pair[1] - 128.0, cr = pair[3] - 128.0;
-      rgb[x] = Clamp8(luma + 1.402 * cr);
-      rgb[n + x] = Clamp8(luma - 0.344136 * cb - 0.714136 * cr);
-      rgb[2 * n + x] = Clamp8(luma + 1.772 * cb);
+    if (f.packing == Packing::kYuyv) {
+      YuyvRowToRgb(row, width, n, rgb);  // capture/yuyv.h
+      return;
     } else {
       const uint8_t* px = row + static_cast<size_t>(step) * x;
       rgb[x] = px[f.r], rgb[n + x] = px[f.g], rgb[2 * n + x] = px[f.b];

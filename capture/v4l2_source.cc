@@ -15,6 +15,8 @@
 #include <functional>
 #include <utility>
 
+#include "capture/yuyv.h"
+
 namespace pif {
 namespace {
 
@@ -125,11 +127,6 @@ std::string SizeText(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
 }
 
-// 0..255 from a real value, rounded half up.
-uint16_t Clamp8(double v) {
-  return v <= 0.0 ? 0 : v >= 255.0 ? 255 : static_cast<uint16_t>(v + 0.5);
-}
-
 // One plane of 8-bit values.
 void Unpack8(const uint8_t* src, int width, int height, int bytes_per_line, uint16_t* dst) {
   for (int y = 0; y < height; ++y) {
@@ -149,20 +146,12 @@ void Unpack16(const uint8_t* src, int width, int height, int bytes_per_line, int
   }
 }
 
-// YUYV (Y0 U Y1 V per pixel pair) to R, G, B planes by BT.601 full range.
+// YUYV to R, G, B planes (capture/yuyv.h).
 void UnpackYuyv(const uint8_t* src, int width, int height, int bytes_per_line, uint16_t* rgb) {
   const size_t plane = static_cast<size_t>(width) * height;
-  for (int y = 0; y < height; ++y) {
-    const uint8_t* row = src + static_cast<size_t>(y) * bytes_per_line;
-    for (int x = 0; x < width; ++x) {
-      const uint8_t* pair = row + 4 * (x / 2);
-      const double luma = row[2 * x], cb = pair[1] - 128.0, cr = pair[3] - 128.0;
-      const size_t i = static_cast<size_t>(y) * width + x;
-      rgb[i] = Clamp8(luma + 1.402 * cr);
-      rgb[plane + i] = Clamp8(luma - 0.344136 * cb - 0.714136 * cr);
-      rgb[2 * plane + i] = Clamp8(luma + 1.772 * cb);
-    }
-  }
+  for (int y = 0; y < height; ++y)
+    YuyvRowToRgb(src + static_cast<size_t>(y) * bytes_per_line, width, plane,
+                 rgb + static_cast<size_t>(y) * width);
 }
 
 // One control to lock and its name in controls().
