@@ -75,11 +75,23 @@ Status InfoFromJson(const nlohmann::json& j, const std::string& source, SessionI
   return Status::Ok();
 }
 
-// The journal line of a frame: the tracker's report plus the session's fields.
+// The journal line of a frame: the tracker's report plus the session's fields. A rejected frame's
+// line is short (most frames of a video are rejected: an hour at 30 fps is 108,000 lines).
 std::string LineOf(const FrameTrack& track, const JournalEntry& e) {
-  Json j = TrackFrameJson(e.light.frame, track);
-  j["status"] = e.light.accepted ? "accepted" : "rejected";
-  if (!e.light.accepted) j["reason"] = e.light.why;
+  Json j;
+  if (e.light.accepted) {
+    j = TrackFrameJson(e.light.frame, track);
+    j["status"] = "accepted";
+  } else {
+    j["file"] = e.light.frame;
+    j["status"] = "rejected";
+    j["reason"] = e.light.why;
+    if (track.light.ok) {
+      const Eigen::Vector3d lp = LpDirFromCamDir(track.light.dir_in_cam);
+      j["dir_lp"] = {lp.x(), lp.y(), lp.z()};
+      j["dir_std_deg"] = track.light.dir_std_deg;
+    }
+  }
   j["sequence"] = e.sequence;
   j["timestamp_s"] = e.timestamp_s;
   if (e.light.exposure_s > 0) j["exposure_s"] = e.light.exposure_s;
