@@ -34,8 +34,10 @@ std::string RadiometryLine(const Response& r) {
 // The chosen model and the frames it can use (accepted; with a position for a near model).
 BuildLightModel ChooseModel(const LightLog& log, const ChainBuildOptions& o) {
   if (!o.auto_model) return o.fit.model;
-  const bool all_positions = log.accepted() > 0 && log.with_position() == log.accepted();
-  if (!all_positions) return BuildLightModel::kDirectional;
+  // A near model when most frames have a position (the rest are left out, counted): a live
+  // session's few frames tracked on one sphere must not turn the whole dataset directional.
+  const bool most_positions = log.accepted() > 0 && 4 * log.with_position() >= 3 * log.accepted();
+  if (!most_positions) return BuildLightModel::kDirectional;
   return o.fit.model == BuildLightModel::kDirectional ? BuildLightModel::kSpot : o.fit.model;
 }
 

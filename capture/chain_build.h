@@ -22,8 +22,9 @@ namespace pif {
 // Options of the chain's build.
 struct ChainBuildOptions {
   NearLightShOptions fit;  // model, lmax, λ, cone, tile size, threads
-  // Pick the model from the light log: kSpot when every accepted frame has a position, else
-  // kDirectional (fit.model is then only the preferred near model).
+  // Pick the model from the light log: kSpot when at least 3/4 of the accepted frames have a
+  // position (those without are left out), else kDirectional (fit.model is then only the
+  // preferred near model).
   bool auto_model = true;
   // Near models: each frame's light power relative to the first's, read off the rig's matte white
   // sphere (MatteLightIntensity with the tracked position, over the cone factor towards it). As the
