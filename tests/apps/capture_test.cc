@@ -157,7 +157,8 @@ TEST(CaptureCli, SurvivesKillNineAndResumes) {
   const pid_t pid = Spawn({"capture", "--source", "synthetic", "--out", dir.string(), "--headless",
                            "--target-gap-deg", "0", "--min-separation-deg", "8", "--quiet"});
   ASSERT_GT(pid, 0);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(240);
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(420);  // ASan: ~2 s a frame
   while (AcceptedLines(dir / "journal.jsonl") < 4 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
