@@ -8,7 +8,6 @@
 //   following the hints, against one who ignores them (the session's logic with the true light
 //   direction plus tracker-like noise in place of render + track), and the rendered loop with
 //   the real tracker at a coarser gap as the check of that shortcut.
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -75,12 +74,6 @@ class ReplaySource : public FrameSource {
   int next_ = 0;
   Clock::time_point start_;
 };
-
-double PeakRssMb() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_maxrss / 1024.0;
-}
 
 fs::path TempSession(const std::string& name) {
   const fs::path d =

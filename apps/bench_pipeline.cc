@@ -32,12 +32,6 @@ namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 constexpr double kDeg = M_PI / 180.0;
 
-double PeakRssMb() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_maxrss / 1024.0;  // kilobytes on Linux
-}
-
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
 }

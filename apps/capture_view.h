@@ -16,10 +16,6 @@ namespace pif {
 // light 150, ...), 0 dropped, largest gap 31.5 deg at azimuth 120, elevation 40 deg, 29.7 fps".
 std::string ProgressLine(const CaptureProgress& p);
 
-// Azimuth (degrees, from +x towards +y) and elevation (degrees over the hemisphere's equator) of
-// a hemisphere direction, for hints a person can follow.
-Eigen::Vector2d AzimuthElevationDeg(const Eigen::Vector3d& dir);
-
 // The live window (OpenCV highgui). Show() is called from the thread that created it.
 class CaptureWindow {
  public:

@@ -11,11 +11,11 @@
 
 #include "apps/command.h"
 #include "calibration/rig.h"
+#include "capture/capture_session.h"
 #include "capture/coverage.h"
 #include "capture/light_log.h"
 #include "pif/io/atomic_file.h"
 #include "pif/io/lp_file.h"
-#include "tracker/track_report.h"
 
 namespace pif {
 namespace {
@@ -65,21 +65,15 @@ Status LoadLp(const std::string& path, Directions* d) {
   return Status::Ok();
 }
 
-// The camera-to-light-frame rotation: the table's (z up) when the folder's rig.json has one, else
-// the .lp frame's.
-Status LightFrameOf(const fs::path& folder, Eigen::Matrix3d* frame_from_cam, Directions* d) {
+// The rig of a session folder (its rig.json; none: no table), whose frame HemisphereDirOf uses.
+Status FolderRig(const fs::path& folder, Rig* rig, Directions* d) {
   const fs::path rig_path = folder / "rig.json";
-  Rig rig;
-  if (fs::exists(rig_path)) {
-    if (Status s = ReadRig(rig_path.string(), &rig); !s.ok()) return s;
-  }
-  if (rig.table) {
-    *frame_from_cam = rig.table->cam_from_table.linear().transpose();
+  if (fs::exists(rig_path))
+    if (Status s = ReadRig(rig_path.string(), rig); !s.ok()) return s;
+  if (rig->table)
     d->frame = "table", d->frame_line = "table (rig.json; z up off the table)";
-    return Status::Ok();
-  }
-  for (int i = 0; i < 3; ++i) frame_from_cam->col(i) = LpDirFromCamDir(Eigen::Vector3d::Unit(i));
-  d->frame = "rti", d->frame_line = kRtiFrame;
+  else
+    d->frame = "rti", d->frame_line = kRtiFrame;
   return Status::Ok();
 }
 
@@ -88,14 +82,14 @@ Status LoadTrack(const fs::path& track_path, Directions* d) {
   if (Status s = ReadFile(track_path.string(), &text); !s.ok()) return s;
   LightLog log;
   if (Status s = ParseLightLog(text, track_path.string(), &log); !s.ok()) return s;
-  Eigen::Matrix3d frame_from_cam;
-  if (Status s = LightFrameOf(track_path.parent_path(), &frame_from_cam, d); !s.ok()) return s;
+  Rig rig;
+  if (Status s = FolderRig(track_path.parent_path(), &rig, d); !s.ok()) return s;
   for (const LightLogEntry& e : log.frames) {
     if (!e.accepted) {
       d->rejected[e.why.empty() ? "unknown" : e.why] += 1;
       continue;
     }
-    d->dirs.push_back((frame_from_cam * e.dir_in_cam).normalized());
+    d->dirs.push_back(HemisphereDirOf(rig, e.dir_in_cam));  // as the live session counts
     d->std_deg.push_back(e.dir_std_deg);
   }
   return Status::Ok();
@@ -116,10 +110,10 @@ Status Load(const std::string& input, Directions* d) {
 
 nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-// Azimuth (from +x towards +y, [0, 360)) and elevation above the horizon, degrees.
+// Azimuth and elevation (degrees) of a hemisphere direction (AzimuthElevationDeg).
 nlohmann::json AzElDeg(const Eigen::Vector3d& v) {
-  const double az = std::atan2(v.y(), v.x()) / kDeg;
-  return {az < 0 ? az + 360 : az, std::asin(std::clamp(v.z(), -1.0, 1.0)) / kDeg};
+  const Eigen::Vector2d ae = AzimuthElevationDeg(v);
+  return {ae.x(), ae.y()};
 }
 
 nlohmann::ordered_json Report(const CoverageCmdOptions& o, const Directions& d,

@@ -1,5 +1,7 @@
 #include "apps/pipeline_eval.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -48,6 +50,12 @@ inline int Code(double v, double white) {
 double Psnr(double mse) { return mse > 0 ? 10 * std::log10(255.0 * 255.0 / mse) : 99.0; }
 
 }  // namespace
+
+double PeakRssMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;  // kilobytes on Linux
+}
 
 Rig TruthRigOf(const SyntheticCapture& capture) {
   const SceneTruth t = ComputeSceneTruth(capture.renderer());

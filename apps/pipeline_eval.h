@@ -17,6 +17,9 @@ namespace pif {
 // The rig as the truth has it: camera, table, every sphere with its kind, the sensor's black level.
 Rig TruthRigOf(const SyntheticCapture& capture);
 
+// The process's peak resident memory so far, MiB (getrusage), for the benches' peak_rss_mb.
+double PeakRssMb();
+
 // The scene's centre: the table point seen at the image centre (truth), table frame.
 Eigen::Vector3d SceneCentreInTable(const SyntheticCapture& capture);
 

@@ -163,4 +163,10 @@ CoveragePlotInput PlotInputOf(const HemisphereCoverage& coverage, int gaps) {
   return in;
 }
 
+Eigen::Vector2d AzimuthElevationDeg(const Eigen::Vector3d& d) {
+  const double az = std::atan2(d.y(), d.x()) * 180 / M_PI;
+  const double el = std::asin(std::clamp(d.normalized().z(), -1.0, 1.0)) * 180 / M_PI;
+  return {az < 0 ? az + 360 : az, el};
+}
+
 }  // namespace pif

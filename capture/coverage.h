@@ -89,6 +89,10 @@ class HemisphereCoverage {
 // with no sample. Its own error is below step_deg.
 double BruteForceMaxGapDeg(const std::vector<Eigen::Vector3d>& samples, double step_deg);
 
+// Azimuth (degrees, from +x towards +y) and elevation (degrees over the hemisphere's equator) of
+// a hemisphere direction, for hints a person can follow.
+Eigen::Vector2d AzimuthElevationDeg(const Eigen::Vector3d& dir);
+
 // Lambert azimuthal equal-area projection with the pole at the centre and the horizon on the unit
 // circle: (x, y) / sqrt(1 + z) for a unit `dir`. Areas scale by 1/2 (the disk's π is the
 // hemisphere's 2π). Defined for z > -1; the lower hemisphere lands outside the unit disk.
