@@ -30,6 +30,8 @@ pif_add_library(pif_commands
     cmd_build.cc
     near_light_build.cc
     cmd_relight.cc
+    cmd_export.cc cmd_import.cc
+    cmd_view.cc
     bench_rti.cc
     cmd_run.cc
     cmd_version.cc
@@ -38,7 +40,7 @@ pif_add_library(pif_commands
     pipeline_eval.cc
     bench_pipeline.cc
     bench_capture.cc
-  DEPS pif_core pif_io pif_synth pif_calibration pif_tracker pif_capture
+  DEPS pif_core pif_io pif_synth pif_calibration pif_tracker pif_capture pif_viewer
     CLI11::CLI11 nlohmann_json::nlohmann_json Ceres::ceres ${OpenCV_LIBS} OpenEXR::OpenEXR zstd::libzstd_shared)
 # Only the version command sees the hash: a new commit then recompiles one file, not the library
 # (a target-wide definition also invalidates the precompiled header).

@@ -10,6 +10,7 @@
 
 #include "apps/command.h"
 #include "pif/relight.h"
+#include "pif/relight_local.h"
 #include "pif/sh.h"
 #include "pif/sh_fit.h"
 #include "pif/util/median.h"
@@ -127,6 +128,59 @@ double RelightError(const ShMaps& maps, const std::vector<DirectionalLight>& lig
   return err;
 }
 
+// Pixel points on a 0.5 m wide table under the bench's lights.
+PixelPoints BenchPoints(int w, int h) {
+  PixelPoints p;
+  p.Resize(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      p.Set(static_cast<size_t>(y) * w + x,
+            Eigen::Vector3d(0.5 * x / w - 0.25, 0.5 * (h - y) / w - 0.25 * h / w, 0.0));
+  return p;
+}
+
+// A local light of `kind` 0.6 m over the table, aimed at its centre.
+LocalLight BenchLocalLight(LocalLightKind kind) {
+  LocalLight l;
+  l.kind = kind;
+  l.position_m = {0.2, -0.3, 0.5};
+  l.axis = -l.position_m.normalized();
+  l.cone_inner_deg = 25, l.cone_outer_deg = 35;
+  l.rgb = {1.0, 0.8, 0.6};
+  return l;
+}
+
+// Median CPU time (ms) of the calling thread for RelightLocal with `lights` on one thread (immune
+// to preemption by other work on a shared machine; one thread, so wall time equals it on an idle
+// one), and the max |fast - ref| over the first rows.
+double TimeLocal(const ShMaps& maps, const PixelPoints& pts, const std::vector<LocalLight>& lights,
+                 int repeats, double* checksum, double* max_err) {
+  LocalRelightOptions o;
+  PlanarImage out;
+  std::vector<double> t;
+  for (int r = 0; r <= repeats; ++r) {
+    out = PlanarImage(maps.width(), maps.height(), maps.channels);  // zeroed: RelightLocal adds
+    const double c0 = ThreadCpuMs();
+    RelightLocal(maps, pts, lights, o, &out);
+    if (r > 0) t.push_back(ThreadCpuMs() - c0);  // r = 0 warms up
+    *checksum += out.data()[r % out.data().size()];
+  }
+  const int rows = std::min(maps.height(), 2);
+  ShMaps crop(maps.width(), rows, maps.channels, maps.lmax);
+  for (int p = 0; p < crop.coeffs.planes(); ++p)
+    std::copy_n(maps.coeffs.plane(p), crop.coeffs.plane_size(), crop.coeffs.plane(p));
+  PixelPoints cp = pts;
+  cp.height = rows;
+  for (auto* v : {&cp.x_m, &cp.y_m, &cp.z_m}) v->resize(crop.coeffs.plane_size());
+  cp.valid.resize(crop.coeffs.plane_size());
+  const PlanarImage ref = RelightLocalReference(crop, cp, lights, o);
+  for (size_t i = 0; i < ref.data().size(); ++i) {
+    const size_t plane = i / ref.plane_size(), px = i % ref.plane_size();
+    *max_err = std::max(*max_err, std::abs(double(out.plane(plane)[px]) - ref.data()[i]));
+  }
+  return Median(t);
+}
+
 // Synthetic RTI photo set: Lambertian pixels with 8-bit noise, 1 % of them saturating.
 std::vector<PlanarImage> FitPhotos(const std::vector<Eigen::Vector3d>& dirs, int w, int h,
                                    Rng& rng) {
@@ -147,6 +201,31 @@ std::vector<PlanarImage> FitPhotos(const std::vector<Eigen::Vector3d>& dirs, int
     photos.push_back(std::move(img));
   }
   return photos;
+}
+
+// point_ms, spot_ms, projector_ms (one light, one core), the per-light time of 8 point lights in
+// one pass, the one-off basis conversion, and the kernels' error against the reference.
+void PutLocalTimes(const ShMaps& maps_sh, int repeats, double* checksum,
+                   nlohmann::ordered_json* j) {
+  const PixelPoints pts = BenchPoints(maps_sh.width(), maps_sh.height());
+  PlanarImage slide(64, 48, 3, 1.0f);
+  LocalLight proj = BenchLocalLight(LocalLightKind::kProjector);
+  proj.slide = &slide;
+  double err = 0;
+  (*j)["point_ms"] =
+      TimeLocal(maps_sh, pts, {BenchLocalLight(LocalLightKind::kPoint)}, repeats, checksum, &err);
+  (*j)["spot_ms"] =
+      TimeLocal(maps_sh, pts, {BenchLocalLight(LocalLightKind::kSpot)}, repeats, checksum, &err);
+  (*j)["projector_ms"] = TimeLocal(maps_sh, pts, {proj}, repeats, checksum, &err);
+  std::vector<LocalLight> eight(8, BenchLocalLight(LocalLightKind::kPoint));
+  for (int i = 0; i < 8; ++i) eight[i].position_m.x() += 0.05 * i;
+  (*j)["point_ms_per_light_of_8"] = TimeLocal(maps_sh, pts, eight, repeats, checksum, &err) / 8;
+  (*j)["local_max_abs_err"] = err;
+  ShMaps hemi = maps_sh;
+  hemi.basis = ShBasisKind::kHemisphereSh;
+  const auto t0 = std::chrono::steady_clock::now();
+  *checksum += ToShBasis(hemi, 1).coeffs.data()[0];
+  (*j)["to_sh_basis_ms"] = Ms(std::chrono::steady_clock::now() - t0);
 }
 
 class BenchRelightCommand : public Command {
@@ -211,6 +290,7 @@ class BenchRelightCommand : public Command {
     j["stream_scaling"] = s1 / sn;
     j["relight_scaling_min"] = one.relight_min_ms / many.relight_min_ms;
     j["relight_max_abs_err"] = RelightError(maps[0], lights);
+    PutLocalTimes(maps[0], o.repeats, &checksum, &j);
     if (o.fit_width > 0 && o.fit_height > 0) AddFit(&j, rng);
     j["checksum"] = checksum;
     if (o.json) {

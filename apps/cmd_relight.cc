@@ -1,11 +1,13 @@
-// `pif relight DATASET.pif --light dir:x,y,z[:r,g,b] ... --out IMAGE.png|.exr [--exposure EV]`:
-// a dataset under any number of coloured directional lights (directions in the `.lp` convention).
+// `pif relight DATASET.pif --light SPEC ... --out IMAGE.png|.exr [--exposure EV]`: a dataset under
+// any number of coloured lights of any kind (dir, point, spot, projector, env; pif/io/rti_relight.h
+// LightSpec, docs/relight.md), added in linear light.
 #include <cmath>
 #include <filesystem>
 #include <ostream>
 #include <sstream>
 
 #include "apps/command.h"
+#include "capture/dataset_relight.h"
 #include "pif/io/image_file.h"
 #include "pif/io/lp_file.h"
 #include "pif/io/pif_file.h"
@@ -17,14 +19,14 @@ namespace {
 // Options of `pif relight`.
 struct RelightCommandOptions {
   std::string dataset;              // input .pif
-  std::vector<std::string> lights;  // "dir:x,y,z[:r,g,b]" each
+  std::vector<std::string> lights;  // light specs (LightSpec)
   std::string out_path;             // .png or .exr
   double exposure_ev = 0.0;         // exposure in stops (x 2^EV in linear light)
   int threads = 2;                  // worker threads
 
   bool Check(std::string* why) const {
     if (dataset.empty()) return *why = "name the dataset: pif relight DATASET.pif ...", false;
-    if (lights.empty()) return *why = "give at least one --light dir:x,y,z[:r,g,b]", false;
+    if (lights.empty()) return *why = "give at least one --light (e.g. dir:0,0,1)", false;
     if (out_path.empty()) return *why = "give --out IMAGE.png or IMAGE.exr", false;
     if (!std::isfinite(exposure_ev) || std::fabs(exposure_ev) > 30) {
       return *why = "--exposure must be within +-30 EV", false;
@@ -39,7 +41,10 @@ class RelightCommand : public Command {
   void AddOptions(OptionSet* app) override {
     app->add_option("dataset", o_.dataset, "dataset (.pif)");
     app->add_option("--light", o_.lights,
-                    "directional light dir:x,y,z[:r,g,b] (.lp frame: x right, y up, z to camera)");
+                    "light, repeatable: dir:x,y,z[:r,g,b] (.lp frame); point:x,y,z[:r,g,b], "
+                    "spot:x,y,z:ax,ay,az:angle_deg[:falloff_deg][:r,g,b], "
+                    "projector:x,y,z:ax,ay,az:fov_deg:SLIDE.png (metres, table frame); "
+                    "env:MAP.exr (equirectangular, z up)");
     app->add_option("--out", o_.out_path, "output image: .png (sRGB) or .exr (linear)");
     app->add_option("--exposure", o_.exposure_ev, "exposure (EV)")->capture_default_str();
     app->add_option("--threads", o_.threads, "worker threads")->capture_default_str();
@@ -48,12 +53,12 @@ class RelightCommand : public Command {
   Status Run(CommandContext& ctx) override {
     std::string why;
     if (!o_.Check(&why)) return Status::InvalidInput(why);
-    std::vector<DirectionalLight> lights;
+    std::vector<LightSpec> lights;
     for (const std::string& spec : o_.lights) {
-      DirectionalLight l;
-      Status s = ParseLightSpec(spec, &l);
+      LightSpec l;
+      Status s = ParseAnyLightSpec(spec, &l);
       if (!s.ok()) return s;
-      lights.push_back(l);
+      lights.push_back(std::move(l));
     }
     const std::string ext = std::filesystem::path(o_.out_path).extension().string();
     if (ext != ".png" && ext != ".exr") {
@@ -63,14 +68,21 @@ class RelightCommand : public Command {
     Status s = ReadPifFile(o_.dataset, &ds);
     if (!s.ok()) return s;
     const ShMaps maps = DecodePifMaps(ds, o_.threads);
-    PlanarImage linear = RelightLinear(maps, ds.header.colour_space, lights, o_.threads);
+    PlanarImage linear;
+    DatasetRelightReport report;
+    s = RelightDataset(ds, maps, lights, o_.threads, &linear, &report);
+    if (!s.ok()) return s;
     const float gain = static_cast<float>(std::exp2(o_.exposure_ev));
     for (float& v : linear.data()) v *= gain;
     if (ext == ".png") LinearToSrgb(&linear);
     s = WriteImage(o_.out_path, linear);
     if (!s.ok()) return s;
     ctx.out << "wrote " << o_.out_path << " (" << maps.width() << "x" << maps.height() << ", "
-            << lights.size() << " light" << (lights.size() == 1 ? "" : "s") << ")\n";
+            << lights.size() << " light" << (lights.size() == 1 ? "" : "s");
+    if (report.local)
+      ctx.out << "; " << report.local << " local, pixels placed on the " << report.points_source
+              << ", colour 1 = a unit light at " << report.unit_distance_m << " m";
+    ctx.out << ")\n";
     return Status::Ok();
   }
 

@@ -13,6 +13,9 @@ std::unique_ptr<Command> MakeInfoCommand();
 std::unique_ptr<Command> MakeCoverageCommand();
 std::unique_ptr<Command> MakeBuildCommand();
 std::unique_ptr<Command> MakeRelightCommand();
+std::unique_ptr<Command> MakeExportCommand();
+std::unique_ptr<Command> MakeImportCommand();
+std::unique_ptr<Command> MakeViewCommand();
 std::unique_ptr<Command> MakeEncodeCommand();
 std::unique_ptr<Command> MakeDecodeCommand();
 std::unique_ptr<Command> MakeRunCommand();
@@ -33,8 +36,15 @@ const std::vector<CommandInfo>& CommandTable() {
        MakeTrackCommand},
       {"build", "an RTI capture (photos + .lp) fitted and coded into a .pif dataset",
        MakeBuildCommand},
-      {"relight", "a .pif dataset under coloured directional lights, to PNG or EXR",
+      {"relight", "a .pif dataset under any lights (dir, point, spot, projector, env), to PNG/EXR",
        MakeRelightCommand},
+      {"export",
+       "a dataset for other tools: EXR maps, HSH .rti, LRGB .ptm, Relight web folder, .lp",
+       MakeExportCommand},
+      {"import", "an HSH .rti or LRGB .ptm file refitted into a .pif dataset", MakeImportCommand},
+      {"view",
+       "a .pif dataset in the browser: a local WebGL2 page to drag lights, colour, exposure",
+       MakeViewCommand},
       {"encode", "SH maps (.exr) to a .pif dataset: DCT codec with rate control",
        MakeEncodeCommand},
       {"decode", "a .pif dataset to SH maps (.exr)", MakeDecodeCommand},

@@ -4,6 +4,8 @@
 pif_add_library(pif_capture
   SRCS
     chain_build.cc
+    dataset_geometry.cc
+    dataset_relight.cc
     capture_session.cc
     chain_track.cc
     session_folder.cc

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <sstream>
 
+#include "capture/dataset_geometry.h"
 #include "pif/sh.h"
 
 namespace pif {
@@ -254,6 +255,17 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
     std::sort(sigmas.begin(), sigmas.end());
     meta["tracker_dir_std_deg_median"] = sigmas[sigmas.size() / 2];
   }
+  // What later steps need: the rig places each pixel in 3-D for local lights (relight, export),
+  // and the light directions used (table frame) are the dataset's coverage record (pif view).
+  meta["rig"] = RigMetadata(rig);
+  nlohmann::ordered_json dirs = nlohmann::ordered_json::array();
+  const Eigen::Matrix3d table_from_cam = rig.table->cam_from_table.linear().transpose();
+  for (const LightLogEntry* e : used) {
+    const Eigen::Vector3d d = (table_from_cam * e->dir_in_cam).normalized();
+    dirs.push_back({std::round(d.x() * 1e4) / 1e4, std::round(d.y() * 1e4) / 1e4,
+                    std::round(d.z() * 1e4) / 1e4});
+  }
+  meta["light_dirs"] = dirs;
   r->dataset.metadata_json = meta.dump();
   r->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return Status::Ok();

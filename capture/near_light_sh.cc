@@ -36,9 +36,10 @@ Eigen::MatrixXd Unpack(const T* packed, int k) {
   return m;
 }
 
-// The nearest surface point a pixel's ray meets: a sphere of the rig, else the table plane.
-Eigen::Vector3f SurfacePoint(const Camera& camera, const Plane& table,
-                             const std::vector<RigSphere>& spheres, double x, double y) {
+}  // namespace
+
+Eigen::Vector3f RigSurfacePoint(const Camera& camera, const Plane& table,
+                                const std::vector<RigSphere>& spheres, double x, double y) {
   const ViewRay r = PixelToRay(camera, {x, y});
   double best = std::numeric_limits<double>::infinity();
   for (const RigSphere& s : spheres) {
@@ -57,6 +58,8 @@ Eigen::Vector3f SurfacePoint(const Camera& camera, const Plane& table,
   if (!std::isfinite(best)) return Eigen::Vector3f::Constant(kNaN);
   return (r.origin_in_cam + best * r.dir_in_cam).cast<float>();
 }
+
+namespace {
 
 // The spot's cone as SpotCone::Factor has it (smoothstep between the cosines of the outer and the
 // inner angle), its cosines computed once per frame.
@@ -140,7 +143,7 @@ NearLightShAccumulator::NearLightShAccumulator(const Camera& camera, const Plane
   K_ = ShCount(options.lmax);
   table_from_cam_ = cam_from_table.linear().transpose();
   const Eigen::Vector3f c =
-      SurfacePoint(camera, table, {}, 0.5 * (width_ - 1), 0.5 * (height_ - 1));
+      RigSurfacePoint(camera, table, {}, 0.5 * (width_ - 1), 0.5 * (height_ - 1));
   if (!c.allFinite())
     ThrowIfError(Status::InvalidInput("the image centre does not see the table plane"));
   centre_point_ = c.cast<double>();
@@ -165,7 +168,7 @@ NearLightShAccumulator::NearLightShAccumulator(const Camera& camera, const Plane
   points_.resize(static_cast<size_t>(width_) * height_);
   ParallelFor(height_, options.threads, [&](int y) {
     for (int x = 0; x < width_; ++x)
-      points_[static_cast<size_t>(y) * width_ + x] = SurfacePoint(camera, table, spheres, x, y);
+      points_[static_cast<size_t>(y) * width_ + x] = RigSurfacePoint(camera, table, spheres, x, y);
   });
   tile_points_.assign(static_cast<size_t>(tiles_x_) * tiles_y_,
                       Eigen::Vector3d::Constant(std::nan("")));

@@ -70,6 +70,11 @@ struct NearLightShOptions {
   bool Check(std::string* why) const;
 };
 
+// The nearest surface point (camera frame) a pixel's view ray meets: a sphere of the rig, else the
+// table plane; NaN when it meets neither. The build's surface, which relighting reuses.
+Eigen::Vector3f RigSurfacePoint(const Camera& camera, const Plane& table,
+                                const std::vector<RigSphere>& spheres, double x, double y);
+
 // One frame's light for the build (camera frame).
 struct BuildFrameLight {
   Eigen::Vector3d dir_in_cam = -Eigen::Vector3d::UnitZ();     // kDirectional: unit, to the light

@@ -33,8 +33,14 @@ function(pif_add_test module name)
   if(TARGET pif_test_pch)
     target_precompile_headers(${target} REUSE_FROM pif_test_pch)
   endif()
+  # One label: gtest_discover_tests keeps only the first item of a list-valued property, so extra
+  # labels join the module's with '/' ("apps/slow"); ctest -L / -LE match it as a regex.
+  set(label ${module})
+  foreach(extra IN LISTS ARG_LABELS)
+    string(APPEND label "/${extra}")
+  endforeach()
   gtest_discover_tests(${target} TEST_PREFIX "${module}/${name}."
-    DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${module};${ARG_LABELS}")
+    DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${label}")
 endfunction()
 
 # pif_add_benchmark(NAME SRCS a_bench.cc DEPS lib): a Google Benchmark executable (not a test).

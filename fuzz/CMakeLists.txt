@@ -14,5 +14,7 @@ endfunction()
 
 pif_add_fuzzer(lp_file SRCS lp_file_fuzzer.cc DEPS pif_io)
 pif_add_fuzzer(pif_reader SRCS pif_reader_fuzz.cc DEPS pif_io)
+pif_add_fuzzer(rti_file SRCS rti_file_fuzzer.cc DEPS pif_io)
+pif_add_fuzzer(ptm_file SRCS ptm_file_fuzzer.cc DEPS pif_io)
 pif_add_fuzzer(rig_json SRCS rig_json_fuzzer.cc DEPS pif_calibration)
 pif_add_fuzzer(track_json SRCS track_json_fuzzer.cc DEPS pif_tracker pif_capture)

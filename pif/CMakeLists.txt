@@ -8,7 +8,10 @@ pif_add_library(pif_core
     sph_grid.cc
     sh_fit.cc
     relight.cc
+    relight_local.cc
     util/progress.cc
     util/random.cc
     util/status.cc
   DEPS Eigen3::Eigen)
+# sqrt without errno: the local-light kernel's loops vectorise (no result changes).
+set_source_files_properties(relight_local.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -16,6 +16,8 @@ packages=(
   libcamera-dev            # optional libcamera frame source
   linux-libc-dev           # <linux/videodev2.h>: the V4L2 frame source
   clang clang-format libclang-rt-14-dev        # libFuzzer, the format check, sanitizers
+  libcpp-httplib-dev       # pif view: the local HTTP server of the WebGL2 viewer
+  chromium                 # the viewer's browser test (headless WebGL2 on SwiftShader)
 )
 
 missing=()

@@ -9,7 +9,7 @@ target_compile_definitions(pif_test_pch PRIVATE
   PIF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PIF_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 target_precompile_headers(pif_test_pch PRIVATE
   <gtest/gtest.h> <Eigen/Core> <cmath> <map> <memory> <string> <vector>)
-foreach(module pif pif/io synth calibration tracker capture apps)
+foreach(module pif pif/io synth calibration tracker capture viewer apps)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

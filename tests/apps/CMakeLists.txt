@@ -13,3 +13,4 @@ target_compile_definitions(test_apps_capture PRIVATE PIF_BINARY="$<TARGET_FILE:p
 add_dependencies(test_apps_capture pif)
 # The closed coverage loop renders ~100 frames: Release only (see .ci/run on slow tests).
 pif_add_test(apps capture_loop SRCS capture_loop_test.cc DEPS pif_commands LABELS slow)
+pif_add_test(apps relight_truth SRCS relight_truth_test.cc DEPS pif_commands)
