@@ -32,54 +32,11 @@ namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 constexpr double kDeg = M_PI / 180.0;
 
-double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
-}
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return -1;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
-}
-
 // The cone of the scene's spotlight (for the rows that take the truth).
 void TruthCone(const Scene& scene, NearLightShOptions* fit) {
   fit->cone_inner_deg = scene.light.cone_inner_deg;
   fit->cone_outer_deg = scene.light.cone_outer_deg;
   if (!scene.nuisances.spot_cone) fit->model = BuildLightModel::kPoint;
-}
-
-// The oracle: the same fit from true directional renders at the capture's true directions.
-RelitScore OracleRow(const SyntheticCapture& capture, const Eigen::Vector3d& centre,
-                     const HeldOutLights& held, const TruthRenders& truth,
-                     const NearLightShOptions& fit_in) {
-  const SceneTruth t = capture.Truth();
-  const Rig rig = TruthRigOf(capture);
-  std::vector<BuildFrameLight> lights;
-  for (const FrameTruth& f : t.frames) {
-    BuildFrameLight l;
-    l.dir_in_cam = t.cam_from_table.linear() * (f.light_in_table - centre).normalized();
-    lights.push_back(l);
-  }
-  NearLightShOptions fit = fit_in;
-  fit.model = BuildLightModel::kDirectional;
-  NearLightShAccumulator acc(rig.camera, rig.table->plane, rig.table->cam_from_table, {}, 3, lights,
-                             fit);
-  const int batch = std::max(1, fit.threads);
-  for (int first = 0; first < static_cast<int>(lights.size()); first += batch) {
-    const int n = std::min<int>(batch, lights.size() - first);
-    std::vector<LinearFrame> frames(n);
-    ParallelFor(n, fit.threads, [&](int i) {
-      frames[i].radiance =
-          capture.RenderDirectional((t.frames[first + i].light_in_table - centre).normalized());
-      frames[i].clipped.assign(frames[i].radiance.plane_size(), 0);
-    });
-    for (int i = 0; i < n; ++i) acc.Add(first + i, frames[i], nullptr);
-  }
-  std::vector<uint8_t> mask;
-  NearLightShReport report;
-  const ShMaps maps = acc.Solve(&mask, &report);
-  return ScoreRelit(maps, mask, Eigen::Matrix3d::Identity(), held, truth);
 }
 
 // The captured frames with the true light positions, aims and cone and the true rig.
@@ -178,16 +135,13 @@ void PutEstimates(const SyntheticCapture& capture, const Eigen::Vector3d& centre
                   const PipelineSession& s, Json* j) {
   const SceneTruth t = capture.Truth();
   const Eigen::Vector3d centre = t.cam_from_table * centre_in_table;
-  std::vector<double> dir_err, pos_err;
+  std::vector<double> pos_err;
   for (const LightLogEntry& e : s.lights.frames) {
-    if (!e.accepted) continue;
+    if (!e.accepted || !e.position_in_cam) continue;
     const Eigen::Vector3d truth = t.frames[e.index].light_in_cam;
-    const Eigen::Vector3d est =
-        e.position_in_cam ? Eigen::Vector3d(*e.position_in_cam - centre) : e.dir_in_cam;
-    dir_err.push_back(AngleDeg(est, truth - centre));
-    if (e.position_in_cam)
-      pos_err.push_back((*e.position_in_cam - truth).norm() / (truth - centre).norm());
+    pos_err.push_back((*e.position_in_cam - truth).norm() / (truth - centre).norm());
   }
+  const TrackerDirErrors dir = TrackerDirErrorsOf(capture, centre_in_table, s.lights);
   // The spot's aims from the table against the true axes, and what aiming every frame at the
   // scene's centre would be off by.
   std::vector<double> aim_err, aim_centre_err;
@@ -206,8 +160,8 @@ void PutEstimates(const SyntheticCapture& capture, const Eigen::Vector3d& centre
     (*j)["spot_cone_deg"] = {s.lights.spot_cone_deg->x(), s.lights.spot_cone_deg->y()};
   (*j)["aim_s"] = s.aim.seconds;
   (*j)["frames_tracked"] = s.lights.accepted();
-  (*j)["tracker_median_deg"] = Quantile(dir_err, 0.5);
-  (*j)["tracker_p95_deg"] = Quantile(dir_err, 0.95);
+  (*j)["tracker_median_deg"] = dir.median_deg;
+  (*j)["tracker_p95_deg"] = dir.p95_deg;
   (*j)["position_err_rel"] = Quantile(pos_err, 0.5);
   double worst_mm = 0;
   for (const RigSphere& r : s.rig.spheres) {
@@ -303,7 +257,7 @@ class BenchPipelineCommand : public Command {
     for (const auto& row : s.report)
       if (row.contains("seconds")) stages[row["stage"].get<std::string>()] = row["seconds"];
     auto t0 = std::chrono::steady_clock::now();
-    PutScore(j, "oracle", OracleRow(capture, centre, s.held_out, truth, o.build.fit));
+    PutScore(j, "oracle", OracleScore(capture, centre, s.held_out, truth, o.build.fit));
     stages["oracle"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     t0 = std::chrono::steady_clock::now();
     ChainBuildResult truth_build;

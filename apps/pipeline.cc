@@ -55,13 +55,6 @@ Status LinkFrames(const PipelineOptions& o) {
   return Status::Ok();
 }
 
-// The scene of the session (the default, or the file given).
-Scene SessionScene(const PipelineOptions& o) {
-  Scene scene = DefaultScene();
-  if (!o.scene_path.empty()) ThrowIfError(LoadScene(o.scene_path, &scene));
-  return scene;
-}
-
 // The spheres' radii in millimetres and kinds, left to right in the image, as the person who set up
 // the rig knows them (`pif calibrate spheres --radius-mm ... --kinds ...`).
 std::pair<std::string, std::string> SphereRadiiAndKinds(const Scene& scene) {
@@ -173,17 +166,29 @@ Status EvaluateStage(const PipelineOptions& o, PipelineSession* s, std::string* 
   const Eigen::Matrix3d maps_from_table =
       s->rig.table->cam_from_table.linear().transpose() * cam_from_table.linear();
   s->score = ScoreRelit(s->build.maps, s->build.mask, maps_from_table, s->held_out, renders);
+  s->oracle = OracleScore(capture, centre, s->held_out, renders, o.build.fit);
+  s->tracker = TrackerDirErrorsOf(capture, centre, s->lights);
   std::ostringstream line;
   line.precision(3);
   line << "relit at " << s->held_out.dirs_in_table.size()
        << " held-out lights against the true renders: " << s->score.psnr_db << " dB PSNR (8-bit "
        << "sRGB, one gain), " << s->score.psnr_covered_db << " dB inside the covered region, "
-       << s->score.psnr_uncovered_db << " dB outside, worst " << s->score.psnr_min_db << " dB\n";
+       << s->score.psnr_uncovered_db << " dB outside, worst " << s->score.psnr_min_db << " dB\n"
+       << "the oracle (the same build from true renders at the capture's directions): "
+       << s->oracle.psnr_db << " dB, " << s->oracle.psnr_covered_db << " dB covered\n"
+       << "tracked directions against the truth: median " << s->tracker.median_deg << " deg, p95 "
+       << s->tracker.p95_deg << " deg\n";
   *out = line.str();
   return Status::Ok();
 }
 
 }  // namespace
+
+Scene SessionScene(const PipelineOptions& o) {
+  Scene scene = DefaultScene();
+  if (!o.scene_path.empty()) ThrowIfError(LoadScene(o.scene_path, &scene));
+  return scene;
+}
 
 std::string SessionPath(const PipelineOptions& o, const std::string& name) {
   return (fs::path(o.out_dir) / name).string();
@@ -264,11 +269,18 @@ std::vector<PipelineStage> PipelineStages(const PipelineOptions& o) {
        "per-pixel near light, SH fit streamed over frames, DCT-coded .pif",
        {},
        [o](PipelineSession* s, std::string* out) { return BuildStage(o, s, out); }},
+      {"coverage",
+       "which light directions the capture holds (coverage.png)",
+       {},
+       [o](PipelineSession* s, std::string* out) { return CoverageStage(o, s, out); }},
       {"relight",
-       "the scene under two new coloured lights",
-       {"relight", SessionPath(o, "scene.pif"), "--light", "dir:-0.5,0.3,0.8:1,0.8,0.6", "--light",
-        "dir:0.6,-0.2,0.5:0.3,0.4,1", "--out", SessionPath(o, "relit.png")},
-       nullptr},
+       "the scene under distant, point, spot and environment light (relit_*.png)",
+       {},
+       [o](PipelineSession* s, std::string* out) { return RelightShowcaseStage(o, s, out); }},
+      {"export",
+       "the dataset for other tools: EXR, HSH .rti, LRGB .ptm, Relight web folder, .lp",
+       {},
+       [o](PipelineSession* s, std::string* out) { return ExportStage(o, s, out); }},
   };
   if (o.evaluate)
     stages.push_back(
@@ -276,6 +288,10 @@ std::vector<PipelineStage> PipelineStages(const PipelineOptions& o) {
          "the dataset relit at held-out lights against the true renders",
          {},
          [o](PipelineSession* s, std::string* out) { return EvaluateStage(o, s, out); }});
+  stages.push_back({"report",
+                    "summary.json and report.html (one self-contained page)",
+                    {},
+                    [o](PipelineSession* s, std::string* out) { return ReportStage(o, s, out); }});
   for (PipelineStage& s : stages) s.available = s.run ? true : HasCommand(s.args[0]);
   return stages;
 }
@@ -334,6 +350,7 @@ Status RunPipeline(const PipelineOptions& o, CommandContext& ctx, PipelineSessio
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     row["status"] = st.ok() ? "ran" : "failed";
     row["seconds"] = std::round(seconds * 100) / 100;
+    s.total_s += seconds;
     row["output"] = output;
     if (!st.ok()) {
       row["error"] = error;

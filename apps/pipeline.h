@@ -14,11 +14,13 @@
 
 #include "apps/command.h"
 #include "apps/pipeline_eval.h"
+#include "apps/pipeline_showcase.h"
 #include "calibration/rig.h"
 #include "capture/chain_build.h"
 #include "capture/chain_track.h"
 #include "capture/light_log.h"
 #include "capture/spot_aim.h"
+#include "synth/scene.h"
 
 namespace pif {
 
@@ -48,10 +50,14 @@ struct PipelineSession {
   Rig rig;          // after calibration
   LightLog lights;  // the tracker's light log
   std::vector<FrameTrack> tracks;
-  SpotAimReport aim;       // the spot's aims from the table (frames = 0: not estimated)
-  ChainBuildResult build;  // the dataset
-  HeldOutLights held_out;  // the evaluation's lights
-  RelitScore score;        // the dataset against the truth
+  SpotAimReport aim;         // the spot's aims from the table (frames = 0: not estimated)
+  ChainBuildResult build;    // the dataset
+  HeldOutLights held_out;    // the evaluation's lights
+  RelitScore score;          // the dataset against the truth
+  RelitScore oracle;         // the same build from true directional renders (OracleScore)
+  TrackerDirErrors tracker;  // the tracked directions against the truth
+  ShowcaseResult showcase;   // coverage, relights, exports (apps/pipeline_showcase.h)
+  double total_s = 0;        // all stages so far
   nlohmann::ordered_json report = nlohmann::ordered_json::array();  // one row per stage
 };
 
@@ -72,6 +78,8 @@ std::vector<PipelineStage> PipelineStages(const PipelineOptions& options);
 Status RunPipeline(const PipelineOptions& options, CommandContext& ctx,
                    PipelineSession* session = nullptr);
 
+// The scene of the session (the default, or the file given).
+Scene SessionScene(const PipelineOptions& options);
 // The path of `name` inside the session folder.
 std::string SessionPath(const PipelineOptions& options, const std::string& name);
 // The session's ambient frames (the spotlight off), as files and read.

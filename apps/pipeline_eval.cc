@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "apps/synth_camera.h"
+#include "capture/frame_radiometry.h"
 #include "pif/relight.h"
 #include "pif/util/parallel_for.h"
 
@@ -14,10 +15,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 constexpr int kCandidates = 4000;  // Fibonacci directions over the hemisphere
-
-double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
-}
 
 // Farthest-point sampling of `count` of `pool`, starting from the highest one.
 std::vector<int> Spread(const std::vector<Eigen::Vector3d>& dirs, const std::vector<int>& pool,
@@ -181,6 +178,68 @@ RelitScore ScoreRelit(const ShMaps& maps, const std::vector<uint8_t>& mask,
   s.psnr_covered_db = Psnr(se_in / std::max(1, n_in));
   s.psnr_uncovered_db = Psnr(se_out / std::max(1, n_out));
   return s;
+}
+
+double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return -1;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+RelitScore OracleScore(const SyntheticCapture& capture, const Eigen::Vector3d& centre,
+                       const HeldOutLights& held, const TruthRenders& truth,
+                       const NearLightShOptions& fit_in) {
+  const SceneTruth t = capture.Truth();
+  const Rig rig = TruthRigOf(capture);
+  std::vector<BuildFrameLight> lights;
+  for (const FrameTruth& f : t.frames) {
+    BuildFrameLight l;
+    l.dir_in_cam = t.cam_from_table.linear() * (f.light_in_table - centre).normalized();
+    lights.push_back(l);
+  }
+  NearLightShOptions fit = fit_in;
+  fit.model = BuildLightModel::kDirectional;
+  NearLightShAccumulator acc(rig.camera, rig.table->plane, rig.table->cam_from_table, {}, 3, lights,
+                             fit);
+  const int batch = std::max(1, fit.threads);
+  for (int first = 0; first < static_cast<int>(lights.size()); first += batch) {
+    const int n = std::min<int>(batch, lights.size() - first);
+    std::vector<LinearFrame> frames(n);
+    ParallelFor(n, fit.threads, [&](int i) {
+      frames[i].radiance =
+          capture.RenderDirectional((t.frames[first + i].light_in_table - centre).normalized());
+      frames[i].clipped.assign(frames[i].radiance.plane_size(), 0);
+    });
+    for (int i = 0; i < n; ++i) acc.Add(first + i, frames[i], nullptr);
+  }
+  std::vector<uint8_t> mask;
+  NearLightShReport report;
+  const ShMaps maps = acc.Solve(&mask, &report);
+  return ScoreRelit(maps, mask, Eigen::Matrix3d::Identity(), held, truth);
+}
+
+TrackerDirErrors TrackerDirErrorsOf(const SyntheticCapture& capture,
+                                    const Eigen::Vector3d& centre_in_table, const LightLog& log) {
+  const SceneTruth t = capture.Truth();
+  const Eigen::Vector3d centre = t.cam_from_table * centre_in_table;
+  const Eigen::Matrix3d table_from_cam = t.cam_from_table.linear().transpose();
+  TrackerDirErrors r;
+  for (const LightLogEntry& e : log.frames) {
+    if (!e.accepted || e.index < 0 || e.index >= static_cast<int64_t>(t.frames.size())) continue;
+    const Eigen::Vector3d truth = t.frames[e.index].light_in_cam - centre;
+    const Eigen::Vector3d est =
+        e.position_in_cam ? Eigen::Vector3d(*e.position_in_cam - centre) : e.dir_in_cam;
+    r.deg.push_back(AngleDeg(est, truth));
+    r.tracked_in_table.push_back((table_from_cam * est).normalized());
+    r.true_in_table.push_back((table_from_cam * truth).normalized());
+  }
+  r.median_deg = Quantile(r.deg, 0.5);
+  r.p95_deg = Quantile(r.deg, 0.95);
+  return r;
 }
 
 }  // namespace pif

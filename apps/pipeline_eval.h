@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "calibration/rig.h"
+#include "capture/light_log.h"
+#include "capture/near_light_sh.h"
 #include "pif/image.h"
 #include "synth/synthetic_source.h"
 
@@ -66,5 +68,28 @@ struct RelitScore {
 RelitScore ScoreRelit(const ShMaps& maps, const std::vector<uint8_t>& mask,
                       const Eigen::Matrix3d& maps_from_table, const HeldOutLights& lights,
                       const TruthRenders& truth);
+
+// Angle between two vectors, degrees (atan2: exact near 0 and 180).
+double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+// The q-quantile of `v` (nearest rank); -1 when empty.
+double Quantile(std::vector<double> v, double q);
+
+// The oracle row: the same fit as the build's from true directional renders at the capture's true
+// light directions (from `centre`, table frame), scored like the dataset: what the model can do
+// with a perfect capture.
+RelitScore OracleScore(const SyntheticCapture& capture, const Eigen::Vector3d& centre,
+                       const HeldOutLights& held, const TruthRenders& truth,
+                       const NearLightShOptions& fit);
+
+// The tracker's directions against the truth for the accepted frames of a light log: from the
+// scene's centre (the position minus the centre when the frame has one), in degrees.
+struct TrackerDirErrors {
+  std::vector<double> deg;                        // per accepted frame
+  std::vector<Eigen::Vector3d> tracked_in_table;  // unit, true table frame
+  std::vector<Eigen::Vector3d> true_in_table;     // unit, true table frame
+  double median_deg = -1, p95_deg = -1;
+};
+TrackerDirErrors TrackerDirErrorsOf(const SyntheticCapture& capture,
+                                    const Eigen::Vector3d& centre_in_table, const LightLog& log);
 
 }  // namespace pif

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "pif/sh.h"
+#include "pif/util/dispatch.h"
 
 namespace pif {
 namespace {
@@ -29,8 +30,8 @@ void ParallelRanges(size_t n, int threads, const Body& body) {
 
 // acc[0..n) = Σ_k y[k] planes[k][0..n): four planes per pass, so each accumulator load/store
 // serves four streams.
-void DotPlanes(const float* const* planes, const float* y, int k, size_t offset, int n,
-               float* __restrict acc) {
+PIF_KERNEL_CLONES void DotPlanes(const float* const* planes, const float* y, int k, size_t offset,
+                                 int n, float* __restrict acc) {
   int kk = 0;
   {
     const float* p0 = planes[0] + offset;
@@ -51,6 +52,19 @@ void DotPlanes(const float* const* planes, const float* y, int k, size_t offset,
     const float yk = y[kk];
     for (int i = 0; i < n; ++i) acc[i] += yk * p[i];
   }
+}
+
+// Σ src[begin, end) in 8 float lanes (the streaming limit's inner loop, dispatched as the kernels
+// are so the limit is measured at the same vector width).
+PIF_KERNEL_CLONES double SumRange(const float* src, size_t begin, size_t end) {
+  float acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  size_t i = begin;
+  for (; i + 8 <= end; i += 8)
+    for (int j = 0; j < 8; ++j) acc[j] += src[i + j];
+  for (; i < end; ++i) acc[0] += src[i];
+  double total = 0.0;
+  for (float a : acc) total += a;
+  return total;
 }
 
 void CheckShape(const ShMaps& maps, const Eigen::MatrixXf& y) {
@@ -179,15 +193,7 @@ double StreamMaps(const ShMaps& maps, int threads) {
   const size_t n = maps.coeffs.plane_size();
   std::vector<double> partial(std::max(1, threads), 0.0);
   ParallelRanges(n, threads, [&](int t, size_t begin, size_t end) {
-    float acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    for (int pl = 0; pl < planes; ++pl) {
-      const float* src = maps.coeffs.plane(pl);
-      size_t i = begin;
-      for (; i + 8 <= end; i += 8)
-        for (int j = 0; j < 8; ++j) acc[j] += src[i + j];
-      for (; i < end; ++i) acc[0] += src[i];
-    }
-    for (float a : acc) partial[t] += a;
+    for (int pl = 0; pl < planes; ++pl) partial[t] += SumRange(maps.coeffs.plane(pl), begin, end);
   });
   double total = 0.0;
   for (double p : partial) total += p;

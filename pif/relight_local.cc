@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "pif/sh.h"
+#include "pif/util/dispatch.h"
 
 namespace pif {
 namespace {
@@ -17,15 +18,6 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 constexpr int kTilePx = 256;  // pixels per tile: 25 basis planes of 1 KB stay in L1/L2
 constexpr double kProjectorVerticalCos = 0.99;  // axis this close to vertical: up_hint = +y
-
-// The tile kernels are compiled twice, for x86-64-v3 (AVX2 + FMA) and the SSE2 baseline, and the
-// loader picks one per machine (GCC function multi-versioning; the build has no -march).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-    !defined(__SANITIZE_ADDRESS__)
-#define PIF_TILE_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define PIF_TILE_CLONES
-#endif
 
 double SmoothStep01(double t) {
   t = std::clamp(t, 0.0, 1.0);
@@ -71,7 +63,7 @@ struct Tile {
 
 // Y_k(d_i) for i < n into tile->basis: for each m, (C_m, S_m) = Re/Im (x + i y)^m and the
 // normalised Legendre recurrence in z, every step a loop over the tile's pixels.
-PIF_TILE_CLONES void EvalTile(const ShRecurrence& r, int n, Tile* t) {
+PIF_KERNEL_CLONES void EvalTile(const ShRecurrence& r, int n, Tile* t) {
   const float* __restrict x = t->x;
   const float* __restrict y = t->y;
   const float* __restrict z = t->z;
@@ -117,8 +109,8 @@ PIF_TILE_CLONES void EvalTile(const ShRecurrence& r, int n, Tile* t) {
 }
 
 // dst[i] += f[i] * Σ_k basis_k[i] m_k[i] over the tile, four planes per pass (as DotPlanes).
-PIF_TILE_CLONES void ShadeChannel(const Tile& t, const float* const* planes, int k, size_t p0,
-                                  int n, const float* __restrict f, float* __restrict dst) {
+PIF_KERNEL_CLONES void ShadeChannel(const Tile& t, const float* const* planes, int k, size_t p0,
+                                    int n, const float* __restrict f, float* __restrict dst) {
   float dot[kTilePx];
   const float* basis = t.basis.data();
   for (int i = 0; i < n; ++i) dot[i] = basis[i] * planes[0][p0 + i];
@@ -191,8 +183,8 @@ struct Emission {
 };
 
 // Unit directions to a light at `pos` and (r0 / r)^2 (0 for an unknown point) into t->f[0].
-PIF_TILE_CLONES void LightDirections(const Eigen::Vector3f& pos, float r02, const PixelPoints& pts,
-                                     size_t begin, int n, Tile* t) {
+PIF_KERNEL_CLONES void LightDirections(const Eigen::Vector3f& pos, float r02,
+                                       const PixelPoints& pts, size_t begin, int n, Tile* t) {
   const float* __restrict px = pts.x_m.data() + begin;
   const float* __restrict py = pts.y_m.data() + begin;
   const float* __restrict pz = pts.z_m.data() + begin;

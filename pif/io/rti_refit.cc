@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -23,11 +24,25 @@ constexpr double kMinMse = 1e-20;                   // PSNR cap (200 dB) for ide
 
 using MatrixPtr = std::shared_ptr<const Eigen::MatrixXd>;
 
+// LinearToSrgb on [0, 1] by linear interpolation in a table of kSrgbTable + 1 values: within
+// 2e-5 of the curve (0.005 of an 8-bit step), and no pow() per sample of a refit.
+constexpr int kSrgbTable = 4096;
+double LinearToSrgbTable(double lin) {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(kSrgbTable + 1);
+    for (int i = 0; i <= kSrgbTable; ++i) t[i] = LinearToSrgb(static_cast<float>(i) / kSrgbTable);
+    return t;
+  }();
+  const double x = std::clamp(lin, 0.0, 1.0) * kSrgbTable;
+  const int i = std::min(static_cast<int>(x), kSrgbTable - 1);
+  return table[i] + (x - i) * (table[i + 1] - table[i]);
+}
+
 // A dataset value in the file's code-value space (see rti_refit.h).
 double ToCode(double v, bool srgb_source, double gain) {
   if (srgb_source && gain == 1.0) return std::clamp(v, 0.0, 1.0);
   const double lin = srgb_source ? SrgbToLinear(static_cast<float>(std::clamp(v, 0.0, 1.0))) : v;
-  return LinearToSrgb(static_cast<float>(std::clamp(gain * lin, 0.0, 1.0)));
+  return LinearToSrgbTable(gain * lin);
 }
 
 // Rows: basis values of `terms` HSH terms at each direction.

@@ -14,3 +14,5 @@ add_dependencies(test_apps_capture pif)
 # The closed coverage loop renders ~100 frames: Release only (see .ci/run on slow tests).
 pif_add_test(apps capture_loop SRCS capture_loop_test.cc DEPS pif_commands LABELS slow)
 pif_add_test(apps relight_truth SRCS relight_truth_test.cc DEPS pif_commands)
+# A reduced pif run renders and calibrates for about a minute: Release only (see .ci/run).
+pif_add_test(apps run_report SRCS run_report_test.cc DEPS pif_commands LABELS slow)

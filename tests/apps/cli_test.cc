@@ -61,9 +61,10 @@ TEST(Cli, RunStagesAreRealCommandsOfThisBuild) {
   PipelineOptions options;
   options.out_dir = "/tmp/session";
   const std::vector<PipelineStage> stages = PipelineStages(options);
-  ASSERT_EQ(stages.size(), 8u);
+  ASSERT_EQ(stages.size(), 11u);
   EXPECT_EQ(stages.front().name, "render");
-  EXPECT_EQ(stages.back().name, "evaluate");
+  EXPECT_EQ(stages[stages.size() - 2].name, "evaluate");
+  EXPECT_EQ(stages.back().name, "report");
   for (const PipelineStage& stage : stages) {
     // A stage is a typed step of the chain or a command of this build.
     if (stage.run) {
