@@ -10,6 +10,9 @@ target_compile_definitions(pif_test_pch PRIVATE
 target_precompile_headers(pif_test_pch PRIVATE
   <gtest/gtest.h> <Eigen/Core> <cmath> <map> <memory> <string> <vector>)
 foreach(module pif pif/io synth calibration tracker capture viewer apps)
+  if(module STREQUAL "apps" AND NOT PIF_APPS)
+    continue()  # the commands' tests need the commands
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
