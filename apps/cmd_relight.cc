@@ -23,6 +23,7 @@ struct RelightCommandOptions {
   std::string out_path;             // .png or .exr
   double exposure_ev = 0.0;         // exposure in stops (x 2^EV in linear light)
   int threads = 2;                  // worker threads
+  std::string points = "auto";      // where local lights see each pixel (PixelPointSource)
 
   bool Check(std::string* why) const {
     if (dataset.empty()) return *why = "name the dataset: pif relight DATASET.pif ...", false;
@@ -48,6 +49,10 @@ class RelightCommand : public Command {
     app->add_option("--out", o_.out_path, "output image: .png (sRGB) or .exr (linear)");
     app->add_option("--exposure", o_.exposure_ev, "exposure (EV)")->capture_default_str();
     app->add_option("--threads", o_.threads, "worker threads")->capture_default_str();
+    app->add_option("--points", o_.points,
+                    "pixels' 3-D points for point/spot/projector lights: auto (depth map, else "
+                    "the rig's spheres and table), depth, rig, heightfield (from the normals)")
+        ->capture_default_str();
   }
 
   Status Run(CommandContext& ctx) override {
@@ -68,9 +73,12 @@ class RelightCommand : public Command {
     Status s = ReadPifFile(o_.dataset, &ds);
     if (!s.ok()) return s;
     const ShMaps maps = DecodePifMaps(ds, o_.threads);
+    PixelPointSource points;
+    if (!ParsePixelPointSource(o_.points, &points))
+      return Status::InvalidInput("--points must be auto, depth, rig or heightfield");
     PlanarImage linear;
     DatasetRelightReport report;
-    s = RelightDataset(ds, maps, lights, o_.threads, &linear, &report);
+    s = RelightDataset(ds, maps, lights, o_.threads, &linear, &report, points);
     if (!s.ok()) return s;
     const float gain = static_cast<float>(std::exp2(o_.exposure_ev));
     for (float& v : linear.data()) v *= gain;

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "calibration/rig.h"
+#include "pif/image.h"
 #include "pif/io/pif_file.h"
 #include "pif/relight_local.h"
 #include "pif/util/status.h"
@@ -24,15 +25,27 @@ nlohmann::ordered_json RigMetadata(const Rig& rig);
 // capture); kInvalidInput when the record is malformed.
 Status DatasetRig(const PifDataset& dataset, Rig* rig);
 
-// Which 3-D model the pixel points came from.
-enum class PixelPointSource { kDepthMap, kRigSurface };
+// Which 3-D model the pixel points come from.
+enum class PixelPointSource {
+  kAuto,         // the depth map when the dataset has one, else the rig's surface
+  kDepthMap,     // the DPTH chunk (camera z)
+  kRigSurface,   // the rig's spheres, else the table plane (what the build fitted on)
+  kHeightField,  // the table plane raised by a height field integrated from the dataset's own
+                 // normals (pif/height_field.h): objects that no calibration knows
+};
 const char* PixelPointSourceName(PixelPointSource s);
+// "auto", "depth", "rig", "heightfield" -> the source; false for another name.
+bool ParsePixelPointSource(const std::string& name, PixelPointSource* s);
 
 // Each pixel's 3-D point in the dataset's light frame (metres). kInvalidInput, with one line saying
 // what to do, when the dataset has no rig, a rig without a table plane (and no depth map), a
 // camera of another size, or a light frame other than table or camera. Pixels outside the
 // dataset's mask, behind the camera or whose ray misses the plane are marked invalid.
+// `want` picks the model (kAuto as above; kHeightField needs `maps`, the decoded maps); `used`
+// receives the one used.
 Status DatasetPixelPoints(const PifDataset& dataset, PixelPoints* points,
-                          PixelPointSource* source = nullptr);
+                          PixelPointSource* used = nullptr,
+                          PixelPointSource want = PixelPointSource::kAuto,
+                          const ShMaps* maps = nullptr);
 
 }  // namespace pif

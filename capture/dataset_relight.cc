@@ -20,7 +20,7 @@ double DatasetUnitDistance(const PifDataset& dataset) {
 
 Status RelightDataset(const PifDataset& dataset, const ShMaps& maps,
                       const std::vector<LightSpec>& lights, int threads, PlanarImage* linear,
-                      DatasetRelightReport* report) {
+                      DatasetRelightReport* report, PixelPointSource points_from) {
   DatasetRelightReport r;
   std::vector<DirectionalLight> dirs;
   std::vector<LocalLight> locals;
@@ -52,7 +52,8 @@ Status RelightDataset(const PifDataset& dataset, const ShMaps& maps,
   if (!locals.empty()) {
     PixelPoints points;
     PixelPointSource source;
-    if (Status s = DatasetPixelPoints(dataset, &points, &source); !s.ok()) return s;
+    if (Status s = DatasetPixelPoints(dataset, &points, &source, points_from, &maps); !s.ok())
+      return s;
     r.points_source = PixelPointSourceName(source);
     LocalRelightOptions o;
     o.threads = threads;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "capture/dataset_geometry.h"
 #include "pif/image.h"
 #include "pif/io/pif_file.h"
 #include "pif/io/rti_relight.h"
@@ -25,9 +26,11 @@ struct DatasetRelightReport {
 // The relit image in linear light (planes = maps.channels), clamped at 0. `maps` are the decoded
 // maps of `dataset`. kInvalidInput with one line when a local light or an environment meets an
 // sRGB-encoded dataset, or a local light a dataset without a rig (DatasetPixelPoints).
+// `points` picks where local lights see each pixel (capture/dataset_geometry.h).
 Status RelightDataset(const PifDataset& dataset, const ShMaps& maps,
                       const std::vector<LightSpec>& lights, int threads, PlanarImage* linear,
-                      DatasetRelightReport* report = nullptr);
+                      DatasetRelightReport* report = nullptr,
+                      PixelPointSource points = PixelPointSource::kAuto);
 
 // The dataset's reference distance for local lights (metres; 1 when it records none).
 double DatasetUnitDistance(const PifDataset& dataset);

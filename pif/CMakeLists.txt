@@ -9,6 +9,7 @@ pif_add_library(pif_core
     sh_fit.cc
     relight.cc
     relight_local.cc
+    height_field.cc
     util/progress.cc
     util/random.cc
     util/status.cc
