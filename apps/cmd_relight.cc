@@ -33,6 +33,9 @@ struct RelightCommandOptions {
       return *why = "--exposure must be within +-30 EV", false;
     }
     if (threads < 1) return *why = "--threads must be >= 1", false;
+    PixelPointSource p;
+    if (!ParsePixelPointSource(points, &p))
+      return *why = "--points must be auto, depth, rig or heightfield", false;
     return true;
   }
 };
@@ -73,9 +76,8 @@ class RelightCommand : public Command {
     Status s = ReadPifFile(o_.dataset, &ds);
     if (!s.ok()) return s;
     const ShMaps maps = DecodePifMaps(ds, o_.threads);
-    PixelPointSource points;
-    if (!ParsePixelPointSource(o_.points, &points))
-      return Status::InvalidInput("--points must be auto, depth, rig or heightfield");
+    PixelPointSource points = PixelPointSource::kAuto;
+    ParsePixelPointSource(o_.points, &points);  // checked in Check()
     PlanarImage linear;
     DatasetRelightReport report;
     s = RelightDataset(ds, maps, lights, o_.threads, &linear, &report, points);
