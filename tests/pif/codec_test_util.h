@@ -1,6 +1,6 @@
 #pragma once
-// Synthetic SH maps for codec tests: smooth random fields whose energy falls with the band l, like
-// fitted radiance maps (seeded, so every run sees the same maps).
+// Synthetic SH maps for codec and relighting tests: smooth random fields whose energy falls with
+// the band l, like fitted radiance maps (seeded, so every run sees the same maps).
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -9,6 +9,15 @@
 #include "pif/util/random.h"
 
 namespace pif::testing {
+
+// Maps of independent N(0, 0.3) coefficients in `basis` (relighting kernels against references).
+inline ShMaps RandomMaps(int w, int h, int channels, int lmax, ShBasisKind basis, uint64_t seed) {
+  Rng rng(seed);
+  ShMaps maps(w, h, channels, lmax);
+  maps.basis = basis;
+  for (float& v : maps.coeffs.data()) v = static_cast<float>(rng.Normal(0.0, 0.3));
+  return maps;
+}
 
 // Maps of width x height, `channels` colours, bands 0..lmax; amplitude 0.5^l, a few sinusoids plus
 // pixel noise of `noise` (radiance units).

@@ -10,6 +10,7 @@
 
 #include "pif/sh.h"
 #include "pif/util/random.h"
+#include "tests/pif/codec_test_util.h"
 
 namespace pif {
 namespace {
@@ -19,13 +20,7 @@ constexpr double kFloatTol = 5e-5;  // float recurrence and accumulation of <= 4
 constexpr double kQuadTol = 2e-3;   // midpoint quadrature of a 256x128 equirect map
 constexpr double kFarLightTol = 1e-3;  // a light at 1 km: directions differ by < 1e-3 rad
 
-ShMaps RandomMaps(int w, int h, int channels, int lmax, ShBasisKind basis, uint64_t seed) {
-  Rng rng(seed);
-  ShMaps maps(w, h, channels, lmax);
-  maps.basis = basis;
-  for (float& v : maps.coeffs.data()) v = static_cast<float>(rng.Normal(0.0, 0.3));
-  return maps;
-}
+using testing::RandomMaps;
 
 // Points on a 0.4 m square of table (z = 0) with a few raised and one unknown.
 PixelPoints TablePoints(int w, int h, uint64_t seed) {

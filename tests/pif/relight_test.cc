@@ -9,6 +9,7 @@
 #include "pif/sh.h"
 #include "pif/sph_grid.h"
 #include "pif/util/random.h"
+#include "tests/pif/codec_test_util.h"
 
 namespace pif {
 namespace {
@@ -16,13 +17,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kFloatKernelTol = 2e-5;  // float accumulation of 25 terms of size ~1
 
-ShMaps RandomMaps(int w, int h, int channels, int lmax, ShBasisKind basis, uint64_t seed) {
-  Rng rng(seed);
-  ShMaps maps(w, h, channels, lmax);
-  maps.basis = basis;
-  for (float& v : maps.coeffs.data()) v = static_cast<float>(rng.Normal(0.0, 0.3));
-  return maps;
-}
+using testing::RandomMaps;
 
 std::vector<DirectionalLight> RandomLights(int n, uint64_t seed) {
   Rng rng(seed);
