@@ -8,6 +8,7 @@
 #include "apps/synth_camera.h"
 #include "capture/frame_radiometry.h"
 #include "pif/relight.h"
+#include "pif/util/angle.h"
 #include "pif/util/parallel_for.h"
 
 namespace pif {
@@ -178,10 +179,6 @@ RelitScore ScoreRelit(const ShMaps& maps, const std::vector<uint8_t>& mask,
   s.psnr_covered_db = Psnr(se_in / std::max(1, n_in));
   s.psnr_uncovered_db = Psnr(se_out / std::max(1, n_out));
   return s;
-}
-
-double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI;
 }
 
 double Quantile(std::vector<double> v, double q) {

@@ -12,6 +12,7 @@
 #include "capture/light_log.h"
 #include "capture/near_light_sh.h"
 #include "pif/image.h"
+#include "pif/util/angle.h"
 #include "synth/synthetic_source.h"
 
 namespace pif {
@@ -69,8 +70,6 @@ RelitScore ScoreRelit(const ShMaps& maps, const std::vector<uint8_t>& mask,
                       const Eigen::Matrix3d& maps_from_table, const HeldOutLights& lights,
                       const TruthRenders& truth);
 
-// Angle between two vectors, degrees (atan2: exact near 0 and 180).
-double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 // The q-quantile of `v` (nearest rank); -1 when empty.
 double Quantile(std::vector<double> v, double q);
 

@@ -9,6 +9,7 @@
 
 #include "capture/image_circle_detect.h"
 #include "capture/photo_tracking.h"
+#include "pif/util/angle.h"
 #include "tracker/track_report.h"
 
 namespace pif {
@@ -17,10 +18,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr int kImages = 12;  // lights of the PSBox capture
-
-double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180 / M_PI;
-}
 
 // circle_data.txt: x, y (1-based, y up from the bottom row), r.
 bool ReadCircle(const fs::path& probe, int height_px, ImageCircle* c) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "capture/frame_radiometry.h"
+#include "pif/util/angle.h"
 #include "tracker/track_report.h"
 
 namespace pif {
@@ -74,10 +75,6 @@ struct Outcome {
   JournalEntry entry;
   Clock::time_point grabbed_at;
 };
-
-double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180 / M_PI;
-}
 
 double Percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0;

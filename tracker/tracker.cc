@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "pif/util/angle.h"
 #include "tracker/highlight_cap.h"
 #include "tracker/triangulate.h"
 
@@ -22,10 +23,6 @@ constexpr int64_t kStaticForget = 90;    // frames after which an unseen spot is
 constexpr double kTiePx = 1e-6;          // disagreements closer than this are equal (rounding)
 constexpr double kDarkFraction = 0.25;   // a disc whose brightest pixel stays below this fraction
                                          // of the needed contrast is dark (not merely unlit)
-
-double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
-}
 
 // A hypothesis of the light for selecting candidates.
 struct Hypothesis {
