@@ -67,7 +67,10 @@ Status HeightFieldPoints(const PifDataset& ds, const Rig& rig, const ShMaps& map
       rays[i] = {table_from_cam * r.origin_in_cam, table_from_cam.linear() * r.dir_in_cam};
       rays[i].At(0.0, &base[i]);
     }
-  const std::vector<Eigen::Vector3f> normals = NormalsFromShMaps(ToShBasis(maps), ds.mask);
+  ShMaps converted;  // only when the caller's maps are not plain SH already
+  if (maps.basis != ShBasisKind::kSh) converted = ToShBasis(maps);
+  const std::vector<Eigen::Vector3f> normals =
+      NormalsFromShMaps(maps.basis == ShBasisKind::kSh ? maps : converted, ds.mask);
   std::vector<double> gx(n, 0.0), gy(n, 0.0), weight(n, 0.0);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {

@@ -50,15 +50,19 @@ Status RelightDataset(const PifDataset& dataset, const ShMaps& maps,
     Relight(maps, y, o, linear);
   }
   if (!locals.empty()) {
+    // Local lights read plain SH: convert once (the height field reads the same maps).
+    ShMaps converted;
+    const ShMaps* sh = &maps;
+    if (maps.basis != ShBasisKind::kSh) converted = ToShBasis(maps, threads), sh = &converted;
     PixelPoints points;
     PixelPointSource source;
-    if (Status s = DatasetPixelPoints(dataset, &points, &source, points_from, &maps); !s.ok())
+    if (Status s = DatasetPixelPoints(dataset, &points, &source, points_from, sh); !s.ok())
       return s;
     r.points_source = PixelPointSourceName(source);
     LocalRelightOptions o;
     o.threads = threads;
     o.unit_distance_m = r.unit_distance_m = DatasetUnitDistance(dataset);
-    RelightLocal(ToShBasis(maps, threads), points, locals, o, linear);
+    RelightLocal(*sh, points, locals, o, linear);
   }
   ClampNegative(linear);
   if (report) *report = r;
