@@ -17,6 +17,16 @@ function(pif_add_library name)
   endif()
 endfunction()
 
+# pif_uninstrumented(TARGET): in the sanitizer build, compile TARGET's own files without ASan, UBSan
+# or coverage (they still link the runtimes). Used for test code: the libraries a test calls stay
+# instrumented, so their bugs are caught, and the test files compile about 3x faster (UBSan alone
+# doubles the compile of Eigen-heavy code).
+function(pif_uninstrumented target)
+  if(PIF_SANITIZE OR PIF_FUZZ)
+    target_compile_options(${target} PRIVATE -fno-sanitize=all)
+  endif()
+endfunction()
+
 # pif_add_test(MODULE NAME SRCS a_test.cc DEPS lib [LABELS slow])
 # One GoogleTest executable; each test case is registered in CTest as MODULE/NAME.Case.
 function(pif_add_test module name)
@@ -33,6 +43,7 @@ function(pif_add_test module name)
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${target} PRIVATE
     PIF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PIF_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  pif_uninstrumented(${target})
   if(TARGET pif_test_pch)
     target_precompile_headers(${target} REUSE_FROM pif_test_pch)
   endif()

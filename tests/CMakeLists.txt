@@ -7,6 +7,7 @@ add_library(pif_test_pch OBJECT pch_anchor.cc)
 target_link_libraries(pif_test_pch PRIVATE pif_core GTest::gtest)
 target_compile_definitions(pif_test_pch PRIVATE
   PIF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PIF_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+pif_uninstrumented(pif_test_pch)  # as the tests that reuse it
 target_precompile_headers(pif_test_pch PRIVATE
   <gtest/gtest.h> <Eigen/Core> <cmath> <map> <memory> <string> <vector>)
 foreach(module pif pif/io synth calibration tracker capture viewer apps)
