@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# The layering of ARCHITECTURE.md, checked on the sources: every library folder includes only the
+# project folders below it and only the external libraries its row names. Prints each violation as
+# file:line and exits 1 if there is one. Used by .ci/run; runs in a second.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# folder | project folders it may include | external libraries it may include (path prefixes)
+rules=(
+  "pif|pif|"
+  "pif/io|pif pif/io|OpenEXR/ Imath/ zstd nlohmann/ opencv2/"
+  "synth|pif pif/io synth|OpenEXR/ nlohmann/ opencv2/"
+  "calibration|pif pif/io calibration|ceres/ nlohmann/ opencv2/"
+  # tracker -> calibration (camera model, mirror geometry) stays until the geometry layer exists.
+  "tracker|pif pif/io calibration tracker|ceres/ nlohmann/"
+  "capture|pif pif/io calibration tracker capture|ceres/ nlohmann/ opencv2/ libcamera/ linux/videodev2"
+  "viewer|pif pif/io viewer|Imath/ httplib nlohmann/"
+)
+# The external libraries the check knows; a header outside this list (the C++ and C standard
+# libraries, POSIX, Eigen) is allowed everywhere.
+known_external="opencv2/ ceres/ OpenEXR/ Imath/ Imf zstd libcamera/ linux/videodev2 nlohmann/ CLI/ httplib benchmark/ gtest/ gmock/"
+
+bad=0
+for rule in "${rules[@]}"; do
+  IFS='|' read -r folder allowed_dirs allowed_ext <<< "$rule"
+  files=$(find "$folder" -name '*.h' -o -name '*.cc' | sort)
+  [ "$folder" = pif ] && files=$(echo "$files" | grep -v '^pif/io/' || true)
+  for f in $files; do
+    while IFS=: read -r line inc; do
+      # project include "a/b.h" -> a (or pif/io)
+      dir=${inc%%/*}
+      [[ "$inc" == pif/io/* ]] && dir=pif/io
+      if [[ " $allowed_dirs " != *" $dir "* ]]; then
+        echo "layering: $f:$line includes \"$inc\": $folder may include only: $allowed_dirs"
+        bad=1
+      fi
+    done < <(grep -noE '^[[:space:]]*#[[:space:]]*include *"[^"]+"' "$f" | sed -E 's/[[:space:]]*#[[:space:]]*include *"([^"]+)"/\1/')
+    while IFS=: read -r line inc; do
+      for ext in $known_external; do
+        [[ "$inc" == "$ext"* ]] || continue
+        ok=0
+        for a in $allowed_ext; do [[ "$inc" == "$a"* ]] && ok=1; done
+        if [ "$ok" = 0 ]; then
+          echo "layering: $f:$line includes <$inc>: $folder may use only: ${allowed_ext:-Eigen}"
+          bad=1
+        fi
+      done
+    done < <(grep -noE '^[[:space:]]*#[[:space:]]*include *<[^>]+>' "$f" | sed -E 's/[[:space:]]*#[[:space:]]*include *<([^>]+)>/\1/')
+  done
+done
+[ "$bad" = 0 ] && echo "layering: every library includes only its own layer and the ones below"
+exit "$bad"
