@@ -15,6 +15,7 @@ pif_add_library(pif_commands
     cmd_calibrate.cc
     bench_tracker.cc
     tracker_eval.cc
+    tracker_bench_rig.cc
     tracker_real_eval.cc
     cmd_track.cc
     cmd_capture.cc

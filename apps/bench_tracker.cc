@@ -1,7 +1,9 @@
 // `pif bench tracker`: light-tracking error against time on the synthetic camera (noise, motion
 // blur, saturation, distortion, hand and environment reflections on). Frames are rendered in
 // batches; every variant (centroid only, sub-pixel fit, + Ceres, 1..4 spheres, orthographic) tracks
-// the same frames with its own Tracker, timed on one thread; the calibration is the scene's truth.
+// the same frames with its own Tracker, timed on one thread; the calibration is the scene's truth,
+// and the full variant runs again on the rig the calibration stage estimates from the same capture
+// (board views, dark frames, the first 40 frames: apps/tracker_bench_rig.h), key "estimated_rig".
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,6 +12,7 @@
 
 #include "apps/bench_tracker.h"
 #include "apps/command.h"
+#include "apps/tracker_bench_rig.h"
 #include "apps/tracker_real_eval.h"
 #include "synth/synthetic_source.h"
 
@@ -27,6 +30,8 @@ struct BenchTrackerOptions {
   int threads = 2;                    // render threads (tracking is timed on one)
   bool json = false;                  // print JSON
   std::string real = "../shared/data/real-spheres-psbox";  // real photographs ("" skips)
+  bool estimated_rig = true;  // also track with the rig calibrated from the capture
+  int board_views = 15;       // chessboard views for that calibration
 
   bool Check(std::string* why) const {
     if (frames < 1) return *why = "--frames must be >= 1", false;
@@ -35,6 +40,7 @@ struct BenchTrackerOptions {
     if (kind != "glossy_black" && kind != "mirror")
       return *why = "--kind must be glossy_black or mirror", false;
     if (threads < 1) return *why = "--threads must be >= 1", false;
+    if (board_views < 3) return *why = "--board-views must be >= 3", false;
     return true;
   }
 };
@@ -100,6 +106,11 @@ class BenchTrackerCommand : public Command {
     app->add_option("--real", o_.real,
                     "folder of the PSBox real photographs (key \"real\"; \"\" skips)")
         ->capture_default_str();
+    app->add_option("--estimated-rig", o_.estimated_rig,
+                    "also track with the rig calibrated from the same capture (true|false)")
+        ->capture_default_str();
+    app->add_option("--board-views", o_.board_views, "board views of that calibration")
+        ->capture_default_str();
     app->add_flag("--json", o_.json, "print JSON");
   }
 
@@ -108,7 +119,16 @@ class BenchTrackerCommand : public Command {
     if (!o_.Check(&why)) return Status::InvalidInput(why);
     const Scene scene = BenchScene(o_);
     const SyntheticCapture capture(scene, o_.frames, o_.seed);
-    TrackerBenchEval eval(RigOf(scene, capture.Truth(), o_.spheres));
+    TrackerBenchRig estimated;
+    EstimatedRigReport calibration;
+    if (o_.estimated_rig) {
+      if (Status st = EstimateTrackerBenchRig(capture, o_.board_views, o_.spheres, o_.threads,
+                                              &estimated, &calibration);
+          !st.ok())
+        return Status(st.code(), "estimated rig: " + st.message());
+    }
+    TrackerBenchEval eval(RigOf(scene, capture.Truth(), o_.spheres),
+                          o_.estimated_rig ? &estimated : nullptr);
     constexpr int kBatch = 6;  // frames rendered at once (memory: 12 MB per 1080p frame)
     for (int first = 0; first < o_.frames; first += kBatch) {
       const int count = std::min(kBatch, o_.frames - first);
@@ -123,6 +143,13 @@ class BenchTrackerCommand : public Command {
     j["spheres"] = o_.spheres;
     j["seed"] = o_.seed;
     j.update(eval.Report());
+    if (o_.estimated_rig)
+      j["estimated_rig_calibration"] = {
+          {"seconds", calibration.seconds},
+          {"camera_rms_px", calibration.camera_rms_px},
+          {"board_views_used", calibration.board_views_used},
+          {"fx_rel_err", calibration.fx_rel_err},
+          {"sphere_center_mm_err_max", calibration.sphere_center_mm_err_max}};
     if (!o_.real.empty()) j["real"] = EvaluateRealProbes(o_.real);
     if (o_.json) {
       ctx.out << j.dump(2) << "\n";
@@ -130,6 +157,11 @@ class BenchTrackerCommand : public Command {
       ctx.out << "tracker bench: " << o_.frames << " frames " << j["image"].get<std::string>()
               << ", " << o_.spheres << " " << o_.kind << " spheres, seed " << o_.seed << "\n"
               << eval.Table();
+      if (o_.estimated_rig)
+        ctx.out << "estimated_rig: calibrated from " << calibration.board_views_used
+                << " board views, 4 dark frames and the first 40 frames in " << calibration.seconds
+                << " s (fx " << calibration.fx_rel_err * 100 << " % off, highlight sphere centres "
+                << calibration.sphere_center_mm_err_max << " mm off at most)\n";
       if (j.contains("real")) ctx.out << RealProbesTable(j["real"]);
     }
     return Status::Ok();

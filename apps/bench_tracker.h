@@ -14,7 +14,7 @@
 
 namespace pif {
 
-// The rig as the bench's calibration knows it (the synthetic truth).
+// The rig as the bench hands it to the tracker (the synthetic truth, or estimated).
 struct TrackerBenchRig {
   int width = 0, height = 0;                    // pixels
   double fx = 0, fy = 0, cx = 0, cy = 0;        // pixels
@@ -28,7 +28,9 @@ struct TrackerBenchRig {
 // Runs every variant of the comparison on the same frames.
 class TrackerBenchEval {
  public:
-  explicit TrackerBenchEval(const TrackerBenchRig& rig);
+  // `estimated` (may be null): the rig as the calibration stage estimated it; the full variant
+  // then also runs on it ("estimated_rig" under "variants" and at the top level).
+  explicit TrackerBenchEval(const TrackerBenchRig& rig, const TrackerBenchRig* estimated = nullptr);
   ~TrackerBenchEval();
   // Tracks one frame with every variant; `light_in_cam` is the true light (metres).
   void Add(const Frame& frame, const Eigen::Vector3d& light_in_cam);

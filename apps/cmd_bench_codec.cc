@@ -138,9 +138,12 @@ class BenchCodecCommand : public Command {
       t = std::chrono::steady_clock::now();
       c = std::clock();
       PifDataset back;
-      ThrowIfError(ParsePif(bytes, "bench.pif", &back, nullptr, o_.scene.threads));
-      const ShMaps decoded = DecodePifMaps(back, o_.scene.threads);
+      ShMaps decoded;
+      ThrowIfError(ParseAndDecodePif(bytes, "bench.pif", &back, &decoded, o_.scene.threads));
       const double decode_s = Seconds(t), decode_cpu_s = CpuSeconds(c);
+      t = std::chrono::steady_clock::now();
+      SumOfMaps(decoded, o_.scene.threads);  // one pass over the decoded floats
+      const double pass_s = Seconds(t);
       const double mse = RelitMse(scene.maps, decoded, test_gram, nullptr);
       const double grazing_mse = RelitMse(scene.maps, decoded, grazing_gram, nullptr);
       nlohmann::ordered_json r;
@@ -153,6 +156,7 @@ class BenchCodecCommand : public Command {
       r["encoder_psnr_db"] = rep.psnr_db;
       r["psnr_grazing_db"] = 10 * std::log10(grazing_peak * grazing_peak / grazing_mse);
       r["encode_s"] = encode_s, r["decode_s"] = decode_s;
+      r["pass_s"] = pass_s, r["decode_over_pass"] = decode_s / pass_s;
       r["encode_cpu_s"] = encode_cpu_s, r["decode_cpu_s"] = decode_cpu_s;
       r["bits_per_coef"] = 8.0 * bytes.size() / coefs;
       r["nonzero_fraction"] = rep.nonzero_fraction, r["step"] = rep.step;

@@ -16,6 +16,7 @@
 #include "calibration/rig.h"
 #include "calibration/sphere_detect.h"
 #include "calibration/table_plane.h"
+#include "capture/chain_calibrate.h"
 
 namespace pif {
 namespace {
@@ -40,23 +41,6 @@ Status LoadRig(const std::string& path, bool must_exist, Rig* rig) {
                             " ...' first");
   }
   *rig = Rig();
-  return Status::Ok();
-}
-
-// Reads grey frames, checking each one's exposure, and with `clipped` their clipped-channel masks.
-Status ReadFrames(const std::vector<std::string>& paths, std::vector<cv::Mat>* frames,
-                  std::vector<cv::Mat>* clipped = nullptr) {
-  for (const std::string& p : paths) {
-    cv::Mat g, c;
-    Status st = ReadGrayImage(p, &g, clipped ? &c : nullptr);
-    if (st.ok()) st = CheckFrameExposure(g, p);
-    if (!st.ok()) return st;
-    if (!frames->empty() && g.size() != frames->front().size()) {
-      return Status::InvalidInput(p + " differs in size from the first frame; use one camera");
-    }
-    frames->push_back(g);
-    if (clipped) clipped->push_back(c);
-  }
   return Status::Ok();
 }
 
@@ -185,56 +169,22 @@ class CalibrateCameraCommand : public Command {
 
  private:
   Status FromBoard(const BoardSpec& board, Camera* camera, Json* report) {
-    std::vector<BoardObservation> views;
-    cv::Size size;
-    Json missing = Json::array();
-    for (size_t i = 0; i < options_.board_images.size(); ++i) {
-      cv::Mat g;
-      Status st = ReadGrayImage(options_.board_images[i], &g);
-      if (!st.ok()) return st;
-      if (i == 0) size = g.size();
-      if (g.size() != size) {
-        return Status::InvalidInput(options_.board_images[i] +
-                                    " differs in size from the first "
-                                    "board image; use one camera setting");
-      }
-      cv::Mat g8;
-      g.convertTo(g8, CV_8UC1, 255.0);
-      std::optional<BoardObservation> view = DetectBoard(g8, board);
-      if (view) {
-        view->frame = static_cast<int>(i);
-        views.push_back(std::move(*view));
-      } else {
-        missing.push_back(options_.board_images[i]);
-      }
-    }
-    if (views.empty()) {
-      return Status::InvalidInput(
-          "no " + options_.board + " " + options_.board_type + " found in any of the " +
-          std::to_string(options_.board_images.size()) + " images; check --board (inner corners)" +
-          (board.type == BoardType::kCharuco ? ", --dictionary and --marker-mm"
-                                             : " and that the whole board is in view"));
-    }
     CameraCalibrationResult result;
+    BoardViewsReport used;
     Status st =
-        CalibrateCameraFromBoard(views, board, size.width, size.height, options_.calib, &result);
+        CalibrateCameraFromFiles(options_.board_images, board, options_.calib, &result, &used);
     if (!st.ok()) return st;
     *camera = result.camera;
     (*report)["rms_px"] = result.camera.rms_px;
     (*report)["views_used"] = Json::array();
-    for (size_t i = 0; i < result.used_frames.size(); ++i) {
-      const int f = result.used_frames[i];
-      const auto view = std::find_if(views.begin(), views.end(),
-                                     [&](const BoardObservation& v) { return v.frame == f; });
-      (*report)["views_used"].push_back({{"image", options_.board_images[f]},
-                                         {"rms_px", result.view_rms_px[i]},
-                                         {"corners", view->corners_px.size()}});
-    }
+    for (const BoardViewsReport::View& v : used.used)
+      (*report)["views_used"].push_back({{"image", options_.board_images[v.index]},
+                                         {"rms_px", v.rms_px},
+                                         {"corners", v.corners}});
     (*report)["views_rejected"] = Json::array();
-    for (int f : result.rejected_frames) {
-      (*report)["views_rejected"].push_back(options_.board_images[f]);
-    }
-    (*report)["board_not_found"] = missing;
+    for (int f : used.rejected) (*report)["views_rejected"].push_back(options_.board_images[f]);
+    (*report)["board_not_found"] = Json::array();
+    for (int f : used.not_found) (*report)["board_not_found"].push_back(options_.board_images[f]);
     (*report)["board_type"] = options_.board_type;
     (*report)["intrinsics_std_px"] = result.camera.intrinsics_std;
     return Status::Ok();
@@ -375,53 +325,31 @@ class CalibrateSpheresCommand : public Command {
     Status st = LoadRig(options_.rig, true, &rig);
     if (!st.ok()) return st;
     std::vector<cv::Mat> frames, clipped;  // grey frames; where a colour channel clipped
-    st = ReadFrames(options_.images, &frames, &clipped);
+    st = ReadGrayFrames(options_.images, &frames, &clipped);
     if (!st.ok()) return st;
     st = CheckImageSize(rig, frames[0].cols, frames[0].rows);
     if (!st.ok()) return Status(st.code(), options_.images[0] + ": " + st.message());
-    cv::Mat mask;
+    RigSpheresOptions spheres;
+    for (double r_mm : options_.radius_mm) spheres.radius_m.push_back(r_mm * 1e-3);
+    spheres.kinds = options_.kinds;
+    spheres.spheres = options_.spheres;
+    spheres.keep_table = options_.keep_table;
+    spheres.detect = options_.detect;
+    spheres.fit = options_.fit;
     if (!options_.mask.empty()) {
       cv::Mat m;
       st = ReadGrayImage(options_.mask, &m);
       if (!st.ok()) return st;
-      mask = m > 0.5 / 255;
+      spheres.mask = m > 0.5 / 255;
     }
     if (!options_.guess.empty()) {
-      st = MaskFromGuesses(options_.guess, frames[0].size(), &mask);
+      st = MaskFromGuesses(options_.guess, frames[0].size(), &spheres.mask);
       if (!st.ok()) return st;
     }
-    std::vector<DetectedSphere> found;
-    SphereDetectOptions detect = options_.detect;
-    const int expected = ExpectedSpheres();
-    if (expected > 0) detect.max_spheres = expected;
-    int dropped = 0;
-    st = DetectSpheres(frames, mask, detect, &found, &dropped);
+    RigSpheresResult found;
+    st = CalibrateRigSpheres(frames, clipped, spheres, &rig, &found);
     if (!st.ok()) return st;
-    std::vector<SphereGuess> guesses;
-    st = MakeGuesses(found, &guesses);
-    if (!st.ok()) return st;
-    std::optional<Plane> known_plane;
-    if (options_.keep_table) {
-      if (!rig.table) return Status::InvalidInput("--keep-table: the rig has no table plane yet");
-      known_plane = rig.table->plane;
-    }
-    SphereCalibration cal;
-    SphereCalibrationOptions fit = options_.fit;
-    if (rig.response.kind != ResponseKind::kLinear || !rig.response.black_level.empty()) {
-      const Response response = rig.response;  // the mirror's reflection fit needs linear frames
-      fit.reflection.to_linear = [response](double code) { return response.ToLinear(code); };
-    }
-    st = CalibrateSpheres(rig.camera, frames, guesses, fit, known_plane, &cal, &clipped);
-    if (!st.ok()) return st;
-    if (dropped > 0) {
-      cal.notes.push_back("detection: " + std::to_string(dropped) +
-                          " weaker candidate(s) left out, the scene holds " +
-                          std::to_string(expected) +
-                          " spheres (--spheres, or one per --radius-mm value); check the review "
-                          "image shows the right ones");
-    }
-    rig.spheres = cal.spheres;
-    if (cal.table) rig.table = cal.table;
+    const SphereCalibration& cal = found.calibration;
     st = WriteRig(options_.rig, rig);
     if (!st.ok()) return st;
     if (!options_.review.empty()) {
@@ -434,39 +362,6 @@ class CalibrateSpheresCommand : public Command {
   }
 
  private:
-  // The number of spheres the user says the scene holds; 0: not said.
-  int ExpectedSpheres() const {
-    if (options_.spheres > 0) return options_.spheres;
-    const size_t listed = std::max(options_.radius_mm.size(), options_.kinds.size());
-    return listed > 1 ? static_cast<int>(listed) : 0;
-  }
-
-  Status MakeGuesses(const std::vector<DetectedSphere>& found, std::vector<SphereGuess>* guesses) {
-    const size_t n = found.size();
-    if (options_.radius_mm.size() != 1 && options_.radius_mm.size() != n) {
-      return Status::InvalidInput("found " + std::to_string(n) + " spheres but --radius-mm has " +
-                                  std::to_string(options_.radius_mm.size()) +
-                                  " values; give one for all or one per sphere, left to right");
-    }
-    if (!options_.kinds.empty() && options_.kinds.size() != n) {
-      return Status::InvalidInput("found " + std::to_string(n) + " spheres but --kinds has " +
-                                  std::to_string(options_.kinds.size()) + " names");
-    }
-    for (size_t i = 0; i < n; ++i) {
-      SphereGuess g;
-      g.outline_px = found[i].outline_px;
-      g.kind = found[i].kind;
-      if (!options_.kinds.empty() && !ParseRigSphereKind(options_.kinds[i], &g.kind)) {
-        return Status::InvalidInput("--kinds: '" + options_.kinds[i] +
-                                    "' is not mirror, glossy_black, matte_white or unknown");
-      }
-      const double r = options_.radius_mm[options_.radius_mm.size() == 1 ? 0 : i];
-      if (r > 0) g.radius = r * 1e-3;
-      guesses->push_back(g);
-    }
-    return Status::Ok();
-  }
-
   void Report(const Rig& rig, const SphereCalibration& cal, CommandContext& ctx) const {
     Json j;
     j["rig"] = options_.rig;
@@ -598,14 +493,7 @@ class CalibrateResponseCommand : public Command {
       r.black_level = black;
     }
     if (!options_.dark.empty()) {
-      std::vector<cv::Mat> frames;
-      for (const std::string& p : options_.dark) {
-        cv::Mat m;
-        st = ReadRawImage(p, &m);
-        if (!st.ok()) return st;
-        frames.push_back(m);
-      }
-      st = BlackLevelFromDarkFrames(frames, &r);
+      st = CalibrateBlackLevelFromFiles(options_.dark, &r);
       if (!st.ok()) return st;
     }
     if (rig.camera.width_px > 0 && !options_.bracket.empty()) {

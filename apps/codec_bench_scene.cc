@@ -137,4 +137,26 @@ CodecScene MakeCodecScene(const CodecSceneOptions& o) {
   return scene;
 }
 
+double SumOfMaps(const ShMaps& maps, int threads) {
+  constexpr size_t kChunk = 1 << 16;  // floats per job
+  constexpr int kLanes = 8;           // independent sums, so the adds pipeline
+  const std::vector<float>& v = maps.coeffs.data();
+  const int jobs = static_cast<int>((v.size() + kChunk - 1) / kChunk);
+  std::vector<double> sums(jobs, 0.0);
+  ParallelFor(jobs, threads, [&](int j) {
+    const size_t end = std::min(v.size(), (j + 1) * kChunk);
+    float lane[kLanes] = {};
+    size_t i = j * kChunk;
+    for (; i + kLanes <= end; i += kLanes)
+      for (int l = 0; l < kLanes; ++l) lane[l] += v[i + l];
+    double s = 0.0;
+    for (; i < end; ++i) s += v[i];
+    for (float x : lane) s += x;
+    sums[j] = s;
+  });
+  double total = 0.0;
+  for (double s : sums) total += s;
+  return total;
+}
+
 }  // namespace pif

@@ -38,4 +38,8 @@ std::vector<Eigen::Vector3d> FibonacciCap(int count, double max_theta);
 // Renders and fits the scene (seconds on two cores at the default size).
 CodecScene MakeCodecScene(const CodecSceneOptions& options);
 
+// Sum of every float of the maps on `threads` threads: one pass over them, the time a decoder's
+// output takes to read (the unit of `pif bench codec`'s decode_over_pass).
+double SumOfMaps(const ShMaps& maps, int threads);
+
 }  // namespace pif

@@ -8,11 +8,14 @@
 #include <sstream>
 #include <tuple>
 
+#include "calibration/image_io.h"
+#include "capture/chain_calibrate.h"
 #include "capture/chain_track.h"
 #include "capture/frame_radiometry.h"
 #include "pif/io/atomic_file.h"
 #include "pif/io/lp_file.h"
 #include "pif/io/pif_file.h"
+#include "synth/board.h"
 #include "synth/output.h"
 #include "synth/scene.h"
 #include "synth/scene_json.h"
@@ -55,31 +58,83 @@ Status LinkFrames(const PipelineOptions& o) {
   return Status::Ok();
 }
 
-// The spheres' radii in millimetres and kinds, left to right in the image, as the person who set up
-// the rig knows them (`pif calibrate spheres --radius-mm ... --kinds ...`).
-std::pair<std::string, std::string> SphereRadiiAndKinds(const Scene& scene) {
-  const CameraModel camera = scene.EffectiveCamera();
-  std::vector<std::tuple<double, double, std::string>> spheres;  // image x, radius mm, kind
-  for (const auto& s : scene.spheres) {
-    const Eigen::Vector3d c = scene.cam_from_table * s.center_in_table;
-    const char* kind = s.kind == SphereKind::kMirror        ? "mirror"
-                       : s.kind == SphereKind::kGlossyBlack ? "glossy_black"
-                       : s.kind == SphereKind::kMatteWhite  ? "matte_white"
-                                                            : "unknown";
-    spheres.emplace_back(camera.Project(c).x(), s.radius * 1e3, kind);
+// Writes the session's rig.json (after each calibration step, as the commands do).
+Status WriteSessionRig(const PipelineOptions& o, const Rig& rig, std::string* out) {
+  if (Status st = WriteRig(SessionPath(o, "rig.json"), rig); !st.ok()) return st;
+  *out += "wrote " + SessionPath(o, "rig.json") + "\n";
+  return Status::Ok();
+}
+
+// Typed step: the camera from the rendered chessboard views (capture/chain_calibrate.h).
+Status CalibrateCameraStage(const PipelineOptions& o, PipelineSession* s, std::string* out) {
+  const Chessboard drawn;  // the board synth renders (WriteBoardViews)
+  BoardSpec board;
+  board.cols = drawn.squares_x - 1, board.rows = drawn.squares_y - 1;  // inner corners
+  board.square_m = drawn.square_m;
+  CameraCalibrationResult result;
+  BoardViewsReport views;
+  if (Status st =
+          CalibrateCameraFromFiles(RenderedFiles(o, "capture/board_%04d.png", o.board_views), board,
+                                   CameraCalibrationOptions(), &result, &views);
+      !st.ok())
+    return st;
+  s->rig = Rig();
+  s->rig.camera = result.camera;
+  std::ostringstream line;
+  line << "camera " << result.camera.width_px << "x" << result.camera.height_px << ": fx "
+       << result.camera.fx_px << " fy " << result.camera.fy_px << " px, rms "
+       << result.camera.rms_px << " px over " << views.used.size() << " views ("
+       << views.rejected.size() << " rejected)\n";
+  *out = line.str();
+  return WriteSessionRig(o, s->rig, out);
+}
+
+// Typed step: the linear sensor's black level from the rendered dark frames.
+Status CalibrateResponseStage(const PipelineOptions& o, PipelineSession* s, std::string* out) {
+  Response& r = s->rig.response;
+  r.kind = ResponseKind::kLinear;
+  if (Status st = CalibrateBlackLevelFromFiles(
+          RenderedFiles(o, "capture/calibration/dark_%04d.png", kCaptureCalibrationFrames), &r);
+      !st.ok())
+    return st;
+  *out = "response linear; black level " +
+         (r.black_level.empty() ? std::string("none") : std::to_string(r.black_level[0])) + "\n";
+  return WriteSessionRig(o, s->rig, out);
+}
+
+// Typed step: the spheres and the table plane from the first 40 frames (enough for the per-pixel
+// median and maximum the detector uses), with the radii and kinds the person who set up the rig
+// knows; writes spheres_review.png.
+Status CalibrateSpheresStage(const PipelineOptions& o, PipelineSession* s, std::string* out) {
+  std::vector<cv::Mat> frames, clipped;
+  if (Status st = ReadGrayFrames(RenderedFiles(o, "capture/frame_%04d.png", std::min(o.frames, 40)),
+                                 &frames, &clipped);
+      !st.ok())
+    return st;
+  RigSpheresOptions spheres;
+  for (const auto& [radius_m, kind] : SphereRadiiAndKinds(SessionScene(o))) {
+    spheres.radius_m.push_back(radius_m);
+    spheres.kinds.push_back(kind);
   }
-  std::sort(spheres.begin(), spheres.end());
-  std::string radii, kinds;
-  for (const auto& [x, r, kind] : spheres) {
-    radii += (radii.empty() ? "" : ",") + std::to_string(r);
-    kinds += (kinds.empty() ? "" : ",") + kind;
-  }
-  return {radii, kinds};
+  RigSpheresResult found;
+  if (Status st = CalibrateRigSpheres(frames, clipped, spheres, &s->rig, &found); !st.ok())
+    return st;
+  std::ostringstream line;
+  line.precision(4);
+  line << s->rig.spheres.size() << " spheres (" << found.calibration.summary.BriefReport() << ")";
+  if (s->rig.table) line << "; table " << s->rig.table->plane.distance << " m away";
+  line << "\n";
+  for (const std::string& note : found.calibration.notes) line << "  note: " << note << "\n";
+  *out = line.str();
+  if (Status st = WritePng(SessionPath(o, "spheres_review.png"),
+                           DrawSphereReview(PixelMedian(frames), s->rig.camera, s->rig.spheres));
+      !st.ok())
+    return st;
+  return WriteSessionRig(o, s->rig, out);
 }
 
 // Typed step: the frames tracked through the rig's radiometry; writes track.json and lights.lp.
 Status TrackStage(const PipelineOptions& o, PipelineSession* s, std::string* out) {
-  if (Status st = ReadRig(SessionPath(o, "rig.json"), &s->rig); !st.ok()) return st;
   const std::vector<std::string> files = RenderedFiles(o, "frames/frame_%04d.png", o.frames);
   PlanarImage ambient;
   if (o.ambient)
@@ -223,9 +278,24 @@ bool PipelineOptions::Check(std::string* why) const {
   return build.Check(why);
 }
 
+std::vector<std::pair<double, std::string>> SphereRadiiAndKinds(const Scene& scene) {
+  const CameraModel camera = scene.EffectiveCamera();
+  std::vector<std::tuple<double, double, std::string>> spheres;  // image x, radius m, kind
+  for (const auto& s : scene.spheres) {
+    const Eigen::Vector3d c = scene.cam_from_table * s.center_in_table;
+    const char* kind = s.kind == SphereKind::kMirror        ? "mirror"
+                       : s.kind == SphereKind::kGlossyBlack ? "glossy_black"
+                       : s.kind == SphereKind::kMatteWhite  ? "matte_white"
+                                                            : "unknown";
+    spheres.emplace_back(camera.Project(c).x(), s.radius, kind);
+  }
+  std::sort(spheres.begin(), spheres.end());
+  std::vector<std::pair<double, std::string>> out;
+  for (const auto& [x, r, kind] : spheres) out.emplace_back(r, kind);
+  return out;
+}
+
 std::vector<PipelineStage> PipelineStages(const PipelineOptions& o) {
-  const std::string rig = SessionPath(o, "rig.json");
-  const auto [radii_mm, kinds] = SphereRadiiAndKinds(SessionScene(o));
   std::vector<std::string> render = {"render",
                                      "--out",
                                      SessionPath(o, "capture"),
@@ -236,30 +306,23 @@ std::vector<PipelineStage> PipelineStages(const PipelineOptions& o) {
                                      "--board-views",
                                      std::to_string(o.board_views)};
   if (!o.scene_path.empty()) render.insert(render.begin() + 1, o.scene_path);
-  std::vector<std::string> response = {"calibrate", "response", "--rig", rig,
-                                       "--curve",   "linear",   "--dark"};
-  for (const std::string& f :
-       RenderedFiles(o, "capture/calibration/dark_%04d.png", kCaptureCalibrationFrames))
-    response.push_back(f);
-  std::vector<std::string> camera = {
-      "calibrate", "camera", "--rig", rig, "--board", "8x6", "--square-mm", "25", "--board-images"};
-  for (const std::string& f : RenderedFiles(o, "capture/board_%04d.png", o.board_views))
-    camera.push_back(f);
-  // 40 frames are enough for the per-pixel median and maximum the detector uses.
-  std::vector<std::string> spheres = {
-      "calibrate", "spheres", "--rig", rig,        "--radius-mm",
-      radii_mm,    "--kinds", kinds,   "--review", SessionPath(o, "spheres_review.png"),
-      "--images"};
-  for (const std::string& f : RenderedFiles(o, "capture/frame_%04d.png", std::min(o.frames, 40)))
-    spheres.push_back(f);
   std::vector<PipelineStage> stages = {
       {"render",
        "synthetic tabletop capture with a handheld light (frames, dark and ambient "
        "frames, truth.json)",
        render, nullptr},
-      {"calibrate camera", "intrinsics and distortion from chessboard views", camera, nullptr},
-      {"calibrate response", "black level from the dark frames (linear sensor)", response, nullptr},
-      {"calibrate spheres", "sphere detection, 3-D centres, table plane", spheres, nullptr},
+      {"calibrate camera",
+       "intrinsics and distortion from chessboard views",
+       {},
+       [o](PipelineSession* s, std::string* out) { return CalibrateCameraStage(o, s, out); }},
+      {"calibrate response",
+       "black level from the dark frames (linear sensor)",
+       {},
+       [o](PipelineSession* s, std::string* out) { return CalibrateResponseStage(o, s, out); }},
+      {"calibrate spheres",
+       "sphere detection, 3-D centres, table plane (spheres_review.png)",
+       {},
+       [o](PipelineSession* s, std::string* out) { return CalibrateSpheresStage(o, s, out); }},
       {"track",
        "light position and direction per frame through the rig's radiometry (light log, "
        "track.json, lights.lp)",
@@ -306,6 +369,8 @@ Status RunPipeline(const PipelineOptions& o, CommandContext& ctx, PipelineSessio
   if (!reuse) fs::remove(SessionPath(o, "rig.json"), ec);
   PipelineSession local;
   PipelineSession& s = session ? *session : local;
+  if (reuse)
+    if (Status st = ReadRig(SessionPath(o, "rig.json"), &s.rig); !st.ok()) return st;
   std::vector<PipelineStage> stages;
   try {
     stages = PipelineStages(o);

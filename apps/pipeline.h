@@ -1,15 +1,17 @@
 #pragma once
 // The main job, `pif run`: the whole capture pipeline on the synthetic scene into one session
-// folder: render (the synthetic camera, with dark and ambient frames) -> calibrate response
-// (black level from the dark frames) -> calibrate camera -> calibrate spheres, run as the commands
-// a user types; then the chain in code (capture/): track the frames through the rig's radiometry
-// into a light log -> build the dataset from frames + light log + rig with the per-pixel near
-// light -> relight (the command) -> evaluate (the relit dataset against the renderer's true
-// plenoptic function at held-out lights, since the scene is synthetic).
+// folder: render (the synthetic camera, with dark and ambient frames, run as the command a user
+// types); then the chain in code (capture/), typed from stage to stage: calibrate the camera from
+// the board views, the black level from the dark frames, the spheres and table plane from the
+// frames (rig.json after each) -> track the frames through the rig's radiometry into a light log ->
+// build the dataset from frames + light log + rig with the per-pixel near light -> coverage,
+// relight, export -> evaluate (the relit dataset against the renderer's true plenoptic function at
+// held-out lights, since the scene is synthetic) -> report.
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "apps/command.h"
@@ -78,6 +80,9 @@ std::vector<PipelineStage> PipelineStages(const PipelineOptions& options);
 Status RunPipeline(const PipelineOptions& options, CommandContext& ctx,
                    PipelineSession* session = nullptr);
 
+// The spheres' radii (metres) and rig kind names, left to right in the image, as the person who set
+// up the rig knows them (`pif calibrate spheres --radius-mm ... --kinds ...`).
+std::vector<std::pair<double, std::string>> SphereRadiiAndKinds(const Scene& scene);
 // The scene of the session (the default, or the file given).
 Scene SessionScene(const PipelineOptions& options);
 // The path of `name` inside the session folder.

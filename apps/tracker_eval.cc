@@ -17,6 +17,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kWrongDeg = 3.0;  // an accepted frame off by more than this is "wrong"
+constexpr const char* kEstimatedRig = "estimated_rig";  // the full variant on the estimated rig
 
 // One variant of the comparison and its results.
 struct Variant {
@@ -119,9 +120,13 @@ struct TrackerBenchEval::Impl {
   std::vector<Variant> variants;
 };
 
-TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& rig) : impl_(std::make_unique<Impl>()) {
+TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& truth_rig,
+                                   const TrackerBenchRig* estimated)
+    : impl_(std::make_unique<Impl>()) {
+  const TrackerBenchRig* use = &truth_rig;  // the rig of the variants being added
   auto add = [&](std::string name, int spheres, HighlightMethod m, bool refine, bool ortho,
                  bool on_sphere = true, TrackMode mode = TrackMode::kSequence) {
+    const TrackerBenchRig& rig = *use;
     Variant v;
     v.name = std::move(name);
     v.spheres = spheres, v.method = m, v.refine = refine, v.orthographic = ortho, v.mode = mode;
@@ -142,7 +147,7 @@ TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& rig) : impl_(std::make
     v.tracker = std::make_unique<Tracker>(setup, to);
     impl_->variants.push_back(std::move(v));
   };
-  const int n = static_cast<int>(rig.names.size());
+  const int n = static_cast<int>(truth_rig.names.size());
   add("full", n, HighlightMethod::kFit, true, false);
   add("centroid_only", n, HighlightMethod::kCentroid, false, false);
   add("subpixel_fit", n, HighlightMethod::kFit, false, false);
@@ -153,6 +158,11 @@ TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& rig) : impl_(std::make
   // Every frame on its own (no prediction, occlusion reference, static spots or jump check): the
   // order of the frames cannot matter (tests/tracker: StillsAreJudgedEachOnItsOwn).
   add("stills", n, HighlightMethod::kFit, true, false, true, TrackMode::kStills);
+  if (estimated != nullptr) {
+    use = estimated;
+    add(kEstimatedRig, static_cast<int>(estimated->names.size()), HighlightMethod::kFit, true,
+        false);
+  }
 }
 
 TrackerBenchEval::~TrackerBenchEval() = default;
@@ -193,6 +203,8 @@ nlohmann::ordered_json TrackerBenchEval::Report() const {
   for (const auto& [k, val] : full.items()) j[k] = val;
   for (const auto& [reason, count] : impl_->variants[0].reasons) j["rejections"][reason] = count;
   for (const Variant& v : impl_->variants) j["variants"][v.name] = Row(v);
+  for (const Variant& v : impl_->variants)
+    if (v.name == kEstimatedRig) j[kEstimatedRig] = Row(v);
   // The check: stills mode's median against the sequence mode's.
   for (const Variant& v : impl_->variants)
     if (v.mode == TrackMode::kStills)

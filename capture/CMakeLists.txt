@@ -4,6 +4,7 @@
 pif_add_library(pif_capture
   SRCS
     chain_build.cc
+    chain_calibrate.cc
     dataset_geometry.cc
     dataset_relight.cc
     capture_session.cc

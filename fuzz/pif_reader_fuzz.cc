@@ -1,5 +1,6 @@
 // libFuzzer target of the .pif reader: any input must parse to a dataset or to one error Status,
-// never crash, hang or allocate without bound; a parsed dataset must also decode. Each input is
+// never crash, hang or allocate without bound; a parsed dataset must also decode, and the fused
+// reader (ParseAndDecodePif) must accept exactly what ParsePif accepts. Each input is
 // tried twice: as it is (the CRC checks reject most mutations) and with every chunk's CRC32 made
 // valid, so the fuzzer reaches the structure, zstd and varint checks behind the CRCs.
 #include <cstddef>
@@ -12,12 +13,18 @@
 
 namespace {
 
+// Both readers: ParsePif then DecodePifMaps, and the fused ParseAndDecodePif (which must agree on
+// whether the input is a dataset).
 void ParseAndDecode(std::string_view bytes) {
   pif::PifDataset ds;
-  if (pif::ParsePif(bytes, "fuzz.pif", &ds, nullptr, 1).ok()) {
+  const bool parsed = pif::ParsePif(bytes, "fuzz.pif", &ds, nullptr, 1).ok();
+  if (parsed) {
     const pif::ShMaps maps = pif::DecodePifMaps(ds, 1);
     (void)maps;
   }
+  pif::PifDataset head;
+  pif::ShMaps fused;
+  if (pif::ParseAndDecodePif(bytes, "fuzz.pif", &head, &fused, 1).ok() != parsed) __builtin_trap();
 }
 
 uint32_t Le32(const std::string& s, size_t pos) {

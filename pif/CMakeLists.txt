@@ -2,6 +2,7 @@
 pif_add_library(pif_core
   SRCS
     codec.cc
+    codec_decode.cc
     dct.cc
     image.cc
     sh.cc

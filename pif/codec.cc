@@ -179,7 +179,7 @@ QuantisedMaps QuantiseMaps(const BlockMaps<float>& dct, const std::vector<float>
   return q;
 }
 
-ShMaps DecodeShMaps(const QuantisedMaps& q, const PixelMask* mask, int threads) {
+ShMaps DecodeShMapsReference(const QuantisedMaps& q, const PixelMask* mask, int threads) {
   CheckMask(mask, q.width, q.height);
   ShMaps out(q.width, q.height, q.channels, q.lmax);
   const auto& zz = ZigZagOrder();

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -144,8 +145,36 @@ QuantisedMaps QuantiseMaps(const BlockMaps<float>& dct, const std::vector<float>
                            double rounding, int threads);
 
 // Dequantises, inverse-transforms and undoes the colour rotation; pixels outside `mask` (may be
-// null) are set to 0.
+// null) are set to 0. Fast path (pif/codec_decode.cc): threads over blocks, the colour and
+// coefficient matrices applied to each block's nonzero DCT values, one inverse DCT for all maps.
 ShMaps DecodeShMaps(const QuantisedMaps& q, const PixelMask* mask, int threads);
+// Slow reference of DecodeShMaps, for tests: per map dequantise and InverseDct8x8, then
+// ApplyColourMatrix, ApplyCoeffMatrix and the mask over the pixels.
+ShMaps DecodeShMapsReference(const QuantisedMaps& q, const PixelMask* mask, int threads);
+
+// One nonzero quantised value of a block, as the fast decoder takes it.
+struct BlockValue {
+  uint16_t map = 0;    // coded map index c * K + k
+  uint8_t zigzag = 0;  // zig-zag index in the block, 0..63
+  int32_t value = 0;   // quantised value (nonzero)
+};
+
+// DecodeShMaps block by block, for readers that entropy-decode straight into it (pif/io): made
+// from the size, steps and matrices of `q` (q.maps and q.coded_blocks are not used).
+class BlockDecoder {
+ public:
+  // Throws std::invalid_argument if the steps, matrices or mask do not match q's size.
+  BlockDecoder(const QuantisedMaps& q, const PixelMask* mask);
+  ~BlockDecoder();
+  // Writes block (bx, by) of every map of *out (q's size) from its nonzero values, zero outside
+  // the mask; none = leaves it as it is (0). Values ordered by map, then zig-zag index, give
+  // DecodeShMaps' result exactly. Thread-safe for distinct blocks.
+  void Decode(int bx, int by, const BlockValue* values, size_t count, ShMaps* out) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // Gram matrix G = B^T B / n of a test basis B (n_lights x K, row i = SH values at light i), so
 // that the relit MSE of a coefficient error e is e^T G e. With no basis (null), G = I / (4 pi): the

@@ -92,6 +92,8 @@ void InverseDct8x8Reference(const double* in, double* out) {
     }
 }
 
+const float* DctBasisMatrix() { return &Matrix().c[0][0]; }
+
 const std::array<uint8_t, kDctBlockCoeffs>& ZigZagOrder() {
   static const std::array<uint8_t, kDctBlockCoeffs> order = [] {
     std::array<uint8_t, kDctBlockCoeffs> o{};

@@ -24,6 +24,10 @@ void ForwardDct8x8Reference(const double* in, double* out);
 // Slow reference inverse: the direct quadruple sum in double.
 void InverseDct8x8Reference(const double* in, double* out);
 
+// The 1-D orthonormal DCT-II matrix of the fast kernels, C[u][x] at [u * 8 + x] (float): a 1-D
+// inverse is x_i = sum_u C[u][i] y_u.
+const float* DctBasisMatrix();
+
 // Zig-zag scan of an 8x8 block (JPEG order): ZigZagOrder()[i] is the raster index (v*8+u) of the
 // i-th coefficient, low frequencies first.
 const std::array<uint8_t, kDctBlockCoeffs>& ZigZagOrder();

@@ -148,4 +148,10 @@ Status ReadPifTile(std::string_view bytes, const std::string& name, const PifDat
 // Dequantises and inverse-transforms the maps of a dataset (pixels outside the mask are 0).
 ShMaps DecodePifMaps(const PifDataset& dataset, int threads = 2);
 
+// ParsePif and DecodePifMaps in one pass, without the quantised maps: each tile position's tiles
+// are entropy-decoded straight into the float maps (tile positions in parallel). *head is the
+// dataset with head->maps.maps empty; the status is ParsePif's.
+Status ParseAndDecodePif(std::string_view bytes, const std::string& name, PifDataset* head,
+                         ShMaps* maps, int threads = 2);
+
 }  // namespace pif

@@ -293,7 +293,62 @@ Status ParseStructure(std::string_view bytes, const std::string& name,
   return Status::Ok();
 }
 
+// Decodes the tiles of every map at one tile position straight into the float maps: their nonzero
+// values, sorted by block (stably: map, then zig-zag order), through the block decoder.
+Status DecodeTilePosition(const std::string& name, const PifDataset& ds,
+                          const std::vector<const Chunk*>& by_map, const BlockDecoder& decoder,
+                          ShMaps* maps) {
+  const QuantisedMaps& q = ds.maps;
+  const std::vector<int> blocks =
+      TileCodedBlocks(q, ds.header.tile_blocks, by_map[0]->info.tile_x, by_map[0]->info.tile_y);
+  std::string symbols;
+  std::vector<TileValue> nonzero;
+  for (int p = 0; p < q.map_count(); ++p) {
+    const std::string err =
+        DecodeTileNonzero(by_map[p]->payload.substr(8), blocks.size(), p, &symbols, &nonzero);
+    if (!err.empty()) return ChunkError(name, *by_map[p], err);
+  }
+  std::vector<size_t> start(blocks.size() + 1, 0);
+  for (const TileValue& v : nonzero) ++start[v.block + 1];
+  for (size_t j = 0; j < blocks.size(); ++j) start[j + 1] += start[j];
+  std::vector<size_t> next(start.begin(), start.end() - 1);
+  std::vector<BlockValue> sorted(nonzero.size());
+  for (const TileValue& v : nonzero) sorted[next[v.block]++] = {v.map, v.zigzag, v.value};
+  for (size_t j = 0; j < blocks.size(); ++j)
+    decoder.Decode(blocks[j] % q.blocks_x(), blocks[j] / q.blocks_x(), sorted.data() + start[j],
+                   start[j + 1] - start[j], maps);
+  return Status::Ok();
+}
+
 }  // namespace
+
+Status ParseAndDecodePif(std::string_view bytes, const std::string& name, PifDataset* head,
+                         ShMaps* maps, int threads) {
+  std::vector<Chunk> chunks;
+  Status s = ScanChunks(bytes, name, &chunks);
+  if (!s.ok()) return s;
+  PifDataset ds;
+  std::vector<Chunk> tiles;
+  if (!(s = ParseStructure(bytes, name, chunks, &ds, &tiles)).ok()) return s;
+  const int positions = ds.header.tiles_x() * ds.header.tiles_y();
+  std::vector<std::vector<const Chunk*>> by_position(
+      positions, std::vector<const Chunk*>(ds.maps.map_count()));
+  for (const Chunk& t : tiles)
+    by_position[t.info.tile_y * ds.header.tiles_x() + t.info.tile_x][t.info.map] = &t;
+  const BlockDecoder decoder(ds.maps, ds.mask.empty() ? nullptr : &ds.mask);
+  ShMaps out(ds.header.width, ds.header.height, ds.header.channels, ds.header.lmax);
+  std::vector<Status> results(positions);
+  ParallelFor(positions, threads, [&](int i) {
+    results[i] = DecodeTilePosition(name, ds, by_position[i], decoder, &out);
+  });
+  for (const Status& r : results)
+    if (!r.ok()) return r;
+  out.basis =
+      ds.header.basis == PifBasis::kHemisphereSh ? ShBasisKind::kHemisphereSh : ShBasisKind::kSh;
+  *head = std::move(ds);
+  *maps = std::move(out);
+  return Status::Ok();
+}
 
 Status ParsePif(std::string_view bytes, const std::string& name, PifDataset* out,
                 std::vector<PifChunkInfo>* chunk_infos, int threads) {

@@ -3,6 +3,8 @@
 #include <zstd.h>
 
 #include <algorithm>
+#include <cstring>
+#include <memory>
 #include <stdexcept>
 
 namespace pif {
@@ -21,6 +23,60 @@ void PutVarint(uint32_t v, std::string* out) {
 
 uint32_t ZigZag(int64_t v) { return static_cast<uint32_t>(v < 0 ? -2 * v - 1 : 2 * v); }
 int64_t UnZigZag(uint32_t u) { return (u & 1) ? -static_cast<int64_t>(u >> 1) - 1 : u >> 1; }
+
+// The decoder context of this thread, made once (ZSTD_decompress would make one per frame).
+ZSTD_DCtx* ThreadContext() {
+  thread_local const std::unique_ptr<ZSTD_DCtx, size_t (*)(ZSTD_DCtx*)> ctx(ZSTD_createDCtx(),
+                                                                            ZSTD_freeDCtx);
+  return ctx.get();
+}
+
+// Checks a tile frame's declared size against its block count and decompresses it.
+std::string DecompressTile(std::string_view frame, size_t block_count, std::string* symbols) {
+  const size_t count = block_count * 64;
+  const unsigned long long declared = ZSTD_getFrameContentSize(frame.data(), frame.size());
+  if (declared == ZSTD_CONTENTSIZE_ERROR) return "not a zstd frame";
+  if (declared == ZSTD_CONTENTSIZE_UNKNOWN) return "zstd frame without a content size";
+  if (declared < count || declared > count * kMaxVarintBytes)
+    return "zstd content size " + std::to_string(declared) + " does not fit " +
+           std::to_string(count) + " values";
+  return ZstdDecompressExact(frame, static_cast<size_t>(declared), symbols);
+}
+
+// Parses the varints of a tile (frequency-major, DC delta-coded), calling put(block, zig-zag
+// index, value) for each nonzero value. Runs of 8 zero bytes outside the DC are 8 zeros at once.
+template <typename Put>
+std::string DecodeSymbols(std::string_view symbols, size_t block_count, Put&& put) {
+  const auto* s = reinterpret_cast<const unsigned char*>(symbols.data());
+  const size_t n = symbols.size();
+  size_t pos = 0;
+  for (size_t f = 0; f < 64; ++f) {
+    int64_t prev_dc = 0;
+    for (size_t b = 0; b < block_count;) {
+      uint64_t word = 1;
+      if (f != 0 && b + 8 <= block_count && pos + 8 <= n) std::memcpy(&word, s + pos, 8);
+      if (word == 0) {
+        pos += 8, b += 8;
+        continue;
+      }
+      uint32_t u = 0;
+      for (int shift = 0;; shift += 7) {
+        if (pos >= n) return "symbols end early";
+        const unsigned byte = s[pos++];
+        if (shift == 28 && byte > 0x0F) return "varint overflows 32 bits";
+        u |= static_cast<uint32_t>(byte & 0x7F) << shift;
+        if (!(byte & 0x80)) break;
+      }
+      int64_t v = UnZigZag(u);
+      if (f == 0) v += prev_dc, prev_dc = v;
+      if (std::abs(v) > kMaxAbsValue) return "quantised value out of range";
+      if (v != 0) put(b, f, static_cast<int32_t>(v));
+      ++b;
+    }
+  }
+  if (pos != n) return "trailing bytes after the last value";
+  return "";
+}
 
 }  // namespace
 
@@ -54,37 +110,22 @@ std::string EncodeTile(const QuantisedMaps& q, int map, const std::vector<int>& 
 }
 
 std::string DecodeTile(std::string_view frame, size_t block_count, std::vector<int32_t>* values) {
-  const size_t count = block_count * 64;
-  const unsigned long long declared = ZSTD_getFrameContentSize(frame.data(), frame.size());
-  if (declared == ZSTD_CONTENTSIZE_ERROR) return "not a zstd frame";
-  if (declared == ZSTD_CONTENTSIZE_UNKNOWN) return "zstd frame without a content size";
-  if (declared < count || declared > count * kMaxVarintBytes)
-    return "zstd content size " + std::to_string(declared) + " does not fit " +
-           std::to_string(count) + " values";
   std::string symbols;
-  std::string err = ZstdDecompressExact(frame, static_cast<size_t>(declared), &symbols);
+  std::string err = DecompressTile(frame, block_count, &symbols);
   if (!err.empty()) return err;
-  values->assign(count, 0);
-  size_t pos = 0;
-  for (size_t f = 0; f < 64; ++f) {
-    int64_t prev_dc = 0;
-    for (size_t b = 0; b < block_count; ++b) {
-      uint32_t u = 0;
-      for (int shift = 0;; shift += 7) {
-        if (pos >= symbols.size()) return "symbols end early";
-        const auto byte = static_cast<unsigned char>(symbols[pos++]);
-        if (shift == 28 && byte > 0x0F) return "varint overflows 32 bits";
-        u |= static_cast<uint32_t>(byte & 0x7F) << shift;
-        if (!(byte & 0x80)) break;
-      }
-      int64_t v = UnZigZag(u);
-      if (f == 0) v += prev_dc, prev_dc = v;
-      if (std::abs(v) > kMaxAbsValue) return "quantised value out of range";
-      (*values)[b * 64 + f] = static_cast<int32_t>(v);
-    }
-  }
-  if (pos != symbols.size()) return "trailing bytes after the last value";
-  return "";
+  values->assign(block_count * 64, 0);
+  return DecodeSymbols(symbols, block_count,
+                       [&](size_t b, size_t f, int32_t v) { (*values)[b * 64 + f] = v; });
+}
+
+std::string DecodeTileNonzero(std::string_view frame, size_t block_count, int map,
+                              std::string* symbols, std::vector<TileValue>* nonzero) {
+  std::string err = DecompressTile(frame, block_count, symbols);
+  if (!err.empty()) return err;
+  return DecodeSymbols(*symbols, block_count, [&](size_t b, size_t f, int32_t v) {
+    nonzero->push_back(
+        {static_cast<uint32_t>(b), static_cast<uint16_t>(map), static_cast<uint8_t>(f), v});
+  });
 }
 
 std::string ZstdCompress(std::string_view in, int level) {
@@ -102,8 +143,9 @@ std::string ZstdDecompressExact(std::string_view frame, size_t expected, std::st
   const size_t frame_size = ZSTD_findFrameCompressedSize(frame.data(), frame.size());
   if (ZSTD_isError(frame_size) || frame_size != frame.size())
     return "zstd frame truncated or followed by extra bytes";
-  out->assign(expected, '\0');
-  const size_t n = ZSTD_decompress(out->data(), out->size(), frame.data(), frame.size());
+  out->resize(expected);
+  const size_t n =
+      ZSTD_decompressDCtx(ThreadContext(), out->data(), out->size(), frame.data(), frame.size());
   if (ZSTD_isError(n)) return std::string("zstd: ") + ZSTD_getErrorName(n);
   if (n != expected) return "zstd frame decodes to fewer bytes than declared";
   return "";

@@ -24,6 +24,19 @@ std::string EncodeTile(const QuantisedMaps& q, int map, const std::vector<int>& 
 // Returns "" on success or what is wrong (size, varint, range) in one phrase.
 std::string DecodeTile(std::string_view frame, size_t block_count, std::vector<int32_t>* values);
 
+// A nonzero value of a tile: its map, block (index into the tile's coded blocks), zig-zag index.
+struct TileValue {
+  uint32_t block = 0;
+  uint16_t map = 0;
+  uint8_t zigzag = 0;
+  int32_t value = 0;
+};
+
+// Decodes a zstd frame of map `map` as DecodeTile does, appending only its nonzero values
+// (frequency-major order) to *nonzero; *symbols is a buffer the caller may reuse.
+std::string DecodeTileNonzero(std::string_view frame, size_t block_count, int map,
+                              std::string* symbols, std::vector<TileValue>* nonzero);
+
 // zstd helpers: compress; decompress a frame whose declared content size must be exactly
 // `expected` bytes (returns "" or the problem).
 std::string ZstdCompress(std::string_view in, int level);

@@ -1,6 +1,7 @@
 pif_add_test(pif util SRCS util_test.cc DEPS pif_core)
 pif_add_test(pif dct SRCS dct_test.cc DEPS pif_core)
-pif_add_test(pif codec SRCS codec_test.cc codec_rate_test.cc codec_transform_test.cc DEPS pif_core)
+pif_add_test(pif codec SRCS codec_test.cc codec_rate_test.cc codec_transform_test.cc
+  codec_decode_test.cc DEPS pif_core)
 pif_add_test(pif sh SRCS sh_test.cc DEPS pif_core)
 pif_add_test(pif sph_grid SRCS sph_grid_test.cc DEPS pif_core)
 pif_add_test(pif sh_fit SRCS sh_fit_test.cc DEPS pif_core)

@@ -64,6 +64,36 @@ TEST(PifFile, RoundTripIsLossless) {
   EXPECT_EQ(chunks.size(), 12u * 4 + 7);
 }
 
+TEST(PifFile, ParseAndDecodeEqualsParseThenDecode) {
+  for (double quality : {30.0, 60.0, 90.0}) {
+    const std::string bytes = SerializePif(SmallDataset(quality));
+    PifDataset parsed, head;
+    ASSERT_TRUE(ParsePif(bytes, "mem.pif", &parsed).ok());
+    ShMaps maps;
+    const Status s = ParseAndDecodePif(bytes, "mem.pif", &head, &maps);
+    ASSERT_TRUE(s.ok()) << s.message();
+    EXPECT_EQ(maps.coeffs.data(), DecodePifMaps(parsed).coeffs.data());  // the same sums
+    EXPECT_EQ(head.mask, parsed.mask);
+    EXPECT_EQ(head.depth_m, parsed.depth_m);
+    EXPECT_EQ(head.maps.steps, parsed.maps.steps);
+    EXPECT_TRUE(head.maps.maps.empty());
+  }
+  // A damaged tile is reported as ParsePif reports it.
+  std::string bytes = SerializePif(SmallDataset());
+  PifDataset ds;
+  std::vector<PifChunkInfo> chunks;
+  ASSERT_TRUE(ParsePif(bytes, "mem.pif", &ds, &chunks).ok());
+  for (const PifChunkInfo& c : chunks)
+    if (c.type == "TILE") {
+      bytes[c.offset + 8 + 10] ^= 0x40;
+      break;
+    }
+  ShMaps maps;
+  const Status bad = ParseAndDecodePif(bytes, "mem.pif", &ds, &maps);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_EQ(bad.message(), ParsePif(bytes, "mem.pif", &ds).message());
+}
+
 TEST(PifFile, WriteAndReadAFile) {
   const std::string path =
       (std::filesystem::temp_directory_path() / "pif_file_test_roundtrip.pif").string();
