@@ -3,6 +3,7 @@
 // reflection and a faint second dot on the sphere). Skipped when the shared data is absent (a
 // user's clone has none). And the bad inputs of a folder of stills, on images made here.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -107,7 +108,9 @@ TEST(PhotoTracking, TheSphereIsFoundInRealPhotographs) {
 class BadStills : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / "pif_photo_tracking_bad";
+    // One folder per process: ctest runs this suite's cases in parallel processes.
+    dir_ = fs::temp_directory_path() /
+           ("pif_photo_tracking_bad_" + std::to_string(static_cast<long>(::getpid())));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
