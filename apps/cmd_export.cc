@@ -57,9 +57,9 @@ class ExportCommand : public Command {
     std::string why;
     if (!o_.Check(&why)) return Status::InvalidInput(why);
     PifDataset ds;
-    Status s = ReadPifFile(o_.dataset, &ds);
+    ShMaps maps;
+    Status s = ReadAndDecodePifFile(o_.dataset, &ds, &maps, o_.threads);
     if (!s.ok()) return s;
-    const ShMaps maps = DecodePifMaps(ds, o_.threads);
     if (o_.format == "exr") return WriteExr(ctx, ds, maps);
     if (o_.format == "lp") return WriteLp(ctx, ds, maps);
     RtiRefitOptions refit;

@@ -73,9 +73,9 @@ class RelightCommand : public Command {
       return Status::InvalidInput("--out '" + o_.out_path + "' must end in .png or .exr");
     }
     PifDataset ds;
-    Status s = ReadPifFile(o_.dataset, &ds);
+    ShMaps maps;
+    Status s = ReadAndDecodePifFile(o_.dataset, &ds, &maps, o_.threads);
     if (!s.ok()) return s;
-    const ShMaps maps = DecodePifMaps(ds, o_.threads);
     PixelPointSource points = PixelPointSource::kAuto;
     ParsePixelPointSource(o_.points, &points);  // checked in Check()
     PlanarImage linear;

@@ -160,8 +160,8 @@ std::string ViewDatasetJson(const PifDataset& dataset, const std::string& name) 
 
 Status LoadViewContent(const std::string& path, int threads, ViewContent* content) {
   PifDataset dataset;
-  if (Status s = ReadPifFile(path, &dataset, nullptr, threads); !s.ok()) return s;
-  const ShMaps maps = DecodePifMaps(dataset, threads);
+  ShMaps maps;
+  if (Status s = ReadAndDecodePifFile(path, &dataset, &maps, threads); !s.ok()) return s;
   content->maps_bin = EncodeViewMaps(maps);
   content->dataset_json = ViewDatasetJson(dataset, std::filesystem::path(path).filename().string());
   return Status::Ok();

@@ -153,5 +153,8 @@ ShMaps DecodePifMaps(const PifDataset& dataset, int threads = 2);
 // dataset with head->maps.maps empty; the status is ParsePif's.
 Status ParseAndDecodePif(std::string_view bytes, const std::string& name, PifDataset* head,
                          ShMaps* maps, int threads = 2);
+// Reads a .pif file with ParseAndDecodePif: what relighting, export and the viewer need.
+Status ReadAndDecodePifFile(const std::string& path, PifDataset* head, ShMaps* maps,
+                            int threads = 2);
 
 }  // namespace pif

@@ -381,6 +381,12 @@ Status ReadPifFile(const std::string& path, PifDataset* out, std::vector<PifChun
   return ParsePif(bytes, path, out, chunks, threads);
 }
 
+Status ReadAndDecodePifFile(const std::string& path, PifDataset* head, ShMaps* maps, int threads) {
+  std::string bytes;
+  if (Status s = ReadFile(path, &bytes); !s.ok()) return s;
+  return ParseAndDecodePif(bytes, path, head, maps, threads);
+}
+
 Status ReadPifTile(std::string_view bytes, const std::string& name, const PifDataset& head,
                    const PifChunkInfo& tile, std::vector<int32_t>* values) {
   if (tile.offset >= bytes.size()) return FileError(name, "tile offset beyond the end of the file");
