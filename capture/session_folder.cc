@@ -50,7 +50,9 @@ Status InfoFromJson(const nlohmann::json& j, const std::string& source, SessionI
   const auto bad = [&](const std::string& what) {
     return Status::InvalidInput(source + ": " + what + " (not a pif capture session?)");
   };
-  if (!j.is_object() || j.value("format", "") != kFormat)
+  // value() throws for a key of another type: the format is checked as a string first.
+  if (!j.is_object() || !j.contains("format") || !j["format"].is_string() ||
+      j["format"].get<std::string>() != kFormat)
     return bad("no \"format\": \"" + std::string(kFormat) + "\"");
   if (!j.contains("version") || !j["version"].is_number_integer() || j["version"] != kVersion)
     return bad("version must be 1");
@@ -334,7 +336,7 @@ Status SessionWriter::Finish() {
     Json line = Json::parse(text.substr(start, end - start), nullptr, false);
     start = end + 1;
     if (line.is_discarded()) continue;  // ReadSessionJournal names it; track.json keeps the rest
-    accepted += line.value("status", "") == "accepted";
+    accepted += line.is_object() && line.contains("status") && line["status"] == "accepted";
     report["frames"].push_back(std::move(line));
   }
   report["tracked"] = accepted;

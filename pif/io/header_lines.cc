@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 
 namespace pif {
 
@@ -46,6 +47,8 @@ bool ParseIntField(std::string_view field, int64_t lo, int64_t hi, int64_t* valu
   int64_t v = 0;
   for (; i < field.size(); ++i) {
     if (field[i] < '0' || field[i] > '9') return false;
+    // 19 digits can pass int64's range: such a value is out of every field's range anyway.
+    if (v > (std::numeric_limits<int64_t>::max() - 9) / 10) return false;
     v = v * 10 + (field[i] - '0');
   }
   if (field[0] == '-') v = -v;

@@ -43,13 +43,10 @@ Status Bad(const std::string& dir, const std::string& what) {
   return Status::InvalidInput(dir + "/info.json: " + what);
 }
 
-// Reads and checks info.json: size and the 27 scale/bias pairs.
-Status ReadInfo(const std::string& dir, int* width, int* height,
-                std::vector<RelightPlaneQuant>* quant) {
-  std::string text;
-  Status s = ReadFile(dir + "/info.json", &text);
-  if (!s.ok()) return s;
-  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+// Checks info.json's fields: size and the 27 scale/bias pairs. May throw nlohmann's type_error
+// (value() of a key of another type).
+Status ParseInfo(const nlohmann::json& j, const std::string& dir, int* width, int* height,
+                 std::vector<RelightPlaneQuant>* quant) {
   if (!j.is_object()) return Bad(dir, "not a JSON object");
   if (j.value("type", "") != "hsh" || j.value("colorspace", "") != "rgb" ||
       j.value("nplanes", 0) != kRelightHshPlanes) {
@@ -73,6 +70,20 @@ Status ReadInfo(const std::string& dir, int* width, int* height,
     (*quant)[p] = {m["scale"][p].get<float>(), m["bias"][p].get<float>()};
   }
   return Status::Ok();
+}
+
+// Reads and checks info.json.
+Status ReadInfo(const std::string& dir, int* width, int* height,
+                std::vector<RelightPlaneQuant>* quant) {
+  std::string text;
+  Status s = ReadFile(dir + "/info.json", &text);
+  if (!s.ok()) return s;
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  try {
+    return ParseInfo(j, dir, width, height, quant);
+  } catch (const nlohmann::json::exception&) {
+    return Bad(dir, "a field of the wrong type (type, colorspace, nplanes, width, height)");
+  }
 }
 
 }  // namespace

@@ -53,6 +53,17 @@ std::string Slurp(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+TEST(SessionFolder, MistypedSessionFilesAreOneLine) {
+  // Fuzzer finds: a key of another type made nlohmann's value() throw out of the reader.
+  for (const char* text : {"{\"format\":{\"width\":640},\"version\":1}", "{\"format\":7}", "[1,2]",
+                           "{\"format\":\"pif-capture-session\",\"version\":1,\"source\":3}"}) {
+    SessionInfo info;
+    const Status s = ParseSessionInfo(text, "session.json", &info);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidInput) << text;
+    EXPECT_NE(s.message().find("session.json"), std::string::npos) << s.message();
+  }
+}
+
 TEST(SessionFolder, JournalRoundTripTornTailAndResumeChecks) {
   const fs::path dir = TempDir("folder");
   Rig rig;

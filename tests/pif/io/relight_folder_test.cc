@@ -132,6 +132,13 @@ TEST(RelightFolder, ReaderRejectsBadInfo) {
   const Status s = ReadRelightFolder(root.string(), &im);
   EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
   EXPECT_NE(s.message().find("hsh"), std::string::npos);
+  // A key of another type is one line, not nlohmann's type_error.
+  ASSERT_TRUE(WriteFileAtomically((root / "info.json").string(),
+                                  "{\"type\":\"hsh\",\"colorspace\":\"rgb\",\"nplanes\":\"27\"}")
+                  .ok());
+  const Status t = ReadRelightFolder(root.string(), &im);
+  EXPECT_EQ(t.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(t.message().find("wrong type"), std::string::npos) << t.message();
   fs::remove_all(root);
 }
 

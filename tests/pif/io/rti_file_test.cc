@@ -186,6 +186,11 @@ TEST(RtiFile, MalformedHeadersGiveOneLine) {
   EXPECT_NE(ParseError("#HSH1.2\n3\n1 1\n").find("width height"), std::string::npos);
   EXPECT_NE(ParseError("#HSH1.2\n3\n1 1 4\n9 2 1\n").find("channels"), std::string::npos);
   EXPECT_NE(ParseError("#HSH1.2\n3\n0 1 3\n9 2 1\n").find("width height"), std::string::npos);
+  // 19 digits pass int64's range (a fuzzer's find: signed overflow before the range check).
+  EXPECT_NE(ParseError("#HSH1.2\n3\n9999999299999999999 1 3\n9 2 1\n").find("width height"),
+            std::string::npos);
+  EXPECT_NE(ParseError("#HSH1.2\n3\n-9999999999999999999 1 3\n9 2 1\n").find("width height"),
+            std::string::npos);
   EXPECT_NE(ParseError("#HSH1.2\n3\n1 1 3\n7 2 1\n").find("basis terms"), std::string::npos);
   EXPECT_NE(ParseError("#HSH1.2\n3\n1 1 3\n9 2 4\n").find("element size"), std::string::npos);
   EXPECT_NE(ParseError("#HSH1.2\n3\n1 1 3\n9 2 1\nab").find("scale/bias"), std::string::npos);
