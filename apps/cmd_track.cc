@@ -12,6 +12,7 @@
 #include "apps/command.h"
 #include "apps/track_review.h"
 #include "calibration/rig.h"
+#include "capture/frame_radiometry.h"
 #include "capture/image_circle_detect.h"
 #include "capture/photo_tracking.h"
 #include "pif/io/atomic_file.h"
@@ -59,6 +60,15 @@ Status ParseCircle(const std::string& text, ImageCircle* c) {
   return Status::Ok();
 }
 
+// The rig's response in words, for the report.
+std::string RadiometryNote(const Response& r) {
+  std::string note = std::string("the rig's response (") + ResponseKindName(r.kind);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, ", black level %.4g",
+                r.black_level.empty() ? 0.0 : r.black_level[0]);
+  return note + buf + ")";
+}
+
 std::string CircleText(const ImageCircle& c) {
   char buf[80];
   std::snprintf(buf, sizeof buf, "centre %.1f %.1f px, radius %.1f px", c.center_px.x(),
@@ -91,9 +101,12 @@ class TrackCommand : public Command {
     std::vector<std::string> files;
     if (Status s = ListPhotographs(o_.images, o_.mask, &files); !s.ok()) return s;
     TrackerSetup setup;
-    std::string camera_note;
+    std::string camera_note, radiometry_note;
     int bit_depth = 8;
-    if (Status s = MakeSetup(files, &setup, &camera_note, &bit_depth); !s.ok()) return s;
+    TrackerImageReader reader;  // null: ReadTrackerImage (8-bit sRGB, 16-bit linear)
+    if (Status s = MakeSetup(files, &setup, &camera_note, &bit_depth, &reader, &radiometry_note);
+        !s.ok())
+      return s;
     const TrackMode mode = o_.sequence ? TrackMode::kSequence : TrackMode::kStills;
     const std::string mode_note =
         o_.sequence ? "sequence (--sequence: frames in time order, predicted and checked for "
@@ -116,18 +129,20 @@ class TrackCommand : public Command {
           (fs::path(o_.review) / (fs::path(name).stem().string() + ".png")).string(), im.grey,
           im.width, im.height, tracker, pt.track, caption);
     };
-    const std::vector<PhotoTrack> tracks = TrackPhotographs(files, &tracker, review);
+    const std::vector<PhotoTrack> tracks = TrackPhotographs(files, &tracker, review, reader);
     if (!review_status.ok()) return review_status;
-    return Write(ctx, tracks, camera_note, mode_note);
+    return Write(ctx, tracks, camera_note, mode_note, radiometry_note);
   }
 
  private:
   // The .lp, the report and the summary lines; a runtime failure when no image was tracked.
   Status Write(CommandContext& ctx, const std::vector<PhotoTrack>& tracks,
-               const std::string& camera_note, const std::string& mode_note) const {
+               const std::string& camera_note, const std::string& mode_note,
+               const std::string& radiometry_note) const {
     std::vector<LpLight> lights;
     nlohmann::ordered_json report;
     report["camera"] = camera_note;
+    report["radiometry"] = radiometry_note;
     report["mode"] = o_.sequence ? "sequence" : "stills";
     report["mode_reason"] = mode_note;
     std::vector<std::string> rejected;
@@ -167,13 +182,15 @@ class TrackCommand : public Command {
             << "\n";
     ctx.out << "camera: " << camera_note << "\n";
     ctx.out << "mode: " << mode_note << "\n";
+    ctx.out << "radiometry: " << radiometry_note << "\n";
     return Status::Ok();
   }
 
-  // The tracker setup from the rig, the mask, the circles or the detected spheres, and the
-  // photographs' bit depth (from the first readable one).
+  // The tracker setup from the rig, the mask, the circles or the detected spheres, the
+  // photographs' bit depth (from the first readable one), and with a rig its radiometry's reader.
   Status MakeSetup(const std::vector<std::string>& files, TrackerSetup* setup, std::string* note,
-                   int* bit_depth) const {
+                   int* bit_depth, TrackerImageReader* reader, std::string* radiometry) const {
+    *radiometry = "no rig: 8-bit files decoded as sRGB, 16-bit taken as linear, black level 0";
     std::vector<TrackerImage> first;  // the first readable photograph (or several to detect)
     for (const std::string& f : files) {
       TrackerImage im;
@@ -193,6 +210,11 @@ class TrackCommand : public Command {
         return Status::InvalidInput("--rig " + o_.rig + ": " + s.message());
       *note = std::string("calibrated (") + ProjectionName(rig.camera.projection) + ", rig " +
               o_.rig + ")";
+      FrameLinearizer check;  // a response that does not invert is the rig's fault: one line
+      if (Status s = FrameLinearizer::Make(rig.response, *bit_depth, 3, &check); !s.ok())
+        return Status::InvalidInput("--rig " + o_.rig + ": " + s.message());
+      *reader = RigRadiometryReader(rig.response);
+      *radiometry = RadiometryNote(rig.response);
       return Status::Ok();
     }
     std::vector<ImageCircle> circles;

@@ -40,6 +40,7 @@ class FrameLinearizer {
   // what it held outside the box.
   Status ApplyBox(const Frame& frame, const Eigen::AlignedBox2i& box, LinearFrame* out) const;
   int bit_depth() const { return bit_depth_; }
+  int channels() const { return channels_; }
 
  private:
   int bit_depth_ = 0, channels_ = 0;

@@ -4,9 +4,12 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <stdexcept>
 
+#include "capture/frame_radiometry.h"
 #include "pif/io/image_file.h"
+#include "pif/srgb.h"
 
 namespace pif {
 namespace {
@@ -37,6 +40,30 @@ Status ReadTrackerImage(const std::string& path, TrackerImage* image) {
     for (size_t i = 0; i < image->grey.size(); ++i)
       image->grey[i] = std::max(image->grey[i], p.plane(c)[i]);
   return Status::Ok();
+}
+
+TrackerImageReader RigRadiometryReader(const Response& response) {
+  // One linearizer per bit depth and channel count met, made on first use.
+  auto linearizers = std::make_shared<std::vector<FrameLinearizer>>();
+  return [response, linearizers](const std::string& path, TrackerImage* image) {
+    Frame frame;
+    if (Status s = ReadFrameFile(path, &frame); !s.ok()) return s;
+    const FrameLinearizer* lin = nullptr;
+    for (const FrameLinearizer& l : *linearizers)
+      if (l.bit_depth() == frame.bit_depth && l.channels() == frame.channels) lin = &l;
+    if (lin == nullptr) {
+      FrameLinearizer made;
+      if (Status s = FrameLinearizer::Make(response, frame.bit_depth, frame.channels, &made);
+          !s.ok())
+        return s;
+      linearizers->push_back(std::move(made));
+      lin = &linearizers->back();
+    }
+    image->width = frame.width, image->height = frame.height, image->bit_depth = frame.bit_depth;
+    if (Status s = lin->ChannelMax(frame, &image->grey); !s.ok())
+      return Status::InvalidInput(path + ": " + s.message());
+    return Status::Ok();
+  };
 }
 
 Status ListPhotographs(const std::string& folder, const std::string& exclude,
@@ -116,7 +143,9 @@ TrackerOptions PhotoTrackerOptions(TrackMode mode, int bit_depth) {
 }
 
 std::vector<PhotoTrack> TrackPhotographs(const std::vector<std::string>& files, Tracker* tracker,
-                                         const PhotoTrackCallback& on_image) {
+                                         const PhotoTrackCallback& on_image,
+                                         const TrackerImageReader& read) {
+  const TrackerImageReader reader = read ? read : TrackerImageReader(ReadTrackerImage);
   std::vector<PhotoTrack> out;
   const Camera& cam = tracker->setup().camera;
   int bit_depth = 0;
@@ -124,7 +153,7 @@ std::vector<PhotoTrack> TrackPhotographs(const std::vector<std::string>& files, 
     PhotoTrack pt;
     pt.file = files[i];
     TrackerImage im;
-    if (Status s = ReadTrackerImage(files[i], &im); !s.ok()) {
+    if (Status s = reader(files[i], &im); !s.ok()) {
       pt.reason = s.message();
     } else if (im.width != cam.width_px || im.height != cam.height_px) {
       pt.reason = "size " + SizeText(im.width, im.height) + " differs from the camera's " +

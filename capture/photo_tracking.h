@@ -33,6 +33,14 @@ struct TrackerImage {
 // Reads one photograph for the tracker. kNotFound / kInvalidInput with one line naming the file.
 Status ReadTrackerImage(const std::string& path, TrackerImage* image);
 
+// Reads one image file into a TrackerImage; ReadTrackerImage is the reader without a rig.
+using TrackerImageReader = std::function<Status(const std::string& path, TrackerImage* image)>;
+
+// A reader through a calibrated rig's radiometry (capture/frame_radiometry.h, as the chain and
+// the live session read frames): black level removed, the response inverted, the maximum over
+// channels. 8- or 16-bit PNG/TIFF/JPEG; kInvalidInput for a response that does not invert.
+TrackerImageReader RigRadiometryReader(const Response& response);
+
 // The image files (png, jpg, jpeg, tif, tiff; any case) of a folder in name order, leaving out
 // `exclude` (a mask stored beside the photographs). kNotFound for a missing folder, kInvalidInput
 // for one without images.
@@ -69,8 +77,9 @@ struct PhotoTrack {
 using PhotoTrackCallback = std::function<void(const TrackerImage&, const PhotoTrack&)>;
 
 // Tracks `files` in order with one tracker (stills: each on its own). The first file's size, or
-// the setup camera's, is the size every image must have.
+// the setup camera's, is the size every image must have. `read` null: ReadTrackerImage.
 std::vector<PhotoTrack> TrackPhotographs(const std::vector<std::string>& files, Tracker* tracker,
-                                         const PhotoTrackCallback& on_image = nullptr);
+                                         const PhotoTrackCallback& on_image = nullptr,
+                                         const TrackerImageReader& read = nullptr);
 
 }  // namespace pif

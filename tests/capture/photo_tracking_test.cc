@@ -9,10 +9,13 @@
 #include <filesystem>
 #include <fstream>
 
+#include "capture/frame_radiometry.h"
 #include "capture/image_circle_detect.h"
 #include "capture/photo_tracking.h"
 #include "pif/image.h"
+#include "pif/io/frame_file.h"
 #include "pif/io/image_file.h"
+#include "pif/srgb.h"
 
 namespace pif {
 namespace {
@@ -183,6 +186,48 @@ TEST_F(BadStills, EachBadImageIsRejectedWithItsReasonAndTheOthersTracked) {
   EXPECT_TRUE(t[4].accepted()) << t[4].reason;
   EXPECT_FALSE(t[5].read);
   EXPECT_FALSE(t[5].reason.empty());
+}
+
+TEST_F(BadStills, TheRigsRadiometryReadsEveryFileOnce) {
+  // 16-bit grey frame, code 0.05 + 0.5 of the range: with a linear response and black level
+  // 0.05 the tracker reads (0.55 - 0.05) / 0.95; a 3-channel 8-bit frame under the sRGB curve
+  // reads the decoded maximum over its channels.
+  constexpr float kTol = 1e-4f;  // 16-bit quantisation is 1.5e-5 of the range
+  Frame grey;
+  grey.width = 4, grey.height = 2, grey.channels = 1, grey.bit_depth = 16;
+  grey.pixels.assign(8, static_cast<uint16_t>(std::lround(0.55 * 65535)));
+  const std::string grey_path = (dir_ / "grey16.png").string();
+  ASSERT_TRUE(WriteFrameFile(grey_path, grey).ok());
+  Response linear;
+  linear.black_level = {0.05};
+  TrackerImage im;
+  ASSERT_TRUE(RigRadiometryReader(linear)(grey_path, &im).ok());
+  ASSERT_EQ(im.grey.size(), 8u);
+  EXPECT_EQ(im.bit_depth, 16);
+  EXPECT_NEAR(im.grey[3], 0.5f / 0.95f, kTol);
+
+  // An 8-bit photograph (WriteFrameFile stores frames as high-aligned 16-bit PNG; a camera's
+  // JPEG or PNG is 8-bit): codes (10, 60, 128) and (200, 250, 20).
+  PlanarImage rgb(2, 1, 3);
+  const int codes[2][3] = {{10, 60, 128}, {200, 250, 20}};
+  for (int x = 0; x < 2; ++x)
+    for (int c = 0; c < 3; ++c) rgb.at(x, 0, c) = codes[x][c] / 255.0f;
+  const std::string rgb_path = (dir_ / "rgb8.png").string();
+  ASSERT_TRUE(WriteImage(rgb_path, rgb).ok());
+  Response srgb;
+  srgb.kind = ResponseKind::kSrgb;
+  ASSERT_TRUE(RigRadiometryReader(srgb)(rgb_path, &im).ok());
+  EXPECT_NEAR(im.grey[0], SrgbToLinear(128 / 255.0), kTol);
+  EXPECT_NEAR(im.grey[1], SrgbToLinear(250 / 255.0), kTol);
+  EXPECT_EQ(im.bit_depth, 8);
+
+  Response falling;  // a table that falls: it cannot be inverted, one line
+  falling.kind = ResponseKind::kTable;
+  falling.table = {std::vector<double>(256)};
+  for (int k = 0; k < 256; ++k) falling.table[0][k] = 1.0 - k / 255.0;
+  const Status s = RigRadiometryReader(falling)(grey_path, &im);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(s.message().find("cannot be inverted"), std::string::npos) << s.message();
 }
 
 }  // namespace
