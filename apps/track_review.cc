@@ -7,6 +7,7 @@
 
 #include "pif/io/atomic_file.h"
 #include "pif/io/image_file.h"
+#include "pif/srgb.h"
 
 namespace pif {
 namespace {
@@ -46,15 +47,16 @@ cv::Mat SphereCrop(const cv::Mat& image, const Tracker& tracker, const SphereTra
   };
   cv::circle(crop, to_crop(c), static_cast<int>(std::lround(r * scale)), cv::Scalar(0, 200, 0), 1,
              cv::LINE_AA);
-  if (st.status == "ok" || st.status == "spurious") {
+  if (st.status == SphereStatus::kOk || st.status == SphereStatus::kSpurious) {
     const cv::Scalar colour = st.used ? cv::Scalar(0, 230, 255) : cv::Scalar(0, 0, 255);
     const cv::Point p = to_crop(st.highlight_px);
     const double blob_r = std::sqrt(std::max(1, st.blob_px) / M_PI) * scale;
     cv::circle(crop, p, std::max(8, static_cast<int>(blob_r) + 4), colour, 1, cv::LINE_AA);
     cv::drawMarker(crop, p, colour, cv::MARKER_CROSS, 14, 1, cv::LINE_AA);
   }
-  cv::putText(crop, "sphere " + std::to_string(i) + ": " + st.status, cv::Point(6, 18),
-              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  cv::putText(crop, "sphere " + std::to_string(i) + ": " + SphereStatusName(st.status),
+              cv::Point(6, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1,
+              cv::LINE_AA);
   return crop;
 }
 

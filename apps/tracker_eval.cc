@@ -79,8 +79,8 @@ void PrintDebug(const Tracker& t, const std::string& variant, const FrameTrack& 
     std::fprintf(stderr,
                  "  sphere %zu %s used %d windowed %d snr %.1f elongation %.2f px (%.2f %.2f) "
                  "truth (%.2f %.2f) residual %.2f\n",
-                 i, s.status.c_str(), s.used, s.windowed, s.snr, s.elongation, s.highlight_px.x(),
-                 s.highlight_px.y(), px.x(), px.y(), s.residual_px);
+                 i, SphereStatusName(s.status), s.used, s.windowed, s.snr, s.elongation,
+                 s.highlight_px.x(), s.highlight_px.y(), px.x(), px.y(), s.residual_px);
     if (!s.used || mp.status != MirrorPointStatus::kOk) continue;
     HighlightObservation o;
     o.sphere = su.spheres[i].sphere;

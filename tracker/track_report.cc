@@ -45,9 +45,9 @@ nlohmann::ordered_json TrackFrameJson(const std::string& name, const FrameTrack&
   j["motion_blur"] = f.motion_blur;
   for (const SphereTrack& s : f.spheres) {
     nlohmann::ordered_json js;
-    js["status"] = s.status;
+    js["status"] = SphereStatusName(s.status);
     js["candidates"] = s.candidates;
-    if (s.status == "ok" || s.status == "spurious") {
+    if (s.status == SphereStatus::kOk || s.status == SphereStatus::kSpurious) {
       const Eigen::Vector3d lp = LpDirFromCamDir(s.dir_in_cam);
       js["highlight_px"] = {s.highlight_px.x(), s.highlight_px.y()};
       js["dir_lp"] = {lp.x(), lp.y(), lp.z()};

@@ -12,6 +12,23 @@
 namespace pif {
 namespace {
 
+// A disc's detection as the sphere's status before selection: a found highlight stays
+// kNoHighlight until Select uses it (kOk) or refutes it (kSpurious).
+SphereStatus SphereStatusOf(HighlightStatus h) {
+  switch (h) {
+    case HighlightStatus::kFound:
+    case HighlightStatus::kNoHighlight:
+      return SphereStatus::kNoHighlight;
+    case HighlightStatus::kBlobTooLarge:
+      return SphereStatus::kBlobTooLarge;
+    case HighlightStatus::kOutOfImage:
+      return SphereStatus::kOutOfImage;
+    case HighlightStatus::kSaturated:
+      return SphereStatus::kSaturated;
+  }
+  return SphereStatus::kNoHighlight;
+}
+
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kGatePx = 4.0;  // a candidate this close to a hypothesis' prediction agrees
 constexpr float kReferenceStep = 0.01f;  // running-median step of the occlusion reference
@@ -31,6 +48,30 @@ struct Hypothesis {
 };
 
 }  // namespace
+
+const char* SphereStatusName(SphereStatus s) {
+  switch (s) {
+    case SphereStatus::kOk:
+      return "ok";
+    case SphereStatus::kNoHighlight:
+      return "no_highlight";
+    case SphereStatus::kOccluded:
+      return "occluded";
+    case SphereStatus::kSpurious:
+      return "spurious";
+    case SphereStatus::kNearLimb:
+      return "near_limb";
+    case SphereStatus::kBlobTooLarge:
+      return "blob_too_large";
+    case SphereStatus::kOutOfImage:
+      return "out_of_image";
+    case SphereStatus::kSaturated:
+      return "saturated";
+    case SphereStatus::kDark:
+      return "dark";
+  }
+  return "?";
+}
 
 const char* TrackModeName(TrackMode m) { return m == TrackMode::kStills ? "stills" : "sequence"; }
 
@@ -277,11 +318,11 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
     Disc& d = discs_[i];
     SphereTrack& st = out.spheres[i];
     if (d.x1 - d.x0 < 2 || d.y1 - d.y0 < 2) {
-      st.status = "out_of_image";
+      st.status = SphereStatus::kOutOfImage;
       continue;
     }
     if (sequence && Occluded(get, &d)) {
-      st.status = "occluded";
+      st.status = SphereStatus::kOccluded;
       continue;
     }
     if (predicted[i]) {
@@ -309,10 +350,10 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
     }
     det[i] = detect(i, extract(d.x0, d.y0, d.x1, d.y1));
     if (sequence) MarkStatic(i, true, index, &det[i]);
-    if (det[i].status != HighlightStatus::kFound) st.status = HighlightStatusName(det[i].status);
+    if (det[i].status != HighlightStatus::kFound) st.status = SphereStatusOf(det[i].status);
     if (det[i].status == HighlightStatus::kNoHighlight &&
         det[i].peak < kDarkFraction * options_.highlight.min_contrast)
-      st.status = "dark";
+      st.status = SphereStatus::kDark;
   }
   const FrameTrack before_select = out;
   const std::vector<HighlightDetection> det_before = det;
@@ -330,9 +371,7 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
       det[i] = detect(i, extract(d.x0, d.y0, d.x1, d.y1));
       MarkStatic(i, true, index, &det[i]);
       retry.spheres[i].windowed = false;
-      retry.spheres[i].status = det[i].status == HighlightStatus::kFound
-                                    ? "no_highlight"
-                                    : HighlightStatusName(det[i].status);
+      retry.spheres[i].status = SphereStatusOf(det[i].status);
     }
     Select(det, predicted, &retry);
     out = std::move(retry);
@@ -363,7 +402,7 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
       if (r && r->cos_incidence > std::cos(options_.max_normal_deg * kDeg)) keep.push_back(c);
     }
     det[i].candidates = keep;
-    if (keep.empty()) out->spheres[i].status = "near_limb";
+    if (keep.empty()) out->spheres[i].status = SphereStatus::kNearLimb;
   }
   // Hypotheses: the prediction, then every pair of candidates on two spheres (point model), then
   // every single candidate (directional).
@@ -476,7 +515,8 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
     for (size_t i = 0; i < n; ++i) choice[i] = det[i].candidates.empty() ? -1 : 0;
   }
   for (size_t i = 0; i < n; ++i) {
-    if (!det[i].candidates.empty() && choice[i] < 0) out->spheres[i].status = "spurious";
+    if (!det[i].candidates.empty() && choice[i] < 0)
+      out->spheres[i].status = SphereStatus::kSpurious;
   }
   // Solve, dropping the worst sphere while its residual says it disagrees.
   std::vector<int> used;
@@ -510,12 +550,12 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
     for (size_t k = 0; k < used.size(); ++k)
       if (out->light.residual_px[k] > out->light.residual_px[worst]) worst = k;
     if (out->light.residual_px[worst] <= options_.max_residual_px || used.size() == 1) break;
-    out->spheres[used[worst]].status = "spurious";
+    out->spheres[used[worst]].status = SphereStatus::kSpurious;
     used.erase(used.begin() + worst);
   }
   for (size_t k = 0; k < used.size() && out->light.ok; ++k) {
     SphereTrack& st = out->spheres[used[k]];
-    st.status = "ok";
+    st.status = SphereStatus::kOk;
     st.used = true;
     st.residual_px = out->light.residual_px[k];
     out->motion_blur |= st.elongation > options_.blur_elongation;
@@ -523,11 +563,11 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
   // Accept or reject the frame.
   if (used.empty() || !out->light.ok) {
     bool all_occluded = n > 0;
-    for (const SphereTrack& st : out->spheres) all_occluded &= st.status == "occluded";
+    for (const SphereTrack& st : out->spheres) all_occluded &= st.status == SphereStatus::kOccluded;
     bool all_saturated = n > 0, all_dark = n > 0;
     for (const SphereTrack& st : out->spheres) {
-      all_saturated &= st.status == "saturated";
-      all_dark &= st.status == "dark";
+      all_saturated &= st.status == SphereStatus::kSaturated;
+      all_dark &= st.status == SphereStatus::kDark;
     }
     out->reason = all_occluded    ? "all spheres occluded"
                   : all_saturated ? "saturated on every sphere (shorten the exposure)"

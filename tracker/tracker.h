@@ -64,11 +64,24 @@ struct TrackerOptions {
   bool Check(std::string* why) const;
 };
 
+// What became of one sphere in one frame.
+enum class SphereStatus {
+  kOk,            // its highlight was used in the light's solution
+  kNoHighlight,   // nothing bright and compact on it
+  kOccluded,      // something covers it (sequences: darker than its reference)
+  kSpurious,      // a highlight the solution did not agree with
+  kNearLimb,      // every candidate's normal too close to the limb
+  kBlobTooLarge,  // the brightest blob too big (bloom, a window, the hand)
+  kOutOfImage,    // its disc is not inside the image
+  kSaturated,     // over half its disc clipped
+  kDark,          // nearly black: nothing above the black level
+};
+// The status's name in reports ("ok", "no_highlight", ...).
+const char* SphereStatusName(SphereStatus s);
+
 // One sphere's outcome in one frame.
 struct SphereTrack {
-  std::string status =
-      "no_highlight";  // ok, no_highlight, occluded, spurious, near_limb,
-                       // blob_too_large, out_of_image, saturated, dark (nearly black)
+  SphereStatus status = SphereStatus::kNoHighlight;
   Eigen::Vector2d highlight_px = Eigen::Vector2d::Zero();  // distorted pixel
   double snr = 0;
   double elongation = 1;

@@ -98,7 +98,7 @@ TEST(Tracker, AllSpheresOccludedIsRejectedWithAReason) {
   const FrameTrack f = tracker.Track(covered);
   EXPECT_FALSE(f.accepted);
   EXPECT_EQ(f.reason, "all spheres occluded");
-  for (const SphereTrack& s : f.spheres) EXPECT_EQ(s.status, "occluded");
+  for (const SphereTrack& s : f.spheres) EXPECT_EQ(s.status, SphereStatus::kOccluded);
 }
 
 TEST(Tracker, DarkFrameHasNoHighlight) {
@@ -110,7 +110,7 @@ TEST(Tracker, DarkFrameHasNoHighlight) {
   const FrameTrack f = tracker.Track(dark);
   EXPECT_FALSE(f.accepted);
   EXPECT_EQ(f.reason, "too dark: nothing above black on any sphere (open the exposure)");
-  for (const SphereTrack& s : f.spheres) EXPECT_EQ(s.status, "dark");
+  for (const SphereTrack& s : f.spheres) EXPECT_EQ(s.status, SphereStatus::kDark);
 }
 
 TEST(Tracker, SpuriousBlobOnOneSphereIsNotUsed) {
