@@ -11,6 +11,7 @@
 #include "apps/command.h"
 #include "pif/io/rti_build.h"
 #include "pif/io/rti_relight.h"
+#include "pif/srgb.h"
 #include "pif/util/progress.h"
 
 namespace pif {

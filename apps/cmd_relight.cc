@@ -12,6 +12,7 @@
 #include "pif/io/lp_file.h"
 #include "pif/io/pif_file.h"
 #include "pif/io/rti_relight.h"
+#include "pif/srgb.h"
 
 namespace pif {
 namespace {

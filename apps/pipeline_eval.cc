@@ -8,6 +8,7 @@
 #include "apps/synth_camera.h"
 #include "capture/frame_radiometry.h"
 #include "pif/relight.h"
+#include "pif/srgb.h"
 #include "pif/util/angle.h"
 #include "pif/util/parallel_for.h"
 
@@ -41,8 +42,7 @@ std::vector<int> Spread(const std::vector<Eigen::Vector3d>& dirs, const std::vec
 // 8-bit sRGB code of a linear value over white.
 inline int Code(double v, double white) {
   const double x = std::clamp(v / white, 0.0, 1.0);
-  const double s = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1 / 2.4) - 0.055;
-  return static_cast<int>(std::lround(s * 255));
+  return static_cast<int>(std::lround(LinearToSrgb(x) * 255));
 }
 
 double Psnr(double mse) { return mse > 0 ? 10 * std::log10(255.0 * 255.0 / mse) : 99.0; }

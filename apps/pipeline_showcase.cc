@@ -15,6 +15,7 @@
 #include "pif/io/lp_export.h"
 #include "pif/io/relight_folder.h"
 #include "pif/io/rti_refit.h"
+#include "pif/srgb.h"
 #include "synth/renderer.h"
 #include "synth/synthetic_source.h"
 

@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/photo.hpp>
 
+#include "pif/srgb.h"
 #include "pif/util/format.h"
 #include "pif/util/random.h"
 
@@ -36,14 +37,6 @@ bool ParseResponseKind(const std::string& name, ResponseKind* k) {
     if (name == ResponseKindName(c)) return *k = c, true;
   }
   return false;
-}
-
-double SrgbToLinear(double code) {
-  return code <= 0.04045 ? code / 12.92 : std::pow((code + 0.055) / 1.055, 2.4);
-}
-
-double LinearToSrgb(double linear) {
-  return linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1 / 2.4) - 0.055;
 }
 
 namespace {

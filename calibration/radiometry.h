@@ -39,10 +39,6 @@ struct Response {
   double ToLinear(double code, int channel = 0) const;
 };
 
-// Exposure as a function of a normalised code for the analytic curves, and their inverses.
-double SrgbToLinear(double code);
-double LinearToSrgb(double linear);
-
 // Options of the bracket fit.
 struct ResponseFitOptions {
   int degree = 5;          // polynomial degree of the Ceres fit

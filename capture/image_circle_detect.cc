@@ -8,6 +8,7 @@
 #include "calibration/robust_outline.h"
 #include "calibration/sphere_fit.h"
 #include "pif/io/image_file.h"
+#include "pif/srgb.h"
 
 namespace pif {
 namespace {

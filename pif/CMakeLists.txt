@@ -7,6 +7,7 @@ pif_add_library(pif_core
     image.cc
     sh.cc
     sph_grid.cc
+    srgb.cc
     sh_fit.cc
     relight.cc
     relight_local.cc

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pif/srgb.h"
 #include "pif/util/random.h"
 
 namespace pif {
@@ -26,7 +27,7 @@ double ApplyResponse(const SensorModel& sensor, double v) {
   if (sensor.response == "linear") return v;
   v = std::clamp(v, 0.0, 1.0);
   if (sensor.response == "srgb") {
-    return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+    return LinearToSrgb(v);
   }
   return std::pow(v, 1.0 / sensor.gamma);
 }

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "pif/io/atomic_file.h"
+#include "pif/srgb.h"
 
 namespace pif {
 namespace {
@@ -208,26 +209,6 @@ Status WriteImage(const std::string& path, const PlanarImage& image, bool png16)
   if (ext == ".png") return WritePng(path, image, png16);
   if (ext == ".exr") return WriteExr(path, image);
   return Status::InvalidInput("output '" + path + "' must end in .png or .exr");
-}
-
-float SrgbToLinear(float v) {
-  const float a = std::fabs(v);
-  const float lin = a <= 0.04045f ? a / 12.92f : std::pow((a + 0.055f) / 1.055f, 2.4f);
-  return std::copysign(lin, v);
-}
-
-float LinearToSrgb(float v) {
-  const float a = std::fabs(v);
-  const float enc = a <= 0.0031308f ? a * 12.92f : 1.055f * std::pow(a, 1.0f / 2.4f) - 0.055f;
-  return std::copysign(enc, v);
-}
-
-void SrgbToLinear(PlanarImage* image) {
-  for (float& v : image->data()) v = SrgbToLinear(v);
-}
-
-void LinearToSrgb(PlanarImage* image) {
-  for (float& v : image->data()) v = LinearToSrgb(v);
 }
 
 }  // namespace pif

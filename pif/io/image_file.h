@@ -36,13 +36,4 @@ Status ReadImageSize(const std::string& path, int* width, int* height, int* chan
 // kInvalidInput.
 Status WriteImage(const std::string& path, const PlanarImage& image, bool png16 = false);
 
-// The sRGB transfer function (IEC 61966-2-1) and its inverse, for code values in [0, 1]; values
-// outside are mirrored through 0 and extended with the same curve.
-float SrgbToLinear(float encoded);
-float LinearToSrgb(float linear);
-
-// Converts every value of `image` in place.
-void SrgbToLinear(PlanarImage* image);
-void LinearToSrgb(PlanarImage* image);
-
 }  // namespace pif

@@ -8,6 +8,7 @@
 #include "pif/io/rti_refit.h"
 #include "pif/io/rti_relight.h"
 #include "pif/io/staged_folder.h"
+#include "pif/srgb.h"
 
 namespace pif {
 

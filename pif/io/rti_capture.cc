@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "pif/io/lp_file.h"
+#include "pif/srgb.h"
 #include "pif/util/progress.h"
 
 namespace pif {

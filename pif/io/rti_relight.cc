@@ -6,6 +6,7 @@
 
 #include "pif/io/image_file.h"
 #include "pif/io/lp_file.h"
+#include "pif/srgb.h"
 
 namespace pif {
 namespace {

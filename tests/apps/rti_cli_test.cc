@@ -11,6 +11,7 @@
 #include "apps/command.h"
 #include "pif/io/image_file.h"
 #include "pif/io/lp_file.h"
+#include "pif/srgb.h"
 #include "pif/util/random.h"
 #include "tests/apps/cli_runner.h"
 

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "analytic_images.h"
+#include "pif/srgb.h"
 #include "pif/util/random.h"
 
 namespace pif {

@@ -21,6 +21,7 @@
 
 #include "pif/io/image_file.h"
 #include "pif/io/rti_relight.h"
+#include "pif/srgb.h"
 #include "tests/pif/codec_test_util.h"
 
 namespace pif {

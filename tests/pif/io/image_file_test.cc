@@ -1,4 +1,5 @@
 #include "pif/io/image_file.h"
+#include "pif/srgb.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
