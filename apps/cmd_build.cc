@@ -18,20 +18,24 @@ namespace {
 
 // Options of `pif build`.
 struct BuildCommandOptions {
-  std::string session;             // a session folder (pif capture, pif run)
-  std::string images_dir;          // folder of photographs
-  std::string lp_path;             // .lp light file
-  std::string out_path;            // output .pif
-  std::string fit_space = "srgb";  // "srgb" or "linear"
-  RtiBuildOptions build;           // fit and codec settings
-  NearLightBuildOptions near;      // --near-light: per-pixel 1/r^2 and cone normalisation
-  bool json = false;               // print the result as JSON
+  std::string session;                // a session folder (pif capture, pif run)
+  std::string images_dir;             // folder of photographs
+  std::string lp_path;                // .lp light file
+  std::string out_path;               // output .pif
+  std::string fit_space = "srgb";     // "srgb" or "linear"
+  std::string resampling = "direct";  // a session's route: "direct" or "grid"
+  RtiBuildOptions build;              // fit and codec settings
+  NearLightBuildOptions near;         // --near-light: per-pixel 1/r^2 and cone normalisation
+  bool json = false;                  // print the result as JSON
 
   bool Check(std::string* why) const {
     if (out_path.empty()) return *why = "give --out DATASET.pif", false;
     if (!session.empty()) {
       if (!images_dir.empty() || !lp_path.empty())
         return *why = "give a SESSION folder or --images and --lp, not both", false;
+      ShResampling r;
+      if (!ParseShResampling(resampling, &r))
+        return *why = "--resampling must be direct or grid, not '" + resampling + "'", false;
       return build.Check(why);
     }
     if (images_dir.empty() || lp_path.empty()) {
@@ -64,6 +68,10 @@ class BuildCommand : public Command {
     app->add_option("--fit-space", o_.fit_space, "srgb (default, measured) or linear")
         ->capture_default_str();
     app->add_option("--quality", o_.build.quality, "codec quality 1..100")->capture_default_str();
+    app->add_option("--resampling", o_.resampling,
+                    "a session's route from the samples to SH: direct (per-pixel least squares) or "
+                    "grid (the paper's spherical grid)")
+        ->capture_default_str();
     app->add_option("--target-psnr", o_.build.target_psnr_db,
                     "rate control to this relit PSNR at the capture's lights (dB)");
     app->add_flag("--mask-black,!--no-mask-black", o_.build.mask_black,
@@ -149,6 +157,7 @@ class BuildCommand : public Command {
     options.fit.lmax = o_.build.lmax;
     options.fit.lambda = o_.build.lambda;
     options.fit.threads = o_.build.threads;
+    ParseShResampling(o_.resampling, &options.fit.resampling);  // checked in Check()
     options.quality = o_.build.quality;
     const std::string dir = o_.session;
     const FrameLoader load = [dir](const LightLogEntry& e, Frame* f) {
@@ -166,6 +175,7 @@ class BuildCommand : public Command {
     j["frames_used"] = r.frames_used;
     j["frames_left_out"] = r.frames_left_out + static_cast<int>(r.left_out.size());
     j["light_model"] = BuildLightModelName(r.model);
+    j["resampling"] = ShResamplingName(options.fit.resampling);
     j["ambient_frames"] = session.ambient.size();
     j["lmax"] = r.maps.lmax;
     j["radiometry"] = r.radiometry;
@@ -176,8 +186,9 @@ class BuildCommand : public Command {
       ctx.out << j.dump(2) << "\n";
     } else {
       ctx.out << "wrote " << o_.out_path << ": " << r.frames_used << " frames of " << o_.session
-              << ", light model " << j["light_model"].get<std::string>() << ", lmax " << r.maps.lmax
-              << ", " << j["bytes"] << " bytes, codec " << r.codec.psnr_db << " dB, " << r.seconds
+              << ", light model " << j["light_model"].get<std::string>() << ", "
+              << j["resampling"].get<std::string>() << " route, lmax " << r.maps.lmax << ", "
+              << j["bytes"] << " bytes, codec " << r.codec.psnr_db << " dB, " << r.seconds
               << " s\n  " << r.radiometry << "\n";
     }
     return Status::Ok();
