@@ -76,7 +76,9 @@ Json Summary(const PipelineOptions& o, const PipelineSession& s) {
   j["local_light_psnr_db"] = relit;
   Json exports = Json::object();
   for (const ShowcaseExport& e : s.showcase.exports)
-    exports[e.format] = {{"path", e.path}, {"bytes", e.bytes}, {"refit_psnr_db", e.refit_psnr_db}};
+    exports[e.format] = {{"path", e.path},
+                         {"bytes", e.bytes},
+                         {"refit_psnr_db", e.refit_psnr_db >= 0 ? Json(e.refit_psnr_db) : Json()}};
   j["exports"] = exports;
   Json stages = Json::object();
   for (const auto& row : s.report)
@@ -160,9 +162,10 @@ std::string Html(const PipelineOptions& o, const PipelineSession& s, const Json&
     << sum["dataset_bytes"] << "</td><td>" << Fixed(s.build.codec.psnr_db) << "</td><td>"
     << Fixed(s.build.seconds) << " (build)</td></tr>";
   for (const ShowcaseExport& e : s.showcase.exports)
-    h << "<tr><td>" << e.path << " (" << e.format << ", refit against the dataset)</td><td>"
-      << e.bytes << "</td><td>" << Fixed(e.refit_psnr_db) << "</td><td>" << Fixed(e.seconds)
-      << "</td></tr>";
+    h << "<tr><td>" << e.path << " (" << e.format
+      << (e.refit_psnr_db >= 0 ? ", refit against the dataset" : "") << ")</td><td>" << e.bytes
+      << "</td><td>" << (e.refit_psnr_db >= 0 ? Fixed(e.refit_psnr_db) : std::string("not a refit"))
+      << "</td><td>" << Fixed(e.seconds) << "</td></tr>";
   h << "</table><h2>Stages</h2><table><tr><th>stage</th><th>status</th><th>seconds</th></tr>";
   for (const auto& row : s.report)
     h << "<tr><td>" << row["stage"].get<std::string>() << "</td><td>"
