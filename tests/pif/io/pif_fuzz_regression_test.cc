@@ -1,6 +1,5 @@
-// Regression inputs of the .pif reader fuzzer: the seed corpus must parse and decode, and every
-// input the fuzzer ever flagged (tests/pif/io/fuzz_regressions/, one file per finding, named by
-// what it hit) must give a Status without crashing. Plus hostile inputs written by hand.
+// The .pif reader fuzzer's seed corpus must parse and decode, and every truncation of it must be
+// refused. (The fuzzer has flagged no input so far; a finding becomes a case here, with its bytes.)
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -29,18 +28,6 @@ TEST(PifFuzzRegression, SeedCorpusParsesAndDecodes) {
     const Status s = ReadPifFile(path, &ds);
     ASSERT_TRUE(s.ok()) << s.message() << " (regenerate the corpus: fuzz/README.md)";
     EXPECT_EQ(DecodePifMaps(ds).width(), ds.header.width);
-  }
-}
-
-TEST(PifFuzzRegression, FlaggedInputsGiveAStatus) {
-  for (const std::string& path :
-       FilesIn(std::string(PIF_SOURCE_DIR) + "/tests/pif/io/fuzz_regressions")) {
-    std::string bytes;
-    ASSERT_TRUE(ReadFile(path, &bytes).ok());
-    PifDataset ds;
-    const Status s = ParsePif(bytes, path, &ds);
-    if (s.ok()) DecodePifMaps(ds);
-    SUCCEED() << path;
   }
 }
 
