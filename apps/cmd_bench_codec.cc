@@ -1,10 +1,12 @@
 // `pif bench codec`: the rate-distortion table of the SH-map codec on the procedural scene
 // (apps/codec_bench_scene.h): bytes, held-out relit PSNR, encode and decode time per quality.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
 #include <nlohmann/json.hpp>
 #include <ostream>
+#include <vector>
 
 #include "apps/codec_bench_scene.h"
 #include "apps/command.h"
@@ -17,6 +19,7 @@ namespace pif {
 namespace {
 
 constexpr int kDomainLights = 400;  // encoder test lights: dense enough for a K=81 Gram matrix
+constexpr int kDecodeRepeats = 3;   // decodes per row; decode_s is their median
 
 // Options of the codec benchmark.
 struct BenchCodecOptions {
@@ -135,12 +138,22 @@ class BenchCodecCommand : public Command {
           MakePifDataset(scene.maps, PifHeader{}, opt, &domain, nullptr, &rep, write);
       const std::string bytes = SerializePif(ds, write);
       const double encode_s = Seconds(t), encode_cpu_s = CpuSeconds(c);
-      t = std::chrono::steady_clock::now();
-      c = std::clock();
+      // Decoded kDecodeRepeats times: the median is decode_s (a shared machine's noise and the
+      // first run's page faults on fresh maps are not the decoder's), the first decode_first_s.
       PifDataset back;
       ShMaps decoded;
-      ThrowIfError(ParseAndDecodePif(bytes, "bench.pif", &back, &decoded, o_.scene.threads));
-      const double decode_s = Seconds(t), decode_cpu_s = CpuSeconds(c);
+      std::vector<double> decode_times, decode_cpu;
+      for (int k = 0; k < kDecodeRepeats; ++k) {
+        t = std::chrono::steady_clock::now();
+        c = std::clock();
+        ThrowIfError(ParseAndDecodePif(bytes, "bench.pif", &back, &decoded, o_.scene.threads));
+        decode_times.push_back(Seconds(t)), decode_cpu.push_back(CpuSeconds(c));
+      }
+      const double decode_first_s = decode_times.front();
+      std::sort(decode_times.begin(), decode_times.end());
+      std::sort(decode_cpu.begin(), decode_cpu.end());
+      const double decode_s = decode_times[kDecodeRepeats / 2];
+      const double decode_cpu_s = decode_cpu[kDecodeRepeats / 2];
       t = std::chrono::steady_clock::now();
       SumOfMaps(decoded, o_.scene.threads);  // one pass over the decoded floats
       const double pass_s = Seconds(t);
@@ -155,7 +168,7 @@ class BenchCodecCommand : public Command {
       r["psnr_db"] = 10 * std::log10(peak * peak / mse);
       r["encoder_psnr_db"] = rep.psnr_db;
       r["psnr_grazing_db"] = 10 * std::log10(grazing_peak * grazing_peak / grazing_mse);
-      r["encode_s"] = encode_s, r["decode_s"] = decode_s;
+      r["encode_s"] = encode_s, r["decode_s"] = decode_s, r["decode_first_s"] = decode_first_s;
       r["pass_s"] = pass_s, r["decode_over_pass"] = decode_s / pass_s;
       r["encode_cpu_s"] = encode_cpu_s, r["decode_cpu_s"] = decode_cpu_s;
       r["bits_per_coef"] = 8.0 * bytes.size() / coefs;
