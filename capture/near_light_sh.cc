@@ -15,9 +15,6 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-// Index of (i, j), i <= j, in a packed upper triangle of side k.
-inline int Packed(int i, int j, int k) { return i * k - i * (i - 1) / 2 + (j - i); }
-
 // Adds w b b^T to a packed upper triangle.
 template <typename T>
 void AddOuter(const double* b, double w, int k, T* packed) {

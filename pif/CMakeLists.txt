@@ -12,6 +12,7 @@ pif_add_library(pif_core
     relight.cc
     relight_local.cc
     height_field.cc
+    util/huge_pages.cc
     util/progress.cc
     util/random.cc
     util/status.cc

@@ -1,5 +1,7 @@
 #include "pif/image.h"
 
+#include "pif/util/huge_pages.h"
+
 #include <string>
 
 namespace pif {
@@ -10,7 +12,10 @@ PlanarImage::PlanarImage(int width, int height, int planes, float fill)
     throw std::invalid_argument("PlanarImage: negative size " + std::to_string(width) + "x" +
                                 std::to_string(height) + "x" + std::to_string(planes));
   }
-  data_.assign(static_cast<size_t>(width) * height * planes, fill);
+  const size_t n = static_cast<size_t>(width) * height * planes;
+  data_.reserve(n);  // allocated, not yet touched: huge pages can still be asked for
+  AdviseHugePages(data_.data(), n * sizeof(float));
+  data_.assign(n, fill);
 }
 
 ShMaps::ShMaps(int width, int height, int channels_in, int lmax_in)
