@@ -12,7 +12,9 @@ namespace pif {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr int kTilePx = 512;  // accumulator tile: 2 KB of floats, stays in L1
+// Accumulator tile: 16 KB of floats, a third of L1. Longer runs per plane let the prefetchers
+// follow the 25 streams: 512 px measured 1.5x the streaming time, 4096 px 1.1x.
+constexpr int kTilePx = 4096;
 
 // Runs body(t, begin, end) over [0, n) split into at most `threads` contiguous parts t.
 template <typename Body>
