@@ -16,7 +16,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
-constexpr int kTilePx = 256;  // pixels per tile: 25 basis planes of 1 KB stay in L1/L2
+constexpr int kTilePx = 1024;  // pixels per tile: 25 basis planes of 4 KB stay in L2
 constexpr double kProjectorVerticalCos = 0.99;  // axis this close to vertical: up_hint = +y
 
 double SmoothStep01(double t) {
