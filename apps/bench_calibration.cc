@@ -73,8 +73,7 @@ cv::Mat BoardImage(const PlanarImage& radiance, double white, double noise, Rng*
 std::optional<Plane> PlaneFromBoardOnTable(const Camera& cam, const SceneTruth& truth, double noise,
                                            Rng* rng) {
   const Chessboard chess;
-  BoardSpec spec;
-  spec.cols = chess.squares_x - 1, spec.rows = chess.squares_y - 1, spec.square_m = chess.square_m;
+  const BoardSpec spec = BoardSpecOfChessboard(chess);
   // Board frame: x along the table's x, z into the board (down into the table).
   Eigen::Isometry3d table_from_board = Eigen::Isometry3d::Identity();
   table_from_board.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
@@ -457,10 +456,7 @@ class BenchCalibrationCommand : public Command {
     // Camera from board views, then the spheres again with the calibrated camera.
     t0 = std::chrono::steady_clock::now();
     Chessboard chess;  // synth's board: 9 x 7 squares of 25 mm
-    BoardSpec board;
-    board.cols = chess.squares_x - 1;
-    board.rows = chess.squares_y - 1;
-    board.square_m = chess.square_m;
+    const BoardSpec board = BoardSpecOfChessboard(chess);
     Rng rng(options_.seed * 7919 + 1);
     std::vector<BoardObservation> views;
     double corner_err = 0;

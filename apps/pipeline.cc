@@ -8,6 +8,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "apps/synth_camera.h"
 #include "calibration/image_io.h"
 #include "capture/chain_calibrate.h"
 #include "capture/chain_track.h"
@@ -67,10 +68,7 @@ Status WriteSessionRig(const PipelineOptions& o, const Rig& rig, std::string* ou
 
 // Typed step: the camera from the rendered chessboard views (capture/chain_calibrate.h).
 Status CalibrateCameraStage(const PipelineOptions& o, PipelineSession* s, std::string* out) {
-  const Chessboard drawn;  // the board synth renders (WriteBoardViews)
-  BoardSpec board;
-  board.cols = drawn.squares_x - 1, board.rows = drawn.squares_y - 1;  // inner corners
-  board.square_m = drawn.square_m;
+  const BoardSpec board = BoardSpecOfChessboard(Chessboard{});  // the board WriteBoardViews draws
   CameraCalibrationResult result;
   BoardViewsReport views;
   if (Status st =

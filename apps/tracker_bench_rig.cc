@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "apps/pipeline.h"
+#include "apps/synth_camera.h"
 #include "calibration/image_io.h"
 #include "capture/chain_calibrate.h"
 #include "pif/io/atomic_file.h"
@@ -39,10 +40,7 @@ Status CalibrateCamera(const SyntheticCapture& capture, int views, const fs::pat
   if (Status st = WriteBoardViews(capture.renderer().camera(), views, capture.seed(), dir, true);
       !st.ok())
     return st;
-  const Chessboard drawn;
-  BoardSpec board;
-  board.cols = drawn.squares_x - 1, board.rows = drawn.squares_y - 1;
-  board.square_m = drawn.square_m;
+  const BoardSpec board = BoardSpecOfChessboard(Chessboard{});
   std::vector<std::string> files;
   for (int v = 0; v < views; ++v) {
     char name[64];

@@ -188,7 +188,7 @@ TEST_F(BadStills, EachBadImageIsRejectedWithItsReasonAndTheOthersTracked) {
   EXPECT_FALSE(t[5].reason.empty());
 }
 
-TEST_F(BadStills, TheRigsRadiometryReadsEveryFileOnce) {
+TEST_F(BadStills, TheRigsRadiometryLinearisesEachFile) {
   // 16-bit grey frame, code 0.05 + 0.5 of the range: with a linear response and black level
   // 0.05 the tracker reads (0.55 - 0.05) / 0.95; a 3-channel 8-bit frame under the sRGB curve
   // reads the decoded maximum over its channels.
