@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "pif/dct.h"
+#include "pif/sh.h"
 #include "pif/util/parallel_for.h"
 
 namespace pif {
@@ -238,6 +239,48 @@ void WhiteningMatrices(const Eigen::MatrixXd& gram, double floor, std::vector<fl
   *encode = d_float.inverse();
 }
 
+void TriangularWhiteningMatrices(const Eigen::MatrixXd& gram, double floor,
+                                 std::vector<float>* decode, Eigen::MatrixXd* encode) {
+  const int k = static_cast<int>(gram.rows());
+  const double top = std::max(gram.diagonal().maxCoeff(), 1e-300);
+  const Eigen::MatrixXd g = gram + floor * top * Eigen::MatrixXd::Identity(k, k);
+  const Eigen::LLT<Eigen::MatrixXd> llt(g);
+  if (llt.info() != Eigen::Success)
+    throw std::invalid_argument("codec: the test lights' Gram matrix is not positive definite");
+  const Eigen::MatrixXd u = llt.matrixU();
+  const Eigen::MatrixXd d = u.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(k, k));
+  decode->assign(static_cast<size_t>(k) * k, 0.0f);
+  Eigen::MatrixXd d_float = Eigen::MatrixXd::Zero(k, k);
+  for (int r = 0; r < k; ++r)
+    for (int c = r; c < k; ++c) d_float(r, c) = (*decode)[r * k + c] = static_cast<float>(d(r, c));
+  // The inverse of an upper-triangular matrix is upper triangular: solve, do not invert.
+  *encode = d_float.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(k, k));
+  *encode = encode->triangularView<Eigen::Upper>();
+}
+
+bool CarriesMap(const QuantisedMaps& q, int block, int map) {
+  if (!q.coded_blocks[block]) return false;
+  return q.block_lmax.empty() || ShBand(map % ShCount(q.lmax)) <= q.block_lmax[block];
+}
+
+void TruncateBlockOrders(const std::vector<uint8_t>& block_lmax, ShMaps* maps) {
+  if (block_lmax.empty()) return;
+  const int w = maps->width(), h = maps->height(), bx = (w + 7) / 8, by = (h + 7) / 8;
+  if (block_lmax.size() != static_cast<size_t>(bx) * by)
+    throw std::invalid_argument("codec: block orders do not match the maps' 8x8 blocks");
+  for (uint8_t l : block_lmax)
+    if (l > maps->lmax) throw std::invalid_argument("codec: a block order exceeds the maps' lmax");
+  const int k_count = maps->coeff_count();
+  for (int c = 0; c < maps->channels; ++c)
+    for (int k = 1; k < k_count; ++k) {
+      const int band = ShBand(k);
+      float* plane = maps->map(c, k);
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          if (band > block_lmax[(y / 8) * bx + x / 8]) plane[static_cast<size_t>(y) * w + x] = 0;
+    }
+}
+
 void ApplyCoeffMatrix(const Eigen::MatrixXf& m, ShMaps* maps, int threads) {
   const int k = maps->coeff_count();
   if (m.rows() != k || m.cols() != k)
@@ -380,6 +423,13 @@ QuantisedMaps EncodeShMaps(const ShMaps& input, const CodecOptions& options,
   if (test_basis == nullptr && options.peak <= 0)
     throw std::invalid_argument("codec: without a test basis the PSNR peak must be given");
   CheckMask(mask, maps.width(), maps.height());
+  const bool per_block = !options.block_lmax.empty();
+  ShMaps truncated;  // the input with each block's higher bands dropped (what is coded)
+  if (per_block) {
+    truncated = input;
+    TruncateBlockOrders(options.block_lmax, &truncated);
+  }
+  const ShMaps& source = per_block ? truncated : input;
   const Eigen::MatrixXd gram = RelitGram(test_basis, maps.coeff_count());
   double peak = options.peak > 0 ? options.peak : RelitPeak(maps, *test_basis, mask);
   if (!(peak > 0) || !std::isfinite(peak)) peak = 1.0;  // black or empty scene: any scale works
@@ -387,8 +437,8 @@ QuantisedMaps EncodeShMaps(const ShMaps& input, const CodecOptions& options,
   std::vector<float> colour;
   ShMaps rotated;
   if (options.colour_transform == ColourTransform::kKlt && maps.channels > 1) {
-    colour = KltColourMatrix(maps, mask);
-    rotated = maps;
+    colour = KltColourMatrix(source, mask);
+    rotated = source;
     ApplyColourMatrix(colour, false, &rotated, options.threads);
   }
   // Whitening by the test lights' Gram matrix: the coded coefficients are orthonormal there.
@@ -396,16 +446,26 @@ QuantisedMaps EncodeShMaps(const ShMaps& input, const CodecOptions& options,
   Eigen::MatrixXd coded_gram = gram;  // relit MSE of an error in the coded coefficients
   if (options.whiten && test_basis != nullptr) {
     Eigen::MatrixXd encode;
-    WhiteningMatrices(gram, options.whiten_floor, &coeff_decode, &encode);
-    if (colour.empty()) rotated = maps;
+    if (per_block)
+      TriangularWhiteningMatrices(gram, options.whiten_floor, &coeff_decode, &encode);
+    else
+      WhiteningMatrices(gram, options.whiten_floor, &coeff_decode, &encode);
+    if (colour.empty()) rotated = source;
     ApplyCoeffMatrix(encode.cast<float>(), &rotated, options.threads);
     const Eigen::MatrixXd d = Eigen::Map<const Eigen::Matrix<float, -1, -1, Eigen::RowMajor>>(
                                   coeff_decode.data(), gram.rows(), gram.rows())
                                   .cast<double>();
     coded_gram = d.transpose() * gram * d;
   }
-  const ShMaps& to_code = colour.empty() && coeff_decode.empty() ? maps : rotated;
-  const BlockMaps<float> dct = TransformMaps(to_code, mask, options.threads);
+  const ShMaps& to_code = colour.empty() && coeff_decode.empty() ? source : rotated;
+  BlockMaps<float> dct = TransformMaps(to_code, mask, options.threads);
+  if (per_block) {  // exact zeros where a block carries no map (the file codes nothing there)
+    const int k = maps.coeff_count();
+    for (int p = 0; p < dct.map_count(); ++p)
+      for (int b = 0; b < dct.block_count(); ++b)
+        if (ShBand(p % k) > options.block_lmax[b])
+          std::fill_n(dct.maps[p].begin() + static_cast<size_t>(b) * 64, 64, 0.0f);
+  }
   const std::vector<double> w = RuleWeights(to_code, mask, options.step_rule);
   const int k_count = maps.coeff_count();
   const double norm =
@@ -421,6 +481,7 @@ QuantisedMaps EncodeShMaps(const ShMaps& input, const CodecOptions& options,
     QuantisedMaps q = QuantiseMaps(dct, steps_for(s), options.rounding, options.threads);
     q.colour_matrix = colour;
     q.coeff_matrix = coeff_decode;
+    q.block_lmax = options.block_lmax;
     return q;
   };
   // DCT-domain estimate of the relit MSE (Gram diagonal: rounding errors of maps are uncorrelated).
@@ -490,11 +551,11 @@ QuantisedMaps EncodeShMaps(const ShMaps& input, const CodecOptions& options,
     mse = exact(q);
   }
   size_t nonzero = 0, coded = 0;
-  for (const auto& map : q.maps)
+  for (int p = 0; p < q.map_count(); ++p)
     for (int b = 0; b < q.block_count(); ++b) {
-      if (!q.coded_blocks[b]) continue;
+      if (!CarriesMap(q, b, p)) continue;
       coded += 64;
-      for (int i = 0; i < 64; ++i) nonzero += map[size_t(b) * 64 + i] != 0;
+      for (int i = 0; i < 64; ++i) nonzero += q.maps[p][size_t(b) * 64 + i] != 0;
     }
   rep.step = s, rep.peak = peak, rep.mse = mse, rep.psnr_db = psnr(mse);
   rep.nonzero_fraction = coded ? double(nonzero) / coded : 0.0;

@@ -62,6 +62,10 @@ struct CodecOptions {
   double whiten_floor = 1e-4;
   // Worker threads (over maps).
   int threads = 2;
+  // Per 8x8 block (raster order), the highest SH band coded there; empty = lmax in every block.
+  // Coefficients of higher bands are dropped (coded as nothing, decoded as 0). With a per-block
+  // order the whitening is triangular (TriangularWhiteningMatrices), so truncation survives it.
+  std::vector<uint8_t> block_lmax;
 
   // False with the violated rule in *why.
   bool Check(std::string* why) const;
@@ -99,13 +103,30 @@ struct QuantisedMaps : BlockMaps<int32_t> {
   // Coefficient decode matrix D (K x K, row-major, K = ShCount(lmax)): the decoder's SH
   // coefficients are c_k = sum_j D(k, j) c'_j of the coded ones. Empty = identity.
   std::vector<float> coeff_matrix;
+  // Per block: the highest SH band coded (maps of higher bands carry nothing there); empty = lmax
+  // everywhere. With it, coeff_matrix must be upper triangular (see CarriesMap).
+  std::vector<uint8_t> block_lmax;
 };
+
+// Whether block b of q carries map `map` (c * K + k): the block is coded and band(k) is at most
+// the block's order.
+bool CarriesMap(const QuantisedMaps& q, int block, int map);
+
+// Zeroes, in every block, the SH coefficients of bands above the block's order (block_lmax as in
+// CodecOptions; empty = nothing to do). Throws std::invalid_argument on a size or band mismatch.
+void TruncateBlockOrders(const std::vector<uint8_t>& block_lmax, ShMaps* maps);
 
 // The whitening pair of a Gram matrix (pif/codec.h CodecOptions::whiten): decode matrix D =
 // V L^-1/2 as float (row-major) and the encode matrix W = D^-1 (computed from the float D, so
 // encoder and decoder agree exactly). Eigenvalues are floored at floor * the largest.
 void WhiteningMatrices(const Eigen::MatrixXd& gram, double floor, std::vector<float>* decode,
                        Eigen::MatrixXd* encode);
+
+// Whitening by an upper-triangular factor, for per-block orders: G + floor * max(diag G) I =
+// U^T U (Cholesky), encode W = U, decode D = U^-1 (both upper triangular, so coefficients of a
+// truncated order stay 0 in the coded domain and after decoding). Same outputs as above.
+void TriangularWhiteningMatrices(const Eigen::MatrixXd& gram, double floor,
+                                 std::vector<float>* decode, Eigen::MatrixXd* encode);
 
 // Applies a K x K coefficient matrix to every pixel and channel: c_k <- sum_j m(k, j) c_j.
 void ApplyCoeffMatrix(const Eigen::MatrixXf& m, ShMaps* maps, int threads);

@@ -34,10 +34,11 @@ void PutChunk(const char* type, std::string_view payload, std::string* out) {
   w.U32(Crc32(payload.data(), payload.size(), Crc32(type, 4)));
 }
 
-std::string HeadPayload(const PifHeader& h) {
+// HEAD payload; minor version 1 when the file has per-block orders (the ORDR chunk).
+std::string HeadPayload(const PifHeader& h, bool has_orders) {
   std::string p;
   bytes::Writer w(&p);
-  w.U16(kPifVersionMajor), w.U16(kPifVersionMinor);
+  w.U16(kPifVersionMajor), w.U16(has_orders ? kPifVersionMinorOrders : kPifVersionMinor);
   w.U32(h.width), w.U32(h.height);
   w.U16(h.channels), w.U16(h.lmax);
   w.U8(static_cast<uint8_t>(h.basis)), w.U8(static_cast<uint8_t>(h.light_frame));
@@ -69,10 +70,17 @@ std::vector<std::string> TileChunks(const QuantisedMaps& q, int tile_blocks,
     std::string payload;
     bytes::Writer w(&payload);
     w.U16(map), w.U16(t % tx), w.U16(t / tx), w.U16(0);
-    w.Raw(EncodeTile(q, map, TileCodedBlocks(q, tile_blocks, t % tx, t / tx), opt.zstd_level));
+    w.Raw(EncodeTile(q, map, TileCodedBlocks(q, tile_blocks, t % tx, t / tx, map), opt.zstd_level));
     PutChunk("TILE", payload, &chunks[i]);
   });
   return chunks;
+}
+
+// The ORDR chunk: the per-block orders, one byte per 8x8 block in raster order, zstd-compressed.
+std::string OrderPayload(const QuantisedMaps& q, int zstd_level) {
+  return ZstdCompress(
+      std::string_view(reinterpret_cast<const char*>(q.block_lmax.data()), q.block_lmax.size()),
+      zstd_level);
 }
 
 std::string CodePayload(const QuantisedMaps& q, const std::string& encoder_json) {
@@ -157,6 +165,7 @@ int64_t PifCodedSize(const QuantisedMaps& maps, const PifWriteOptions& write, in
       sizeof(kSignature) + (12 + kHeadBytes) +
       (12 + 12 + 4 * (maps.colour_matrix.size() + maps.coeff_matrix.size() + maps.map_count())) +
       kPifReportReserve + (12 + 4 + 14 * tiles.size()) + 12;
+  if (!maps.block_lmax.empty()) size += 12 + OrderPayload(maps, write.zstd_level).size();
   for (const std::string& c : tiles) size += c.size();
   return size;
 }
@@ -212,8 +221,14 @@ std::string SerializePif(const PifDataset& ds, const PifWriteOptions& write) {
     throw std::invalid_argument("pif: mask or depth size differs from width * height");
   if (q.coded_blocks != CodedBlocks(h.width, h.height, ds.mask))
     throw std::invalid_argument("pif: the coded blocks do not follow the mask");
+  if (!q.block_lmax.empty()) {
+    if (q.block_lmax.size() != static_cast<size_t>(q.block_count()))
+      throw std::invalid_argument("pif: one order per 8x8 block is needed");
+    for (uint8_t l : q.block_lmax)
+      if (l > h.lmax) throw std::invalid_argument("pif: a block order exceeds the header's lmax");
+  }
   std::string out(kSignature, sizeof(kSignature));
-  PutChunk("HEAD", HeadPayload(h), &out);
+  PutChunk("HEAD", HeadPayload(h, !q.block_lmax.empty()), &out);
   PutChunk("CODE", CodePayload(q, ds.encoder_json), &out);
   if (!ds.mask.empty()) {
     std::string bits(ds.mask.size(), '\0');
@@ -227,6 +242,7 @@ std::string SerializePif(const PifDataset& ds, const PifWriteOptions& write) {
     PutChunk("DPTH", ZstdCompress(raw, write.zstd_level), &out);
   }
   if (!ds.metadata_json.empty()) PutChunk("META", ds.metadata_json, &out);
+  if (!q.block_lmax.empty()) PutChunk("ORDR", OrderPayload(q, write.zstd_level), &out);
   const std::vector<std::string> tiles = TileChunks(q, h.tile_blocks, write);
   std::string index;
   bytes::Writer iw(&index);

@@ -1,7 +1,8 @@
 #pragma once
 // The .pif dataset file (format: docs/pif-format.md): a versioned chunked container, each chunk
 // with a length and a CRC32, holding the header, the DCT-coded SH maps (one zstd chunk per map and
-// tile, so a viewer can stream or seek), an optional mask and depth map, and metadata JSON.
+// tile, so a viewer can stream or seek), an optional mask and depth map, optional per-block SH
+// orders, and metadata JSON.
 //
 // Typical use (the `pif build` step):
 //   CodecReport report;
@@ -29,6 +30,8 @@ namespace pif {
 // Format version this code writes; it reads files of the same major version.
 constexpr int kPifVersionMajor = 1;
 constexpr int kPifVersionMinor = 0;
+// Minor version of files with per-block SH orders (the ORDR chunk, docs/pif-format.md).
+constexpr int kPifVersionMinorOrders = 1;
 
 // SH basis convention of the coefficients (HEAD byte).
 enum class PifBasis : uint8_t {
@@ -141,7 +144,8 @@ Status ReadPifFile(const std::string& path, PifDataset* out,
 
 // Random access: decodes the quantised values of one map and tile from a file in memory, given the
 // header and mask from a ParsePif of the same file (or of its HEAD/MASK chunks) and the chunk's
-// entry. `values` receives tile block count * 64 values, block raster order within the tile.
+// entry. `values` receives 64 values for each block of the tile that carries the map (coded, and
+// of an order that includes the map's band: TileCodedBlocks with the map), in raster order.
 Status ReadPifTile(std::string_view bytes, const std::string& name, const PifDataset& head,
                    const PifChunkInfo& tile, std::vector<int32_t>* values);
 

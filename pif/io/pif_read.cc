@@ -217,10 +217,28 @@ Status ParseIndex(const std::string& name, const Chunk& c, const std::vector<Chu
   return Status::Ok();
 }
 
+// The ORDR chunk: one order per 8x8 block, none above the header's lmax.
+Status ParseOrders(const std::string& name, const Chunk& c, QuantisedMaps* q) {
+  std::string raw;
+  const std::string err = ZstdDecompressExact(c.payload, q->block_count(), &raw);
+  if (!err.empty()) return ChunkError(name, c, err);
+  q->block_lmax.assign(raw.begin(), raw.end());
+  for (uint8_t l : q->block_lmax)
+    if (l > q->lmax) return ChunkError(name, c, "a block order exceeds the header's lmax");
+  if (!q->coeff_matrix.empty()) {  // per-block orders need an upper-triangular decode matrix
+    const int k = ShCount(q->lmax);
+    for (int r = 1; r < k; ++r)
+      for (int col = 0; col < r; ++col)
+        if (q->coeff_matrix[static_cast<size_t>(r) * k + col] != 0.0f)
+          return ChunkError(name, c, "per-block orders with a coefficient matrix that mixes bands");
+  }
+  return Status::Ok();
+}
+
 // Decodes one TILE chunk into the dataset's maps.
 Status DecodeTileChunk(const std::string& name, const Chunk& c, PifDataset* ds) {
   const std::vector<int> blocks =
-      TileCodedBlocks(ds->maps, ds->header.tile_blocks, c.info.tile_x, c.info.tile_y);
+      TileCodedBlocks(ds->maps, ds->header.tile_blocks, c.info.tile_x, c.info.tile_y, c.info.map);
   std::vector<int32_t> values;
   const std::string err = DecodeTile(c.payload.substr(8), blocks.size(), &values);
   if (!err.empty()) return ChunkError(name, c, err);
@@ -267,7 +285,7 @@ Status ParseStructure(std::string_view bytes, const std::string& name,
         return ChunkError(name, c, "duplicate tile");
       tiles->push_back(c);
     } else if (c.info.type == "CODE" || c.info.type == "MASK" || c.info.type == "DPTH" ||
-               c.info.type == "META" || c.info.type == "INDX") {
+               c.info.type == "META" || c.info.type == "INDX" || c.info.type == "ORDR") {
       if (!single.emplace(c.info.type, &c).second) return ChunkError(name, c, "duplicate chunk");
     } else if (!std::islower(static_cast<unsigned char>(c.info.type[0]))) {
       return ChunkError(name, c, "unknown critical chunk type");  // lower-case: ancillary, skipped
@@ -279,6 +297,7 @@ Status ParseStructure(std::string_view bytes, const std::string& name,
     return FileError(name, "TILE chunks missing: " + std::to_string(tiles->size()) + " of " +
                                std::to_string(q.map_count() * h.tiles_x() * h.tiles_y()));
   if (!(s = ParseCode(name, *single["CODE"], ds)).ok()) return s;
+  if (single.count("ORDR") && !(s = ParseOrders(name, *single["ORDR"], &ds->maps)).ok()) return s;
   if (single.count("MASK") && !(s = ParseMask(name, *single["MASK"], pixels, &ds->mask)).ok())
     return s;
   if (single.count("DPTH") && !(s = ParseDepth(name, *single["DPTH"], pixels, &ds->depth_m)).ok())
@@ -303,10 +322,17 @@ Status DecodeTilePosition(const std::string& name, const PifDataset& ds,
       TileCodedBlocks(q, ds.header.tile_blocks, by_map[0]->info.tile_x, by_map[0]->info.tile_y);
   std::string symbols;
   std::vector<TileValue> nonzero;
+  std::vector<uint32_t> carrying;  // per map: index into `blocks` of each block carrying it
   for (int p = 0; p < q.map_count(); ++p) {
+    carrying.clear();
+    for (size_t j = 0; j < blocks.size(); ++j)
+      if (CarriesMap(q, blocks[j], p)) carrying.push_back(static_cast<uint32_t>(j));
+    const size_t first = nonzero.size();
     const std::string err =
-        DecodeTileNonzero(by_map[p]->payload.substr(8), blocks.size(), p, &symbols, &nonzero);
+        DecodeTileNonzero(by_map[p]->payload.substr(8), carrying.size(), p, &symbols, &nonzero);
     if (!err.empty()) return ChunkError(name, *by_map[p], err);
+    if (carrying.size() != blocks.size())
+      for (size_t i = first; i < nonzero.size(); ++i) nonzero[i].block = carrying[nonzero[i].block];
   }
   std::vector<size_t> start(blocks.size() + 1, 0);
   for (const TileValue& v : nonzero) ++start[v.block + 1];
@@ -402,7 +428,7 @@ Status ReadPifTile(std::string_view bytes, const std::string& name, const PifDat
       head.maps.coded_blocks.size() != static_cast<size_t>(head.maps.block_count()))
     return ChunkError(name, c, "map or tile index out of range");
   const std::vector<int> blocks =
-      TileCodedBlocks(head.maps, head.header.tile_blocks, tile.tile_x, tile.tile_y);
+      TileCodedBlocks(head.maps, head.header.tile_blocks, tile.tile_x, tile.tile_y, tile.map);
   const std::string err = DecodeTile(c.payload.substr(8), blocks.size(), values);
   if (!err.empty()) return ChunkError(name, c, err);
   return Status::Ok();

@@ -80,14 +80,15 @@ std::string DecodeSymbols(std::string_view symbols, size_t block_count, Put&& pu
 
 }  // namespace
 
-std::vector<int> TileCodedBlocks(const QuantisedMaps& q, int tile_blocks, int tile_x, int tile_y) {
+std::vector<int> TileCodedBlocks(const QuantisedMaps& q, int tile_blocks, int tile_x, int tile_y,
+                                 int map) {
   std::vector<int> blocks;
   const int y1 = std::min(q.blocks_y(), (tile_y + 1) * tile_blocks);
   const int x1 = std::min(q.blocks_x(), (tile_x + 1) * tile_blocks);
   for (int by = tile_y * tile_blocks; by < y1; ++by)
     for (int bx = tile_x * tile_blocks; bx < x1; ++bx) {
       const int b = by * q.blocks_x() + bx;
-      if (q.coded_blocks[b]) blocks.push_back(b);
+      if (map < 0 ? q.coded_blocks[b] != 0 : CarriesMap(q, b, map)) blocks.push_back(b);
     }
   return blocks;
 }

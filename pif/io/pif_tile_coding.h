@@ -13,8 +13,10 @@
 
 namespace pif {
 
-// Geometry of one tile: the block indices (into the map's block raster) of its coded blocks.
-std::vector<int> TileCodedBlocks(const QuantisedMaps& q, int tile_blocks, int tile_x, int tile_y);
+// Geometry of one tile: the block indices (into the map's block raster) of its coded blocks;
+// with map >= 0 only those that carry that map (CarriesMap: a per-block order may drop it).
+std::vector<int> TileCodedBlocks(const QuantisedMaps& q, int tile_blocks, int tile_x, int tile_y,
+                                 int map = -1);
 
 // Compresses the values of map `map` at `blocks` into a zstd frame.
 std::string EncodeTile(const QuantisedMaps& q, int map, const std::vector<int>& blocks,
