@@ -34,6 +34,7 @@ pif_add_library(pif_commands
     cmd_export.cc cmd_import.cc
     cmd_view.cc
     bench_rti.cc
+    bench_adaptive.cc
     cmd_run.cc
     cmd_version.cc
     options.cc

@@ -13,6 +13,7 @@ std::unique_ptr<Command> MakeBenchRtiCommand();
 std::unique_ptr<Command> MakeBenchRenderCommand();
 std::unique_ptr<Command> MakeBenchPipelineCommand();
 std::unique_ptr<Command> MakeBenchCaptureCommand();
+std::unique_ptr<Command> MakeBenchAdaptiveCommand();
 
 const std::vector<CommandInfo>& BenchTable() {
   static const std::vector<CommandInfo> table = {
@@ -22,6 +23,8 @@ const std::vector<CommandInfo>& BenchTable() {
        MakeBenchRelightCommand},
       {"tracker", "light tracking error vs time on the synthetic rig (centroid/fit/Ceres, spheres)",
        MakeBenchTrackerCommand},
+      {"adaptive", "per-block SH order against fixed orders: bytes and PSNR against the truth",
+       MakeBenchAdaptiveCommand},
       {"codec", "SH-map codec: bytes, held-out relit PSNR, encode/decode time per quality",
        MakeBenchCodecCommand},
       {"rti", "leave-one-out PSNR, bytes and build time on an RTI capture (photos + .lp)",

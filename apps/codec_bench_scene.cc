@@ -92,7 +92,7 @@ std::vector<Eigen::Vector3d> FibonacciCap(int count, double max_theta) {
   return dirs;
 }
 
-CodecScene MakeCodecScene(const CodecSceneOptions& o) {
+CodecScene MakeCodecSceneLights(const CodecSceneOptions& o) {
   CodecScene scene;
   const double max_theta = o.max_theta_deg * kPi / 180.0;
   scene.capture_dirs = FibonacciCap(o.lights, max_theta);
@@ -102,28 +102,35 @@ CodecScene MakeCodecScene(const CodecSceneOptions& o) {
     const double phi = 2 * kPi * rng.Uniform(), r = std::sqrt(1 - z * z);
     scene.test_dirs.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
   }
-  std::vector<Eigen::Vector3f> palette;
   for (int i = 0; i < 11; ++i)
-    palette.emplace_back(rng.Uniform(0.2, 0.9), rng.Uniform(0.2, 0.9), rng.Uniform(0.2, 0.9));
+    scene.palette.emplace_back(rng.Uniform(0.2, 0.9), rng.Uniform(0.2, 0.9), rng.Uniform(0.2, 0.9));
+  return scene;
+}
 
+void RenderCodecSceneRow(const CodecSceneOptions& o, const CodecScene& scene, int y,
+                         const std::vector<Eigen::Vector3d>& lights, Eigen::MatrixXf* f) {
+  f->resize(static_cast<Eigen::Index>(lights.size()), 3 * o.width);
+  for (int x = 0; x < o.width; ++x) {
+    const Surface s = SurfaceAt(x, y, scene.palette);
+    for (size_t i = 0; i < lights.size(); ++i)
+      f->block<1, 3>(static_cast<Eigen::Index>(i), 3 * x) =
+          Shade(s, lights[i].cast<float>(), Shadowed(x, y, lights[i])).transpose();
+  }
+}
+
+CodecScene MakeCodecScene(const CodecSceneOptions& o) {
+  CodecScene scene = MakeCodecSceneLights(o);
   // Least-squares fit matrix P = pinv(A), A = SH at the capture lights (QR, not normal equations).
   const Eigen::MatrixXd a = ShBasisMatrix(o.lmax, scene.capture_dirs);
   const Eigen::MatrixXf pinv =
       a.colPivHouseholderQr().solve(Eigen::MatrixXd::Identity(a.rows(), a.rows())).cast<float>();
   const Eigen::MatrixXf af = a.cast<float>();
-  std::vector<Eigen::Vector3f> lights_f;
-  for (const auto& d : scene.capture_dirs) lights_f.push_back(d.cast<float>());
   scene.maps = ShMaps(o.width, o.height, 3, o.lmax);
   const int k_count = ShCount(o.lmax);
   std::vector<double> row_sq(o.height, 0.0);
   ParallelFor(o.height, o.threads, [&](int y) {
-    Eigen::MatrixXf f(o.lights, 3 * o.width);  // samples, columns = (pixel, channel)
-    for (int x = 0; x < o.width; ++x) {
-      const Surface s = SurfaceAt(x, y, palette);
-      for (int i = 0; i < o.lights; ++i)
-        f.block<1, 3>(i, 3 * x) =
-            Shade(s, lights_f[i], Shadowed(x, y, scene.capture_dirs[i])).transpose();
-    }
+    Eigen::MatrixXf f;  // samples, columns = (pixel, channel)
+    RenderCodecSceneRow(o, scene, y, scene.capture_dirs, &f);
     const Eigen::MatrixXf c = pinv * f;  // k_count x (3 width)
     row_sq[y] = (af * c - f).squaredNorm();
     for (int x = 0; x < o.width; ++x)

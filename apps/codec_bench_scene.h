@@ -29,6 +29,7 @@ struct CodecScene {
   ShMaps maps;                                // RGB, fitted by least squares
   std::vector<Eigen::Vector3d> capture_dirs;  // the lights the radiance was sampled under
   std::vector<Eigen::Vector3d> test_dirs;     // held-out lights
+  std::vector<Eigen::Vector3f> palette;       // albedo of the scene's tiles (seeded)
   double fit_rms = 0.0;  // RMS residual of the fit at the capture lights (radiance, peak ~1)
 };
 
@@ -37,6 +38,14 @@ std::vector<Eigen::Vector3d> FibonacciCap(int count, double max_theta);
 
 // Renders and fits the scene (seconds on two cores at the default size).
 CodecScene MakeCodecScene(const CodecSceneOptions& options);
+
+// The scene's lights and palette only (no maps): what MakeCodecScene fits, for benches that fit
+// the rendered samples their own way.
+CodecScene MakeCodecSceneLights(const CodecSceneOptions& options);
+
+// Radiance of row y under each light (table frame): f is lights x (3 width), column 3 x + c.
+void RenderCodecSceneRow(const CodecSceneOptions& options, const CodecScene& scene, int y,
+                         const std::vector<Eigen::Vector3d>& lights, Eigen::MatrixXf* f);
 
 // Sum of every float of the maps on `threads` threads: one pass over them, the time a decoder's
 // output takes to read (the unit of `pif bench codec`'s decode_over_pass).

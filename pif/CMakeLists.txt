@@ -9,6 +9,7 @@ pif_add_library(pif_core
     sph_grid.cc
     srgb.cc
     sh_fit.cc
+    sh_order.cc
     relight.cc
     relight_local.cc
     height_field.cc

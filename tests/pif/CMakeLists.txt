@@ -4,7 +4,7 @@ pif_add_test(pif codec SRCS codec_test.cc codec_rate_test.cc codec_transform_tes
   codec_decode_test.cc DEPS pif_core)
 pif_add_test(pif sh SRCS sh_test.cc DEPS pif_core)
 pif_add_test(pif sph_grid SRCS sph_grid_test.cc DEPS pif_core)
-pif_add_test(pif sh_fit SRCS sh_fit_test.cc DEPS pif_core)
+pif_add_test(pif sh_fit SRCS sh_fit_test.cc sh_order_test.cc DEPS pif_core)
 pif_add_test(pif relight SRCS relight_test.cc DEPS pif_core)
 pif_add_test(pif relight_local SRCS relight_local_test.cc DEPS pif_core)
 pif_add_test(pif height_field SRCS height_field_test.cc DEPS pif_core)
