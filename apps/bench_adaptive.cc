@@ -36,12 +36,15 @@ double Since(Clock::time_point t0) {
 
 // Options of `pif bench adaptive`.
 struct BenchAdaptiveOptions {
-  CodecSceneOptions scene;                     // size, lights, held-out lights
-  int lmax_max = 8;                            // highest order a block may take
-  std::vector<int> fixed = {2, 3, 4, 5};       // fixed orders measured (9..36 coefficients)
+  CodecSceneOptions scene;                // size, lights, held-out lights
+  int lmax_max = 8;                       // highest order a block may take
+  std::vector<int> fixed = {2, 3, 4, 5};  // fixed orders measured (9..36 coefficients)
   std::vector<double> qualities = {35, 50, 65, 80};
-  double reference_quality = 50;               // the fixed-25 point the headline compares with
-  double gcv_tolerance = 0.05;                 // ChooseBlockOrders rule 1
+  double reference_quality = 50;  // the fixed-25 point the headline compares with
+  double gcv_tolerance = 0.05;    // ChooseBlockOrders rule 1
+  // Rate term of the order rule: band_floor = rate_weight * QuantiserBandFloor(step).
+  double rate_weight = 1.0;
+  bool whiten = true;  // codec whitening by the held-out lights
   bool json = false;
 
   bool Check(std::string* why) const {
@@ -99,7 +102,9 @@ AdaptiveScene MakeScene(const BenchAdaptiveOptions& o) {
 }
 
 // 8-bit sRGB code of a linear value.
-double Code8(float v) { return std::round(std::clamp(LinearToSrgb(std::max(v, 0.0f)), 0.f, 1.f) * 255); }
+double Code8(float v) {
+  return std::round(std::clamp(LinearToSrgb(std::max(v, 0.0f)), 0.f, 1.f) * 255);
+}
 
 // Relit error against the truth at every held-out light.
 struct Score {
@@ -152,10 +157,11 @@ ShMaps Truncate(const ShMaps& m, int l) {
 
 // One coded point: encode, write, read back, relight, score.
 Json MeasureCoded(const ShMaps& maps, const std::vector<uint8_t>& orders, double quality,
-                  double peak, const AdaptiveScene& s, int threads) {
+                  double peak, bool whiten, const AdaptiveScene& s, int threads) {
   const Eigen::MatrixXd basis = TestBasis(s.lights, maps.lmax).cast<double>();
   CodecOptions co;
   co.quality = quality, co.peak = peak, co.threads = threads, co.block_lmax = orders;
+  co.whiten = whiten;
   PifHeader h;
   h.light_frame = PifLightFrame::kTable;
   const auto t0 = Clock::now();
@@ -224,14 +230,14 @@ double MeanCoeffs(const std::vector<uint8_t>& orders) {
   return orders.empty() ? 0 : sum / orders.size();
 }
 
-
 // Bytes at a PSNR on a rate-distortion curve (rows sorted by quality): linear in log(bytes)
 // between the two points around it; -1 outside the curve.
 double BytesAtPsnr(const Json& rows, double psnr) {
   for (size_t i = 0; i + 1 < rows.size(); ++i) {
     const double p0 = rows[i]["psnr_db"], p1 = rows[i + 1]["psnr_db"];
     if ((psnr - p0) * (psnr - p1) > 0 || p0 == p1) continue;
-    const double b0 = std::log(double(rows[i]["bytes"])), b1 = std::log(double(rows[i + 1]["bytes"]));
+    const double b0 = std::log(double(rows[i]["bytes"])),
+                 b1 = std::log(double(rows[i + 1]["bytes"]));
     return std::exp(b0 + (b1 - b0) * (psnr - p0) / (p1 - p0));
   }
   return -1;
@@ -241,7 +247,8 @@ double BytesAtPsnr(const Json& rows, double psnr) {
 double PsnrAtBytes(const Json& rows, double bytes) {
   const double lb = std::log(bytes);
   for (size_t i = 0; i + 1 < rows.size(); ++i) {
-    const double b0 = std::log(double(rows[i]["bytes"])), b1 = std::log(double(rows[i + 1]["bytes"]));
+    const double b0 = std::log(double(rows[i]["bytes"])),
+                 b1 = std::log(double(rows[i + 1]["bytes"]));
     if ((lb - b0) * (lb - b1) > 0 || b0 == b1) continue;
     const double p0 = rows[i]["psnr_db"], p1 = rows[i + 1]["psnr_db"];
     return p0 + (p1 - p0) * (lb - b0) / (b1 - b0);
@@ -249,7 +256,7 @@ double PsnrAtBytes(const Json& rows, double bytes) {
   return std::nan("");
 }
 
-Json NumberOrNull(double v) { return std::isfinite(v) && v >= 0 ? Json(v) : Json(nullptr); }
+Json NumberOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
 class BenchAdaptiveCommand : public Command {
  public:
@@ -257,12 +264,16 @@ class BenchAdaptiveCommand : public Command {
     app->add_option("--width", o_.scene.width, "scene width (px)")->capture_default_str();
     app->add_option("--height", o_.scene.height, "scene height (px)")->capture_default_str();
     app->add_option("--lights", o_.scene.lights, "capture lights")->capture_default_str();
-    app->add_option("--test-lights", o_.scene.test_lights, "held-out lights")->capture_default_str();
+    app->add_option("--test-lights", o_.scene.test_lights, "held-out lights")
+        ->capture_default_str();
     app->add_option("--lmax-max", o_.lmax_max, "highest order a block may take")
         ->capture_default_str();
     app->add_option("--quality", o_.qualities, "codec qualities")->delimiter(',');
     app->add_option("--gcv-tolerance", o_.gcv_tolerance, "order rule: within (1+tol) of the best")
         ->capture_default_str();
+    app->add_option("--rate-weight", o_.rate_weight, "order rule: weight of the quantiser noise")
+        ->capture_default_str();
+    app->add_flag("--no-whiten{false}", o_.whiten, "code without whitening by the held-out lights");
     app->add_option("--threads", o_.scene.threads, "worker threads")->capture_default_str();
     app->add_flag("--json", o_.json, "print JSON");
   }
@@ -279,10 +290,12 @@ class BenchAdaptiveCommand : public Command {
     const int threads = o_.scene.threads;
     say("rendered and projected in " + std::to_string(s.render_s) + " s");
     const int fixed_ref = 4;  // the 25 coefficients every dataset had before
-    const ShMaps ref_maps = Truncate(OrderedCoefficients(*s.fit, s.projection.z,
-        std::vector<uint8_t>(s.projection.stats.block_count(), fixed_ref), threads), fixed_ref);
-    const double peak =
-        RelitPeak(ref_maps, TestBasis(s.lights, fixed_ref).cast<double>(), nullptr);
+    const ShMaps ref_maps =
+        Truncate(OrderedCoefficients(
+                     *s.fit, s.projection.z,
+                     std::vector<uint8_t>(s.projection.stats.block_count(), fixed_ref), threads),
+                 fixed_ref);
+    const double peak = RelitPeak(ref_maps, TestBasis(s.lights, fixed_ref).cast<double>(), nullptr);
     Json configs = Json::array();
     auto run_config = [&](const std::string& name, int cap, bool adaptive, double floor_scale) {
       Json c;
@@ -294,21 +307,23 @@ class BenchAdaptiveCommand : public Command {
         const double step = peak * 0.01 * std::exp2((50.0 - quality) / 6.0);
         OrderChoiceOptions oc;
         oc.lmax = cap, oc.gcv_tolerance = o_.gcv_tolerance;
-        oc.band_floor = floor_scale * step * step / 12.0;
+        oc.band_floor = floor_scale * QuantiserBandFloor(step);
         return ChooseBlockOrders(s.projection.stats, oc);
       };
       for (double q : o_.qualities) {
         const std::vector<uint8_t> orders = orders_for(q);
         const ShMaps maps =
             Truncate(OrderedCoefficients(*s.fit, s.projection.z, orders, threads), cap);
-        Json row = MeasureCoded(maps, adaptive ? orders : std::vector<uint8_t>(), q, peak, s,
-                                threads);
+        Json row = MeasureCoded(maps, adaptive ? orders : std::vector<uint8_t>(), q, peak,
+                                o_.whiten, s, threads);
         row["mean_coeffs"] = MeanCoeffs(orders);
-        row["uncoded_psnr_db"] = ScoreMaps(maps, TestBasis(s.lights, cap), s.truth, threads).psnr_db;
+        row["uncoded_psnr_db"] =
+            ScoreMaps(maps, TestBasis(s.lights, cap), s.truth, threads).psnr_db;
         std::ostringstream line;
-        line << name << " q" << q << ": " << row["bytes"] << " bytes, " << row["psnr_db"].get<double>()
-             << " dB (uncoded " << row["uncoded_psnr_db"].get<double>() << "), "
-             << row["mean_coeffs"].get<double>() << " coefficients per pixel";
+        line << name << " q" << q << ": " << row["bytes"] << " bytes, "
+             << row["psnr_db"].get<double>() << " dB (uncoded "
+             << row["uncoded_psnr_db"].get<double>() << "), " << row["mean_coeffs"].get<double>()
+             << " coefficients per pixel";
         say(line.str());
         rows.push_back(row);
       }
@@ -321,8 +336,8 @@ class BenchAdaptiveCommand : public Command {
       const Json c = run_config("fixed_" + std::to_string(ShCount(l)), l, false, 0);
       if (l == fixed_ref) fixed25 = c;
     }
-    const Json adaptive = run_config("adaptive", o_.lmax_max, true, 1.0);
-    const Json adaptive25 = run_config("adaptive_lmax4", fixed_ref, true, 1.0);
+    const Json adaptive = run_config("adaptive", o_.lmax_max, true, o_.rate_weight);
+    const Json adaptive25 = run_config("adaptive_lmax4", fixed_ref, true, o_.rate_weight);
     // The model alone: every block at its cross-validated order, no rate term, uncoded.
     OrderChoiceOptions model;
     model.lmax = o_.lmax_max, model.gcv_tolerance = o_.gcv_tolerance;
@@ -330,7 +345,8 @@ class BenchAdaptiveCommand : public Command {
     const ShMaps model_maps = OrderedCoefficients(*s.fit, s.projection.z, model_orders, threads);
     const double adaptive_oracle =
         ScoreMaps(model_maps, TestBasis(s.lights, o_.lmax_max), s.truth, threads).psnr_db;
-    const double oracle = ScoreMaps(ref_maps, TestBasis(s.lights, fixed_ref), s.truth, threads).psnr_db;
+    const double oracle =
+        ScoreMaps(ref_maps, TestBasis(s.lights, fixed_ref), s.truth, threads).psnr_db;
     const double nearest = NearestSamplePsnr(s, o_, threads);
 
     // Headline: against fixed 25 coefficients coded at the reference quality.
@@ -341,18 +357,22 @@ class BenchAdaptiveCommand : public Command {
     const double ref_bytes = ref_row["bytes"], ref_psnr = ref_row["psnr_db"];
     auto saving = [&](const Json& c) {
       const double b = BytesAtPsnr(c["rows"], ref_psnr);
-      return b > 0 ? 1.0 - b / ref_bytes : std::nan("");
+      return b > 0 ? 1.0 - b / ref_bytes : std::nan("");  // negative: it costs more
     };
     Json j;
     j["subject"] = "adaptive";
-    j["scene"] = {{"width", o_.scene.width}, {"height", o_.scene.height},
+    j["scene"] = {{"width", o_.scene.width},           {"height", o_.scene.height},
                   {"capture_lights", o_.scene.lights}, {"test_lights", o_.scene.test_lights},
                   {"cap_deg", o_.scene.max_theta_deg}, {"content", "glossy relief, cast shadows"}};
-    j["score"] = "8-bit sRGB PSNR over the frame at the held-out lights against true renders, no gain";
-    j["order_rule"] = "smallest order with GCV + K * step^2/12 within (1 + " +
+    j["score"] =
+        "8-bit sRGB PSNR over the frame at the held-out lights against true renders, no gain";
+    j["order_rule"] = "smallest order with GCV + K * rate_weight * step^2/768 within (1 + " +
                       std::to_string(o_.gcv_tolerance) + ") of the block's best";
-    j["reference"] = {{"config", "fixed_25"}, {"quality", ref_row["quality"]},
-                      {"bytes", ref_bytes}, {"psnr_db", ref_psnr}};
+    j["rate_weight"] = o_.rate_weight;
+    j["reference"] = {{"config", "fixed_25"},
+                      {"quality", ref_row["quality"]},
+                      {"bytes", ref_bytes},
+                      {"psnr_db", ref_psnr}};
     j["oracle_psnr_db"] = oracle;
     j["adaptive_oracle_psnr_db"] = adaptive_oracle;
     j["adaptive_oracle_mean_coeffs"] = MeanCoeffs(model_orders);
@@ -369,11 +389,13 @@ class BenchAdaptiveCommand : public Command {
       std::ostringstream out;
       out << "reference fixed 25 at q" << ref_row["quality"] << ": " << ref_bytes << " bytes, "
           << ref_psnr << " dB\n"
-          << "oracle (fixed 25, uncoded): " << oracle << " dB; adaptive model uncoded: "
-          << adaptive_oracle << " dB at " << MeanCoeffs(model_orders) << " coefficients\n"
-          << "adaptive at the reference's bytes: " << j["adaptive_psnr_db"] << " dB; bytes saved at "
-          << "the reference's PSNR: " << j["adaptive_bytes_saving"] << " (lmax 4 cap: "
-          << j["adaptive_lmax4_bytes_saving"] << ")\n"
+          << "oracle (fixed 25, uncoded): " << oracle
+          << " dB; adaptive model uncoded: " << adaptive_oracle << " dB at "
+          << MeanCoeffs(model_orders) << " coefficients\n"
+          << "adaptive at the reference's bytes: " << j["adaptive_psnr_db"]
+          << " dB; bytes saved at "
+          << "the reference's PSNR: " << j["adaptive_bytes_saving"]
+          << " (lmax 4 cap: " << j["adaptive_lmax4_bytes_saving"] << ")\n"
           << "nearest-sample relighting: " << nearest << " dB\n";
       ctx.out << out.str();
     }

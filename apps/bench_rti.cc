@@ -11,6 +11,7 @@
 #include "apps/command.h"
 #include "pif/io/rti_build.h"
 #include "pif/io/rti_relight.h"
+#include "pif/sh.h"
 #include "pif/srgb.h"
 #include "pif/util/progress.h"
 
@@ -101,6 +102,12 @@ nlohmann::ordered_json MeasureSetting(const BenchRtiOptions& o, const RtiBuildOp
   progress.Done();
   nlohmann::ordered_json row;
   row["lmax"] = build.lmax;
+  row["order"] = build.adaptive_order ? "auto" : "fixed";
+  if (!full.block_lmax.empty()) {
+    double coeffs = 0;
+    for (uint8_t l : full.block_lmax) coeffs += ShCount(l);
+    row["mean_coeffs"] = coeffs / full.block_lmax.size();
+  }
   row["lambda"] = build.lambda;
   row["fit_space"] = space;
   row["quality"] = build.quality;
@@ -130,10 +137,21 @@ class BenchRtiCommand : public Command {
     app->add_flag("--no-mask-saturated{false}", o_.build.mask_saturated, "keep saturated samples");
     app->add_flag("--plain-sh{false}", o_.build.hemisphere_basis,
                   "store the paper's SH instead of the hemisphere-orthonormal basis");
+    app->add_option("--order", order_,
+                    "fixed (lmax everywhere) or auto (per 8x8 block, up to lmax)")
+        ->capture_default_str();
+    app->add_option("--gcv-tolerance", o_.build.gcv_tolerance,
+                    "--order auto: within (1+tol) of the best")
+        ->capture_default_str();
+    app->add_option("--rate-weight", o_.build.rate_weight, "--order auto: weight of the rate term")
+        ->capture_default_str();
     app->add_flag("--json", o_.json, "print JSON");
   }
 
   Status Run(CommandContext& ctx) override {
+    if (order_ != "fixed" && order_ != "auto")
+      return Status::InvalidInput("--order must be fixed or auto, not '" + order_ + "'");
+    o_.build.adaptive_order = order_ == "auto";
     std::string why;
     if (!o_.Check(&why)) return Status::InvalidInput(why);
     const std::string lp = (std::filesystem::path(o_.data_dir) / o_.lp_name).string();
@@ -175,6 +193,7 @@ class BenchRtiCommand : public Command {
 
  private:
   BenchRtiOptions o_;
+  std::string order_ = "fixed";  // --order
 };
 
 }  // namespace

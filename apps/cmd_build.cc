@@ -12,6 +12,7 @@
 #include "capture/chain_build.h"
 #include "capture/session_folder.h"
 #include "pif/io/rti_build.h"
+#include "pif/sh.h"
 
 namespace pif {
 namespace {
@@ -89,10 +90,21 @@ class BuildCommand : public Command {
                     "spot cone: full intensity within this angle of its aim (degrees)");
     app->add_option("--cone-outer-deg", o_.near.cone_outer_deg,
                     "spot cone: zero intensity beyond this angle (degrees)");
+    app->add_option("--order", order_,
+                    "fixed (lmax everywhere) or auto (per 8x8 block, up to lmax)")
+        ->capture_default_str();
+    app->add_option("--gcv-tolerance", o_.build.gcv_tolerance,
+                    "--order auto: within (1+tol) of the best")
+        ->capture_default_str();
+    app->add_option("--rate-weight", o_.build.rate_weight, "--order auto: weight of the rate term")
+        ->capture_default_str();
     app->add_flag("--json", o_.json, "print the result as JSON");
   }
 
   Status Run(CommandContext& ctx) override {
+    if (order_ != "fixed" && order_ != "auto")
+      return Status::InvalidInput("--order must be fixed or auto, not '" + order_ + "'");
+    o_.build.adaptive_order = order_ == "auto";
     std::string why;
     if (!o_.Check(&why)) return Status::InvalidInput(why);
     if (!o_.session.empty()) return RunSession(ctx);
@@ -127,7 +139,13 @@ class BuildCommand : public Command {
     j["width"] = capture.width;
     j["height"] = capture.height;
     j["lights"] = static_cast<int>(capture.light_dirs.size());
-    j["lmax"] = o_.build.lmax;
+    j["lmax"] = r.maps.lmax;
+    j["order"] = order_;
+    if (!r.block_lmax.empty()) {
+      double coeffs = 0;
+      for (uint8_t l : r.block_lmax) coeffs += ShCount(l);
+      j["mean_coeffs"] = coeffs / r.block_lmax.size();
+    }
     j["fit_space"] = o_.fit_space;
     j["bytes"] = bytes;
     j["codec_psnr_db"] = r.codec.psnr_db;
@@ -140,8 +158,11 @@ class BuildCommand : public Command {
       ctx.out << j.dump(2) << "\n";
     } else {
       ctx.out << "wrote " << o_.out_path << ": " << capture.width << "x" << capture.height << ", "
-              << j["lights"] << " lights, lmax " << o_.build.lmax << ", " << bytes
-              << " bytes, codec " << r.codec.psnr_db << " dB, " << build_s
+              << j["lights"] << " lights, lmax " << r.maps.lmax
+              << (r.block_lmax.empty() ? ""
+                                       : " (per-block order, mean coefficients " +
+                                             std::to_string(j["mean_coeffs"].get<double>()) + ")")
+              << ", " << bytes << " bytes, codec " << r.codec.psnr_db << " dB, " << build_s
               << " s\n  fit: " << r.fit.BriefReport() << "\n";
       if (!near.is_null()) ctx.out << "  near light: " << near.dump() << "\n";
     }
@@ -195,6 +216,7 @@ class BuildCommand : public Command {
   }
 
   BuildCommandOptions o_;
+  std::string order_ = "fixed";  // --order
 };
 
 }  // namespace

@@ -37,8 +37,8 @@ NestedShFit::NestedShFit(const std::vector<Eigen::Vector3d>& light_dirs, int lma
   const int k = ShCount(lmax), n = static_cast<int>(light_dirs.size());
   if (n < k)
     throw std::invalid_argument("NestedShFit: " + std::to_string(n) + " lights cannot fit " +
-                                std::to_string(k) + " coefficients (lmax " +
-                                std::to_string(lmax) + ")");
+                                std::to_string(k) + " coefficients (lmax " + std::to_string(lmax) +
+                                ")");
   // The weights ShFitter gives these lights (its order does not change them).
   ShFitOptions weight_options;
   weight_options.lmax = 0;
@@ -121,8 +121,8 @@ void AccumulateBlockStats(const Eigen::MatrixXf& z, const Eigen::VectorXf& rss_t
     }
 }
 
-NestedProjection ProjectImages(const NestedShFit& fit, const std::vector<const PlanarImage*>& images,
-                               int threads) {
+NestedProjection ProjectImages(const NestedShFit& fit,
+                               const std::vector<const PlanarImage*>& images, int threads) {
   if (images.size() != static_cast<size_t>(fit.light_count()) || images.empty())
     throw std::invalid_argument("ProjectImages: one image per light is needed");
   const int w = images[0]->width(), h = images[0]->height(), ch = images[0]->planes();
@@ -202,6 +202,39 @@ ShMaps OrderedCoefficients(const NestedShFit& fit, const ShMaps& z,
         }
     }
   });
+  return out;
+}
+
+ShMaps FitShMapsPerBlockOrder(const std::vector<Eigen::Vector3d>& light_dirs,
+                              const std::vector<const PlanarImage*>& images,
+                              const ShFitOptions& options, const std::vector<uint8_t>& orders,
+                              ShFitSummary* top_summary) {
+  if (images.empty()) throw std::invalid_argument("FitShMapsPerBlockOrder: no images");
+  const int w = images[0]->width(), h = images[0]->height(), bx = (w + 7) / 8;
+  if (orders.size() != static_cast<size_t>(bx) * ((h + 7) / 8))
+    throw std::invalid_argument("FitShMapsPerBlockOrder: one order per 8x8 block is needed");
+  const int top = *std::max_element(orders.begin(), orders.end());
+  ShMaps out;
+  for (int l = 0; l <= top; ++l) {
+    if (std::find(orders.begin(), orders.end(), l) == orders.end()) continue;
+    ShFitOptions at = options;
+    at.lmax = l;
+    ShFitSummary summary;
+    const ShMaps maps = FitShMaps(light_dirs, images, at, &summary);
+    if (out.coeffs.empty()) {
+      out = ShMaps(w, h, maps.channels, top);
+      out.basis = maps.basis;
+    }
+    if (l == top && top_summary) *top_summary = summary;
+    for (int c = 0; c < maps.channels; ++c)
+      for (int k = 0; k < maps.coeff_count(); ++k) {
+        const float* src = maps.map(c, k);
+        float* dst = out.map(c, k);
+        for (int y = 0; y < h; ++y)
+          for (int x = 0; x < w; ++x)
+            if (orders[(y / 8) * bx + x / 8] == l) dst[size_t(y) * w + x] = src[size_t(y) * w + x];
+      }
+  }
   return out;
 }
 

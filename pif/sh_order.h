@@ -11,15 +11,19 @@
 //  1. cross-validation: GCV_l = RSS_l / (1 - K_l / N)^2 (N lights), an estimate of the held-out
 //     error; the best GCV over the orders is the capture's own noise plus what no order fits. The
 //     smallest order whose GCV is within (1 + gcv_tolerance) of the block's best is kept.
-//  2. rate: a band whose mean energy per coefficient (relit MSE it removes, radiance^2) is below
-//     band_floor is not worth its bytes (the codec passes the quantiser's noise, step^2 / 12), and
-//     the order stops below it.
+//  2. rate: each coded coefficient costs band_floor of relit MSE (radiance^2) in the comparison,
+//     so a band that removes less than that per coefficient is not worth its bytes. The codec's
+//     floor is QuantiserBandFloor(step): one quantised DCT value (step^2 / 12) spread over the 64
+//     pixels of its block, the least a coded coefficient adds.
+// The order minimises GCV_l / (coverage * terms) + band_floor * K_l, the expected relit MSE after
+// coding; the smallest order within (1 + gcv_tolerance) of that minimum is kept.
 
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
 #include "pif/image.h"
+#include "pif/sh_fit.h"
 
 namespace pif {
 
@@ -67,20 +71,23 @@ class NestedShFit {
 struct BlockOrderStats {
   int blocks_x = 0, blocks_y = 0;
   int lmax = 0;
-  int lights = 0;             // N of the GCV
-  double coverage_sr = 0.0;   // sample weights' sum (RSS / coverage_sr = relit MSE over lights)
-  std::vector<double> rss;    // per block, per order 0..lmax: weighted RSS summed (radiance^2 sr)
-  std::vector<int64_t> terms; // per block: pixels x channels summed
+  int lights = 0;              // N of the GCV
+  double coverage_sr = 0.0;    // sample weights' sum (RSS / coverage_sr = relit MSE over lights)
+  std::vector<double> rss;     // per block, per order 0..lmax: weighted RSS summed (radiance^2 sr)
+  std::vector<int64_t> terms;  // per block: pixels x channels summed
 
   int block_count() const { return blocks_x * blocks_y; }
 };
 
+// The rate term of a codec step (radiance): step^2 / (12 * 64).
+inline double QuantiserBandFloor(double step) { return step * step / (12.0 * 64.0); }
+
 // Options of the choice.
 struct OrderChoiceOptions {
-  int lmin = 1;                // no block below this order
-  int lmax = 8;                // nor above this one (capped at the stats' and the fit's lmax)
-  double gcv_tolerance = 0.05; // rule 1: within (1 + tol) of the block's best GCV
-  double band_floor = 0.0;     // rule 2: relit MSE per coefficient a band must remove (radiance^2)
+  int lmin = 1;                 // no block below this order
+  int lmax = 8;                 // nor above this one (capped at the stats' and the fit's lmax)
+  double gcv_tolerance = 0.05;  // rule 1: within (1 + tol) of the block's best GCV
+  double band_floor = 0.0;      // rule 2: relit MSE per coefficient a band must remove (radiance^2)
 };
 
 // The projections of a whole image set at one order (the z maps) and their block statistics: the
@@ -89,13 +96,13 @@ struct NestedProjection {
   ShMaps z;  // K_L projections per pixel and channel, in ShMaps' layout
   BlockOrderStats stats;
 };
-NestedProjection ProjectImages(const NestedShFit& fit, const std::vector<const PlanarImage*>& images,
-                               int threads);
+NestedProjection ProjectImages(const NestedShFit& fit,
+                               const std::vector<const PlanarImage*>& images, int threads);
 
 // Accumulates the block statistics of one run of pixels: z and rss_top from Project for pixels
 // (x0 .. x0 + count - 1, y) of `channels` channels, column = pixel * channels + channel.
-void AccumulateBlockStats(const Eigen::MatrixXf& z, const Eigen::VectorXf& rss_top, int x0,
-                          int y, int count, int channels, BlockOrderStats* stats);
+void AccumulateBlockStats(const Eigen::MatrixXf& z, const Eigen::VectorXf& rss_top, int x0, int y,
+                          int count, int channels, BlockOrderStats* stats);
 
 // Empty statistics for a width x height image (8x8 blocks) at `fit`'s order and lights.
 BlockOrderStats MakeBlockOrderStats(int width, int height, const NestedShFit& fit);
@@ -108,5 +115,15 @@ std::vector<uint8_t> ChooseBlockOrders(const BlockOrderStats& stats,
 // codec takes with CodecOptions::block_lmax = orders. A uniform order: orders of one value.
 ShMaps OrderedCoefficients(const NestedShFit& fit, const ShMaps& z,
                            const std::vector<uint8_t>& orders, int threads);
+
+// Fits every pixel with the product's fitter (FitShMaps: its λ, conditioning and sample masks) at
+// its block's order: one FitShMaps per distinct order, each block taken from its own. The result
+// has lmax = the largest order used (options.lmax is ignored); bands above a block's order are 0.
+// The hemisphere basis is nested (ShFromBasis is a QR in band order), so the orders share one
+// basis. Throws as FitShMaps does.
+ShMaps FitShMapsPerBlockOrder(const std::vector<Eigen::Vector3d>& light_dirs,
+                              const std::vector<const PlanarImage*>& images,
+                              const ShFitOptions& options, const std::vector<uint8_t>& orders,
+                              ShFitSummary* top_summary);
 
 }  // namespace pif

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pif/sh.h"
+#include "pif/sh_order.h"
 
 namespace pif {
 namespace {
@@ -14,12 +15,34 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
+std::vector<uint8_t> ChooseRtiBlockOrders(const RtiCapture& capture, const RtiBuildOptions& options,
+                                          const std::vector<const PlanarImage*>& images) {
+  const int n = static_cast<int>(capture.light_dirs.size());
+  int cap = options.lmax;
+  while (cap > 0 && ShCount(cap) >= n) --cap;  // GCV needs N > K
+  bool upper = true;
+  for (const Eigen::Vector3d& d : capture.light_dirs) upper = upper && d.z() >= 0.0;
+  const ShBasisKind basis =
+      options.hemisphere_basis && upper ? ShBasisKind::kHemisphereSh : ShBasisKind::kSh;
+  const NestedShFit fit(capture.light_dirs, cap, basis, true);
+  const NestedProjection projection = ProjectImages(fit, images, options.threads);
+  OrderChoiceOptions choice;
+  choice.lmax = std::min(cap, fit.supported_lmax());
+  choice.gcv_tolerance = options.gcv_tolerance;
+  // The codec's step at this quality (peak 1, CodecOptions::quality).
+  const double step = 0.01 * std::exp2((50.0 - options.quality) / 6.0);
+  choice.band_floor = options.rate_weight * QuantiserBandFloor(step);
+  return ChooseBlockOrders(projection.stats, choice);
+}
+
 bool RtiBuildOptions::Check(std::string* why) const {
   if (lmax < 0 || lmax > 15) return *why = "--lmax must be 0..15 (the .pif limit)", false;
   if (!(lambda >= 0.0)) return *why = "--lambda must be >= 0", false;
   if (!(quality >= 1.0 && quality <= 100.0)) return *why = "--quality must be 1..100", false;
   if (!(target_psnr_db >= 0.0)) return *why = "--target-psnr must be > 0 dB", false;
   if (threads < 1) return *why = "--threads must be >= 1", false;
+  if (!(gcv_tolerance >= 0.0)) return *why = "--gcv-tolerance must be >= 0", false;
+  if (!(rate_weight >= 0.0)) return *why = "--rate-weight must be >= 0", false;
   return true;
 }
 
@@ -55,7 +78,13 @@ RtiBuildResult BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions&
   std::vector<const PlanarImage*> images;
   for (const PlanarImage& im : capture.images) images.push_back(&im);
   auto t0 = std::chrono::steady_clock::now();
-  r.maps = FitShMaps(capture.light_dirs, images, RtiFitOptions(options, capture), &r.fit);
+  const ShFitOptions fit_options = RtiFitOptions(options, capture);
+  if (options.adaptive_order) {
+    r.block_lmax = ChooseRtiBlockOrders(capture, options, images);
+    r.maps = FitShMapsPerBlockOrder(capture.light_dirs, images, fit_options, r.block_lmax, &r.fit);
+  } else {
+    r.maps = FitShMaps(capture.light_dirs, images, fit_options, &r.fit);
+  }
   r.fit_s = Seconds(t0);
 
   t0 = std::chrono::steady_clock::now();
@@ -64,6 +93,7 @@ RtiBuildResult BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions&
   codec.target_psnr_db = options.target_psnr_db;
   codec.threads = options.threads;
   codec.peak = 1.0;  // code values / linear light in [0, 1]
+  codec.block_lmax = r.block_lmax;
   // The codec measures PSNR at the capture's lights, in the maps' basis: B = Y T.
   const Eigen::MatrixXd test_basis =
       ShBasisMatrix(r.maps.lmax, capture.light_dirs) * ShFromBasis(r.maps.basis, r.maps.lmax);
@@ -77,7 +107,17 @@ RtiBuildResult BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions&
   nlohmann::ordered_json meta = nlohmann::ordered_json::object();
   if (!provenance_json.empty()) meta = nlohmann::ordered_json::parse(provenance_json);
   nlohmann::ordered_json fit;
-  fit["lmax"] = options.lmax;
+  fit["lmax"] = r.maps.lmax;
+  fit["order"] = options.adaptive_order ? "auto" : "fixed";
+  if (options.adaptive_order) {
+    std::vector<int> histogram(r.maps.lmax + 1, 0);
+    double coeffs = 0;
+    for (uint8_t l : r.block_lmax) ++histogram[l], coeffs += ShCount(l);
+    fit["blocks_per_order"] = histogram;
+    fit["mean_coeffs"] = coeffs / std::max<size_t>(1, r.block_lmax.size());
+    fit["order_rule"] = {{"gcv_tolerance", options.gcv_tolerance},
+                         {"rate_weight", options.rate_weight}};
+  }
   fit["basis"] = r.maps.basis == ShBasisKind::kHemisphereSh ? "hemisphere_sh" : "sh";
   fit["lambda"] = r.fit.lambda;
   fit["fit_space"] = ColorEncodingName(capture.fit_space);

@@ -27,6 +27,11 @@ struct RtiBuildOptions {
   double quality = 40.0;        // codec quality 1..100 (pif/codec.h); 40 codes the dome in 477 kB
   double target_psnr_db = 0.0;  // > 0: rate control to this relit PSNR instead (dB)
   int threads = 2;              // worker threads of fit and codec
+  // Per-block SH order (pif/sh_order.h), lmax being the highest a block may take (capped at the
+  // largest order the lights leave degrees of freedom for); false = lmax everywhere.
+  bool adaptive_order = false;
+  double gcv_tolerance = 0.05;  // the order rule's tolerance (OrderChoiceOptions)
+  double rate_weight = 1.0;     // the order rule's rate term, in QuantiserBandFloor units
 
   // False with the violated rule in *why.
   bool Check(std::string* why) const;
@@ -34,12 +39,13 @@ struct RtiBuildOptions {
 
 // What a build produced and measured.
 struct RtiBuildResult {
-  ShMaps maps;            // the fitted (unquantised) maps
-  PifDataset dataset;     // the encoded dataset (metadata filled)
-  ShFitSummary fit;       // the fitter's summary
-  CodecReport codec;      // the encoder's report
-  double fit_s = 0.0;     // fitting time (s)
-  double encode_s = 0.0;  // codec time (s)
+  ShMaps maps;                      // the fitted (unquantised) maps
+  PifDataset dataset;               // the encoded dataset (metadata filled)
+  ShFitSummary fit;                 // the fitter's summary
+  CodecReport codec;                // the encoder's report
+  double fit_s = 0.0;               // fitting time (s)
+  double encode_s = 0.0;            // codec time (s)
+  std::vector<uint8_t> block_lmax;  // per-block orders (adaptive_order), else empty
 };
 
 // The fitter's options for a capture under `options` (levels from the capture's bit depth).
@@ -49,6 +55,11 @@ ShFitOptions RtiFitOptions(const RtiBuildOptions& options, const RtiCapture& cap
 // metadata together with the fit settings. Throws StatusError for unusable lights.
 RtiBuildResult BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions& options,
                                const std::string& provenance_json);
+
+// Per-block orders for a capture (RtiBuildOptions::adaptive_order): the nested projections of its
+// images up to options.lmax, then ChooseBlockOrders with the codec's step at options.quality.
+std::vector<uint8_t> ChooseRtiBlockOrders(const RtiCapture& capture, const RtiBuildOptions& options,
+                                          const std::vector<const PlanarImage*>& images);
 
 // The colour space the header records for a fit space.
 PifColourSpace PifColourSpaceFor(ColorEncoding fit_space, int channels);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "apps/command.h"
@@ -93,6 +94,29 @@ TEST_F(RtiCliTest, BuildRecoversKnownPerPixelFunctions) {
       for (int c = 0; c < 3; ++c)
         worst = std::max(worst, std::fabs(relit.at(x, y, c) - TrueCode(x, y, c, novel)));
   EXPECT_LT(worst, kRecoverTol);
+}
+
+// --order auto: the per-pixel functions are degree-2 polynomials of the light (inside SH lmax 2),
+// so cross-validation gives every block order 2 (9 coefficients) though lmax 4 is allowed, and
+// the dataset still recovers the functions.
+TEST_F(RtiCliTest, AutoOrderFindsTheFunctionsOrderAndRecoversThem) {
+  const Result b = RunCli({"build", "--images", Path("photos"), "--lp", Path("capture.lp"), "--out",
+                           Path("d.pif"), "--lmax", "4", "--lambda", "1e-7", "--quality", "100",
+                           "--order", "auto", "--json"});
+  ASSERT_EQ(b.code, 0) << b.err;
+  const nlohmann::json j = nlohmann::json::parse(b.out);
+  EXPECT_EQ(j["order"], "auto");
+  EXPECT_EQ(j["lmax"], 2);
+  EXPECT_DOUBLE_EQ(j["mean_coeffs"].get<double>(), 9.0);
+  const Eigen::Vector3d novel = Eigen::Vector3d(0.3, -0.2, 0.9).normalized();
+  const PlanarImage relit = RelitCodes(novel);
+  double worst = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x)
+      for (int c = 0; c < 3; ++c)
+        worst = std::max(worst, std::fabs(relit.at(x, y, c) - TrueCode(x, y, c, novel)));
+  EXPECT_LT(worst, kRecoverTol);
+  EXPECT_EQ(Build(Path("capture.lp"), {"--order", "sometimes"}).code, 2);
 }
 
 TEST_F(RtiCliTest, RelightAtATrainingLightReproducesItsPhoto) {

@@ -46,7 +46,8 @@ TEST(NestedShFit, EveryOrderMatchesItsOwnWeightedLeastSquares) {
   fit.Project(f, &z, &rss_top);
   BlockOrderStats stats = MakeBlockOrderStats(8, 1, fit);
   AccumulateBlockStats(z, rss_top, 0, 0, 5, 1, &stats);  // 5 pixels of one channel
-  const Eigen::MatrixXd basis = ShBasisMatrix(lmax, lights) * ShFromBasis(ShBasisKind::kHemisphereSh, lmax);
+  const Eigen::MatrixXd basis =
+      ShBasisMatrix(lmax, lights) * ShFromBasis(ShBasisKind::kHemisphereSh, lmax);
   for (int l = 0; l <= lmax; ++l) {
     const int kl = ShCount(l);
     const Eigen::MatrixXd a = w.cwiseSqrt().asDiagonal() * basis.leftCols(kl);
