@@ -35,6 +35,9 @@ pif_add_library(pif_commands
     cmd_view.cc
     bench_rti.cc
     bench_adaptive.cc
+    bench_all.cc
+    bench_plot.cc
+    bench_stability.cc
     cmd_run.cc
     cmd_version.cc
     options.cc

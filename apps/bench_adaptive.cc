@@ -273,6 +273,7 @@ class BenchAdaptiveCommand : public Command {
         ->capture_default_str();
     app->add_option("--rate-weight", o_.rate_weight, "order rule: weight of the quantiser noise")
         ->capture_default_str();
+    app->add_flag("--matte{false}", o_.scene.glossy, "the scene without its glossy regions");
     app->add_flag("--no-whiten{false}", o_.whiten, "code without whitening by the held-out lights");
     app->add_option("--threads", o_.scene.threads, "worker threads")->capture_default_str();
     app->add_flag("--json", o_.json, "print JSON");
@@ -361,9 +362,13 @@ class BenchAdaptiveCommand : public Command {
     };
     Json j;
     j["subject"] = "adaptive";
-    j["scene"] = {{"width", o_.scene.width},           {"height", o_.scene.height},
-                  {"capture_lights", o_.scene.lights}, {"test_lights", o_.scene.test_lights},
-                  {"cap_deg", o_.scene.max_theta_deg}, {"content", "glossy relief, cast shadows"}};
+    j["scene"] = {{"width", o_.scene.width},
+                  {"height", o_.scene.height},
+                  {"capture_lights", o_.scene.lights},
+                  {"test_lights", o_.scene.test_lights},
+                  {"cap_deg", o_.scene.max_theta_deg},
+                  {"content",
+                   o_.scene.glossy ? "glossy relief, cast shadows" : "matte relief, cast shadows"}};
     j["score"] =
         "8-bit sRGB PSNR over the frame at the held-out lights against true renders, no gain";
     j["order_rule"] = "smallest order with GCV + K * rate_weight * step^2/768 within (1 + " +

@@ -14,6 +14,7 @@ std::unique_ptr<Command> MakeBenchRenderCommand();
 std::unique_ptr<Command> MakeBenchPipelineCommand();
 std::unique_ptr<Command> MakeBenchCaptureCommand();
 std::unique_ptr<Command> MakeBenchAdaptiveCommand();
+std::unique_ptr<Command> MakeBenchAllCommand();
 
 const std::vector<CommandInfo>& BenchTable() {
   static const std::vector<CommandInfo> table = {
@@ -23,6 +24,8 @@ const std::vector<CommandInfo>& BenchTable() {
        MakeBenchRelightCommand},
       {"tracker", "light tracking error vs time on the synthetic rig (centroid/fit/Ceres, spheres)",
        MakeBenchTrackerCommand},
+      {"all", "every speed-against-error bench, one report: --out DIR (report.md, plots, JSON)",
+       MakeBenchAllCommand},
       {"adaptive", "per-block SH order against fixed orders: bytes and PSNR against the truth",
        MakeBenchAdaptiveCommand},
       {"codec", "SH-map codec: bytes, held-out relit PSNR, encode/decode time per quality",

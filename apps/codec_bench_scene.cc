@@ -111,7 +111,8 @@ void RenderCodecSceneRow(const CodecSceneOptions& o, const CodecScene& scene, in
                          const std::vector<Eigen::Vector3d>& lights, Eigen::MatrixXf* f) {
   f->resize(static_cast<Eigen::Index>(lights.size()), 3 * o.width);
   for (int x = 0; x < o.width; ++x) {
-    const Surface s = SurfaceAt(x, y, scene.palette);
+    Surface s = SurfaceAt(x, y, scene.palette);
+    if (!o.glossy) s.specular = 0.0f;
     for (size_t i = 0; i < lights.size(); ++i)
       f->block<1, 3>(static_cast<Eigen::Index>(i), 3 * x) =
           Shade(s, lights[i].cast<float>(), Shadowed(x, y, lights[i])).transpose();

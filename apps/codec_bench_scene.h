@@ -21,6 +21,7 @@ struct CodecSceneOptions {
   int test_lights = 40;  // held-out light directions for PSNR (random, same domain)
   double max_theta_deg = 80.0;  // lowest light: 10 degrees above the table
   uint64_t seed = 7;            // texture and held-out lights
+  bool glossy = true;           // false: no specular regions (a matte scene, shadows kept)
   int threads = 2;              // worker threads
 };
 

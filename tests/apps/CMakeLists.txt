@@ -1,6 +1,7 @@
 pif_add_test(apps cli SRCS cli_test.cc DEPS pif_commands)
 pif_add_test(apps bench_relight SRCS bench_relight_test.cc DEPS pif_commands)
 pif_add_test(apps rti_cli SRCS rti_cli_test.cc DEPS pif_commands)
+pif_add_test(apps bench_all SRCS bench_all_test.cc DEPS pif_commands)
 pif_add_test(apps codec_cli SRCS codec_cli_test.cc DEPS pif_commands)
 pif_add_test(apps coverage_cli SRCS coverage_cli_test.cc DEPS pif_commands)
 pif_add_test(apps calibrate_cli SRCS calibrate_cli_test.cc DEPS pif_commands pif_calibration_testing
