@@ -45,5 +45,16 @@ int main(int argc, char** argv) {
     opt.target_psnr_db = 30;
     ok &= write("rgb_whitened_8x8.pif", MakePifDataset(maps, {}, opt, &basis, nullptr, nullptr));
   }
+  {  // RGB, lmax 2, per-block orders 0..2 (ORDR chunk, triangular whitening), tiles of 2 blocks
+    ShMaps maps = testing::SmoothMaps(24, 16, 3, 2, 5);
+    const std::vector<uint8_t> orders = {0, 1, 2, 2, 0, 1};
+    TruncateBlockOrders(orders, &maps);
+    const Eigen::MatrixXd basis = testing::OrthonormalBasis(12, 9, 6) * 0.5;
+    CodecOptions opt;
+    opt.quality = 40, opt.block_lmax = orders;
+    PifHeader h;
+    h.tile_blocks = 2;
+    ok &= write("rgb_orders_24x16.pif", MakePifDataset(maps, h, opt, &basis, nullptr, nullptr));
+  }
   return ok ? 0 : 1;
 }

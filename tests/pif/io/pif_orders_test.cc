@@ -126,6 +126,28 @@ TEST(BlockOrders, EveryReaderAgreesWithTheReference) {
   }
 }
 
+TEST(BlockOrders, AllBlocksAtOrderZeroLeaveTilesEmpty) {
+  // Every map above k = 0 is carried by no block: its tiles hold an empty frame.
+  ShMaps maps = SmoothMaps(kW, kH, 3, kLmax, 43);
+  const std::vector<uint8_t> zeros(((kW + 7) / 8) * ((kH + 7) / 8), 0);
+  TruncateBlockOrders(zeros, &maps);
+  const Eigen::MatrixXd basis = OrthonormalBasis(40, maps.coeff_count(), 44);
+  PifHeader h;
+  h.tile_blocks = 2;
+  CodecOptions opt;
+  opt.block_lmax = zeros;
+  const std::string bytes = SerializePif(MakePifDataset(maps, h, opt, &basis, nullptr, nullptr));
+  PifDataset head;
+  ShMaps decoded;
+  const Status s = ParseAndDecodePif(bytes, "mem.pif", &head, &decoded, 2);
+  ASSERT_TRUE(s.ok()) << s.message();
+  for (int c = 0; c < 3; ++c)
+    for (int k = 1; k < decoded.coeff_count(); ++k)
+      for (size_t i = 0; i < decoded.coeffs.plane_size(); ++i)
+        ASSERT_EQ(decoded.map(c, k)[i], 0.0f);
+  EXPECT_GT(decoded.map(0, 0)[0], 0.5f);  // the DC survives (SmoothMaps' offset 1)
+}
+
 TEST(BlockOrders, ReaderRejectsAnOrderAboveLmax) {
   PifDataset ds = OrderedDataset(true, nullptr);
   const std::string bytes = SerializePif(ds);
