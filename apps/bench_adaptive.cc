@@ -356,9 +356,18 @@ class BenchAdaptiveCommand : public Command {
       if (r["quality"].get<double>() == o_.reference_quality) ref_row = r;
     if (ref_row.is_null()) ref_row = fixed25["rows"][fixed25["rows"].size() / 2];
     const double ref_bytes = ref_row["bytes"], ref_psnr = ref_row["psnr_db"];
-    auto saving = [&](const Json& c) {
+    // Bytes saved at the reference's PSNR (negative: it costs more). When even the curve's
+    // cheapest point is above that PSNR, the saving is at least that point's: a lower bound.
+    auto saving = [&](const Json& c, bool* lower_bound) {
+      *lower_bound = false;
       const double b = BytesAtPsnr(c["rows"], ref_psnr);
-      return b > 0 ? 1.0 - b / ref_bytes : std::nan("");  // negative: it costs more
+      if (b > 0) return 1.0 - b / ref_bytes;
+      const Json& first = c["rows"].front();
+      if (first["psnr_db"].get<double>() >= ref_psnr) {
+        *lower_bound = true;
+        return 1.0 - first["bytes"].get<double>() / ref_bytes;
+      }
+      return std::nan("");
     };
     Json j;
     j["subject"] = "adaptive";
@@ -383,8 +392,11 @@ class BenchAdaptiveCommand : public Command {
     j["adaptive_oracle_mean_coeffs"] = MeanCoeffs(model_orders);
     j["adaptive_psnr_db"] = NumberOrNull(PsnrAtBytes(adaptive["rows"], ref_bytes));
     j["adaptive_psnr_gain_db"] = NumberOrNull(PsnrAtBytes(adaptive["rows"], ref_bytes) - ref_psnr);
-    j["adaptive_bytes_saving"] = NumberOrNull(saving(adaptive));
-    j["adaptive_lmax4_bytes_saving"] = NumberOrNull(saving(adaptive25));
+    bool bound = false, bound4 = false;
+    j["adaptive_bytes_saving"] = NumberOrNull(saving(adaptive, &bound));
+    j["adaptive_bytes_saving_is_lower_bound"] = bound;
+    j["adaptive_lmax4_bytes_saving"] = NumberOrNull(saving(adaptive25, &bound4));
+    j["adaptive_lmax4_bytes_saving_is_lower_bound"] = bound4;
     j["nearest_sample_psnr_db"] = nearest;
     j["render_s"] = s.render_s;
     j["configs"] = configs;

@@ -129,7 +129,10 @@ void AdaptiveTable(const Json& a, std::ostream& md) {
      << " dB; the adaptive model uncoded " << F(a["adaptive_oracle_psnr_db"], 2) << " dB at "
      << F(a["adaptive_oracle_mean_coeffs"], 1) << " coefficients per pixel; adaptive at the "
      << "reference's bytes " << F(a["adaptive_psnr_db"], 2) << " dB; bytes saved at the "
-     << "reference's PSNR " << F(a["adaptive_bytes_saving"], 3) << " (lmax-4 cap "
+     << "reference's PSNR "
+     << (a.value("adaptive_bytes_saving_is_lower_bound", false) ? "at least " : "")
+     << F(a["adaptive_bytes_saving"], 3) << " (lmax-4 cap "
+     << (a.value("adaptive_lmax4_bytes_saving_is_lower_bound", false) ? "at least " : "")
      << F(a["adaptive_lmax4_bytes_saving"], 3) << "); nearest-sample relighting "
      << F(a["nearest_sample_psnr_db"], 2) << " dB.\n\n";
 }

@@ -315,6 +315,7 @@ class BenchPipelineCommand : public Command {
             << s.lights.spot_cone_deg->y() << " deg "
             << (o.track.aim.fit_cone ? "estimated" : "given") << ")";
     (*j)["near_light_model"] = model.str();
+    (*j)["near_light_model_reason"] = s.build.model_reason;
     (*j)["held_out_nearest_deg"] = s.held_out.nearest_deg;
     (*j)["relit_per_light_db"] = s.score.per_light_db;
     return Status::Ok();

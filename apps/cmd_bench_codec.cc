@@ -173,6 +173,7 @@ class BenchCodecCommand : public Command {
       r["encode_cpu_s"] = encode_cpu_s, r["decode_cpu_s"] = decode_cpu_s;
       r["bits_per_coef"] = 8.0 * bytes.size() / coefs;
       r["nonzero_fraction"] = rep.nonzero_fraction, r["step"] = rep.step;
+      r["rate_iterations"] = rep.iterations;  // encoder evaluations (real sizes for target_bytes)
       r["lights"] = o_.scene.lights, r["width"] = o_.scene.width, r["height"] = o_.scene.height;
       rows.push_back(r);
       return r;
@@ -192,6 +193,8 @@ class BenchCodecCommand : public Command {
       CodecOptions opt;
       opt.target_bytes = o_.target_bytes, opt.threads = o_.scene.threads;
       row(opt, "target_bytes");
+      opt.rate_search = RateSearch::kBisection;  // the reference search, timed beside it
+      row(opt, "target_bytes_bisection");
     }
     if (o_.compare_rules && o_.target_psnr_db > 0) {  // what the transforms buy at equal PSNR
       CodecOptions opt;

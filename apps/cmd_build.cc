@@ -196,6 +196,7 @@ class BuildCommand : public Command {
     j["frames_used"] = r.frames_used;
     j["frames_left_out"] = r.frames_left_out + static_cast<int>(r.left_out.size());
     j["light_model"] = BuildLightModelName(r.model);
+    j["light_model_reason"] = r.model_reason;
     j["resampling"] = ShResamplingName(options.fit.resampling);
     j["ambient_frames"] = session.ambient.size();
     j["lmax"] = r.maps.lmax;
@@ -210,7 +211,7 @@ class BuildCommand : public Command {
               << ", light model " << j["light_model"].get<std::string>() << ", "
               << j["resampling"].get<std::string>() << " route, lmax " << r.maps.lmax << ", "
               << j["bytes"] << " bytes, codec " << r.codec.psnr_db << " dB, " << r.seconds
-              << " s\n  " << r.radiometry << "\n";
+              << " s\n  " << r.radiometry << "\n  light model: " << r.model_reason << "\n";
     }
     return Status::Ok();
   }

@@ -39,6 +39,16 @@ nlohmann::ordered_json Describe(const PifDataset& ds, const std::vector<PifChunk
   j["mask"] =
       ds.mask.empty() ? nlohmann::json(nullptr) : nlohmann::json(double(scene) / ds.mask.size());
   j["depth"] = !ds.depth_m.empty();
+  // Per-block SH orders (ORDR): blocks per order and the mean coefficients per channel.
+  if (!ds.maps.block_lmax.empty()) {
+    std::vector<int> per_order(h.lmax + 1, 0);
+    double coeffs = 0;
+    for (uint8_t l : ds.maps.block_lmax) ++per_order[l], coeffs += (l + 1) * (l + 1);
+    j["blocks_per_order"] = per_order;
+    j["mean_coeffs"] = coeffs / ds.maps.block_lmax.size();
+  } else {
+    j["blocks_per_order"] = nullptr;
+  }
   std::map<std::string, std::pair<int, uint64_t>> by_type;
   for (const PifChunkInfo& c : chunks) {
     auto& e = by_type[c.type];
@@ -87,6 +97,10 @@ class InfoCommand : public Command {
             << j["light_frame"].get<std::string>() << ", colour "
             << j["colour_space"].get<std::string>() << ", units " << j["units"].get<std::string>()
             << ", tiles " << j["tiles"] << " of " << j["tile_px"] << " px\n";
+    if (!j["blocks_per_order"].is_null())
+      ctx.out << "  per-block order: blocks per band 0.." << ds.header.lmax << " "
+              << j["blocks_per_order"].dump() << ", mean " << j["mean_coeffs"].get<double>()
+              << " coefficients per channel\n";
     for (const auto& [type, e] : j["chunks"].items())
       ctx.out << "  chunk " << type << ": " << e["count"] << " x, " << e["bytes"] << " bytes\n";
     if (!j["encoder"].is_null())

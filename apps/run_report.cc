@@ -70,6 +70,7 @@ Json Summary(const PipelineOptions& o, const PipelineSession& s) {
   j["frames_rejected"] = static_cast<int>(s.lights.frames.size()) - s.lights.accepted();
   j["frames_built"] = s.build.frames_used;
   j["light_model"] = BuildLightModelName(s.build.model);
+  j["light_model_reason"] = s.build.model_reason;
   Json relit = Json::object();
   for (const ShowcaseRelight& r : s.showcase.relights)
     if (r.psnr_db >= 0) relit[r.name] = r.psnr_db;

@@ -3,13 +3,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <future>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <sstream>
 
+#include "calibration/camera.h"
 #include "capture/dataset_geometry.h"
 #include "pif/sh.h"
+#include "pif/util/angle.h"
 
 namespace pif {
 namespace {
@@ -32,13 +35,74 @@ std::string RadiometryLine(const Response& r) {
   return s.str();
 }
 
-// The chosen model and the frames it can use (accepted; with a position for a near model).
-BuildLightModel ChooseModel(const LightLog& log, const ChainBuildOptions& o) {
-  if (!o.auto_model) return o.fit.model;
-  // A near model when most frames have a position (the rest are left out, counted): a live
-  // session's few frames tracked on one sphere must not turn the whole dataset directional.
+// Table points seen at the image's four corners (camera frame, metres); fewer when a corner's ray
+// misses the table.
+std::vector<Eigen::Vector3d> CornerTablePoints(const Rig& rig) {
+  std::vector<Eigen::Vector3d> points;
+  const double w = rig.camera.width_px, h = rig.camera.height_px;
+  for (const Eigen::Vector2d& px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0),
+                                    Eigen::Vector2d(0, h), Eigen::Vector2d(w, h)}) {
+    const ViewRay ray = PixelToRay(rig.camera, px);
+    const double along = ray.dir_in_cam.dot(rig.table->plane.normal_in_cam);
+    if (std::abs(along) < 1e-9) continue;
+    const double t =
+        -(rig.table->plane.distance + ray.origin_in_cam.dot(rig.table->plane.normal_in_cam)) /
+        along;
+    if (t > 0) points.push_back(ray.origin_in_cam + t * ray.dir_in_cam);
+  }
+  return points;
+}
+
+// The light's parallax across the scene (degrees): the largest angle between its directions from
+// the table points at the image corners.
+double ParallaxDeg(const std::vector<Eigen::Vector3d>& corners, const Eigen::Vector3d& light) {
+  double worst = 0;
+  for (size_t i = 0; i < corners.size(); ++i)
+    for (size_t j = i + 1; j < corners.size(); ++j)
+      worst = std::max(
+          worst, AngleDeg((light - corners[i]).normalized(), (light - corners[j]).normalized()));
+  return worst;
+}
+
+double MedianOf(std::vector<double> v) {
+  if (v.empty()) return -1;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// The chosen model and why. A near model when most frames have a position (the rest are left out,
+// counted: a live session's few frames tracked on one sphere must not turn the whole dataset
+// directional) and the light's parallax across the scene exceeds the tracker's own direction
+// uncertainty (medians over the frames): a light so far that every pixel sees it from within σ
+// of one direction is modelled as directional, which needs no position.
+BuildLightModel ChooseModel(const Rig& rig, const LightLog& log, const ChainBuildOptions& o,
+                            std::string* reason) {
+  if (!o.auto_model) {
+    *reason = "chosen by the options";
+    return o.fit.model;
+  }
   const bool most_positions = log.accepted() > 0 && 4 * log.with_position() >= 3 * log.accepted();
-  if (!most_positions) return BuildLightModel::kDirectional;
+  if (!most_positions) {
+    *reason = std::to_string(log.with_position()) + " of " + std::to_string(log.accepted()) +
+              " accepted frames have a light position (fewer than 3/4)";
+    return BuildLightModel::kDirectional;
+  }
+  const std::vector<Eigen::Vector3d> corners = CornerTablePoints(rig);
+  std::vector<double> parallax, sigma;
+  for (const LightLogEntry& e : log.frames) {
+    if (!e.accepted || !e.position_in_cam) continue;
+    if (corners.size() >= 2) parallax.push_back(ParallaxDeg(corners, *e.position_in_cam));
+    if (e.dir_std_deg >= 0) sigma.push_back(e.dir_std_deg);
+  }
+  const double p = MedianOf(parallax), s = MedianOf(sigma);
+  char buf[160];
+  std::snprintf(buf, sizeof(buf),
+                "median parallax across the scene %.2f deg %s the tracker's "
+                "median direction sigma %.2f deg",
+                p, p > s ? "exceeds" : "is within", s);
+  *reason = buf;
+  if (p >= 0 && s >= 0 && p <= s) return BuildLightModel::kDirectional;
+  if (s < 0) *reason = "no direction sigma in the light log: a near model from the positions";
   return o.fit.model == BuildLightModel::kDirectional ? BuildLightModel::kSpot : o.fit.model;
 }
 
@@ -98,7 +162,7 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
         "the rig has no table plane, which the build's light frame and per-pixel light need; "
         "calibrate spheres with 3+ spheres resting on the table, or a board lying on it");
   NearLightShOptions fit = o.fit;
-  fit.model = ChooseModel(log, o);
+  fit.model = ChooseModel(rig, log, o, &r->model_reason);
   if (o.cone_from_log && log.spot_cone_deg)
     fit.cone_inner_deg = log.spot_cone_deg->x(), fit.cone_outer_deg = log.spot_cone_deg->y();
   // Never lit above the noise: 3 sigma of the dark frames' temporal noise when the rig has them.
@@ -225,6 +289,7 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
   nlohmann::ordered_json meta;
   meta["source"] = "chain";
   meta["light_model"] = BuildLightModelName(fit.model);
+  meta["light_model_reason"] = r->model_reason;
   if (fit.model == BuildLightModel::kSpot)
     meta["spot_cone_deg"] = {fit.cone_inner_deg, fit.cone_outer_deg};
   meta["tile_px"] = fit.tile_px;

@@ -23,8 +23,9 @@ namespace pif {
 struct ChainBuildOptions {
   NearLightShOptions fit;  // model, lmax, λ, cone, tile size, threads
   // Pick the model from the light log: kSpot when at least 3/4 of the accepted frames have a
-  // position (those without are left out), else kDirectional (fit.model is then only the
-  // preferred near model).
+  // position (those without are left out) and the light's median parallax across the scene (the
+  // table points at the image corners) exceeds the tracker's median direction σ, else
+  // kDirectional (fit.model is then only the preferred near model).
   bool auto_model = true;
   // Near models: each frame's light power relative to the first's, read off the rig's matte white
   // sphere (MatteLightIntensity with the tracked position, over the cone factor towards it). As the
@@ -53,6 +54,7 @@ struct ChainBuildResult {
   CodecReport codec;
   NearLightShReport fit;
   BuildLightModel model = BuildLightModel::kDirectional;
+  std::string model_reason;  // why that model (positions, parallax against the tracker's σ)
   int frames_used = 0;
   int frames_left_out = 0;            // accepted, but no position for a near model
   std::vector<std::string> left_out;  // frames left out: a position the matte sphere refutes

@@ -19,6 +19,9 @@ constexpr int kPeakMaxPixels = 16384;    // pixels sampled for the PSNR peak (a 
 constexpr int kBisectSteps = 20;         // log-step bisections: 2^-20 of a 2^26 bracket ~ 0.002 dB
 constexpr int kExactRetries = 4;         // exact decode checks after the estimated search
 constexpr double kMaxQuantum = 1 << 30;  // |q| clamp, keeps int32 and varints bounded
+constexpr int kRateChecks = 6;           // real sizes measured after the first (target_bytes)
+constexpr double kRateAim = 0.995;       // the model aims this far inside the byte budget
+constexpr double kRateUse = 0.98;        // a fitting size above this share of the budget is kept
 
 bool InMask(const PixelMask* mask, size_t i) { return mask == nullptr || (*mask)[i] != 0; }
 
@@ -64,6 +67,48 @@ double MapDistortion(const std::vector<float>& map, double step, double rounding
   }
   return sum;
 }
+
+// The DCT magnitudes in units of each map's step weight (x / w_p: quantising x with step s w_p is
+// quantising x / w_p with step s) as a histogram in log2, kBinsPerOctave bins per octave: what the
+// rate proxy needs, so that each proxy evaluation costs the bins, not the values.
+struct MagnitudeHistogram {
+  static constexpr int kBinsPerOctave = 32, kMinLog2 = -60, kMaxLog2 = 40;
+  std::vector<double> counts =
+      std::vector<double>((kMaxLog2 - kMinLog2) * kBinsPerOctave, 0.0);  // per bin
+  double zeros = 0;                                                      // exact zeros
+
+  MagnitudeHistogram(const BlockMaps<float>& dct, const std::vector<double>& weights, int threads) {
+    std::vector<std::vector<double>> per(dct.map_count(), std::vector<double>(counts.size(), 0));
+    std::vector<double> z(dct.map_count(), 0);
+    ParallelFor(dct.map_count(), threads, [&](int p) {
+      const double log2_w = std::log2(weights[p]);
+      for (float x : dct.maps[p]) {
+        if (x == 0.0f) {
+          ++z[p];
+          continue;
+        }
+        const double b = (std::log2(std::abs(double(x))) - log2_w - kMinLog2) * kBinsPerOctave;
+        per[p][std::clamp(static_cast<int>(b), 0, static_cast<int>(counts.size()) - 1)] += 1;
+      }
+    });
+    for (size_t p = 0; p < per.size(); ++p) {
+      zeros += z[p];
+      for (size_t i = 0; i < counts.size(); ++i) counts[i] += per[p][i];
+    }
+  }
+
+  // Rate proxy of quantising with `step` (bits, up to a scale): a value quantised to 0 costs
+  // nothing (zero runs compress away), one above half a step about 2 + log2 of its size in steps.
+  double RateProxy(double step) const {
+    double bits = 0.0;
+    for (size_t i = 0; i < counts.size(); ++i) {
+      if (counts[i] == 0) continue;
+      const double a = std::exp2((i + 0.5) / kBinsPerOctave + kMinLog2) / step;
+      if (a >= 0.5) bits += counts[i] * (2.0 + std::log2(a + 0.5));
+    }
+    return bits;
+  }
+};
 
 // Per-map weights of the step rule, mean 1 (all 1 for kCommon).
 std::vector<double> RuleWeights(const ShMaps& maps, const PixelMask* mask, StepRule rule) {
@@ -527,7 +572,7 @@ QuantisedMaps EncodeShMaps(const ShMaps& input, const CodecOptions& options,
       }
       s *= std::pow(10.0, (got - options.target_psnr_db) / 20.0) * 0.995;
     }
-  } else if (options.target_bytes > 0) {
+  } else if (options.target_bytes > 0 && options.rate_search == RateSearch::kBisection) {
     rep.mode = "target_bytes";
     lo = std::log(peak * 1e-5);
     // Smallest step whose size fits: bytes fall as the step grows.
@@ -543,6 +588,51 @@ QuantisedMaps EncodeShMaps(const ShMaps& input, const CodecOptions& options,
       }
     }
     s = std::exp(hi);
+    q = quantise(s);
+    mse = exact(q);
+  } else if (options.target_bytes > 0) {
+    rep.mode = "target_bytes";
+    // A rate model from the DCT values (one pass per step, no entropy coder), scaled to real bytes
+    // by the size function: bytes(s) ~ empty + alpha * RateProxy(s). Each real size re-fits alpha
+    // at the step tried, and the model is solved again: a few compressions instead of a bisection
+    // over real sizes. The answer is the smallest step whose real size fits.
+    auto real_bytes = [&](double step) {
+      ++rep.iterations;
+      return static_cast<double>(size_fn(quantise(step)));
+    };
+    const double empty_step = peak * 1e3;
+    const double empty = real_bytes(empty_step);  // every value quantised to 0: the overhead
+    rep.target_reached = empty <= options.target_bytes;
+    double best_fit = empty_step;  // smallest step measured to fit
+    if (rep.target_reached) {
+      const MagnitudeHistogram histogram(dct, w, options.threads);
+      // A safeguarded model search: the model's step, kept inside the bracket of the real sizes
+      // measured so far (fitting: best_fit; too large: over), else the bracket's midpoint.
+      double over = 0.0, step = s, bytes = real_bytes(step);
+      for (int check = 0;; ++check) {
+        if (bytes <= options.target_bytes) {
+          best_fit = std::min(best_fit, step);
+          if (bytes >= kRateUse * options.target_bytes) break;
+        } else {
+          over = std::max(over, step);
+        }
+        if (check == kRateChecks) break;
+        const double alpha = (bytes - empty) / std::max(histogram.RateProxy(step), 1.0);
+        const double want = (options.target_bytes * kRateAim - empty) / std::max(alpha, 1e-12);
+        double a = over > 0 ? std::log(over) : lo, b = std::log(best_fit);
+        const double bracket_lo = a, bracket_hi = b;
+        for (int i = 0; i < kBisectSteps; ++i) {  // the proxy falls as the step grows
+          const double mid = 0.5 * (a + b);
+          (histogram.RateProxy(std::exp(mid)) > want ? a : b) = mid;
+        }
+        const double margin = 0.02 * (bracket_hi - bracket_lo);
+        if (over > 0 && (b <= bracket_lo + margin || b >= bracket_hi - margin))
+          b = 0.5 * (bracket_lo + bracket_hi);  // the model left the bracket: bisect
+        step = std::exp(b);
+        bytes = real_bytes(step);
+      }
+    }
+    s = best_fit;
     q = quantise(s);
     mse = exact(q);
   } else {

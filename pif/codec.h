@@ -36,6 +36,12 @@ enum class ColourTransform {
           // the relit MSE and the optimality of one common step are unchanged)
 };
 
+// How target_bytes finds its step.
+enum class RateSearch {
+  kModel,      // a rate model from the DCT values, fitted to a few real sizes (the default)
+  kBisection,  // bisection over real sizes: 15 compressions (the slow reference)
+};
+
 // Options of the codec's encoder and rate control.
 struct CodecOptions {
   // 1..100: common step s = peak * 0.01 * 2^((50 - quality) / 6); +6 halves the step (~ +6 dB).
@@ -45,6 +51,8 @@ struct CodecOptions {
   // > 0: search s so the encoded size is at most this (bytes); needs a size function. Overrides
   // quality; exclusive with target_psnr_db.
   int64_t target_bytes = 0;
+  // How target_bytes searches (kModel: about 3 compressions; kBisection: 15).
+  RateSearch rate_search = RateSearch::kModel;
   // Step of each map relative to the common scale.
   StepRule step_rule = StepRule::kCommon;
   // Quantiser rounding offset in steps: q = sign(x) floor(|x|/step + rounding); 0.5 = nearest.

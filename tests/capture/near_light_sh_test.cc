@@ -239,5 +239,45 @@ TEST(ChainBuild, ARigWithoutATableOrALogWithoutFramesSaysWhy) {
   EXPECT_NE(s.message().find("frame_0003.png"), std::string::npos) << s.message();
 }
 
+// The near/far choice: the same scene lit from 0.7 m (parallax across the table tens of degrees)
+// and from 3 km (parallax far below the tracker's 0.3 degrees): a spot model, then directional,
+// each saying why.
+TEST(ChainBuild, AFarLightIsDirectionalANearOneASpotAndTheBuildSaysWhy) {
+  Rig rig;
+  rig.camera = TestCamera();
+  RigTable table;
+  table.plane = TablePlane(), table.cam_from_table = CamFromTable();
+  rig.table = table;
+  const FrameLoader grey = [](const LightLogEntry& e, Frame* f) {
+    f->width = kW, f->height = kH, f->channels = 1, f->bit_depth = 16;
+    f->pixels.assign(size_t(kW) * kH, 20000);
+    return Status::Ok();
+  };
+  for (const double distance_m : {0.7, 3000.0}) {
+    LightLog log;
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int i = 0; i < 40; ++i) {
+      const double el = (35 + 45 * u(rng)) * kDeg, az = 2 * M_PI * u(rng);
+      const Eigen::Vector3d dir_table(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                                      std::sin(el));
+      LightLogEntry e;
+      e.frame = "f" + std::to_string(i), e.accepted = true, e.dir_std_deg = 0.3;
+      e.position_in_cam = CamFromTable() * (distance_m * dir_table);
+      e.dir_in_cam = CamFromTable().linear() * dir_table;
+      log.frames.push_back(e);
+    }
+    ChainBuildOptions o;
+    o.fit.lmax = 2;
+    ChainBuildResult r;
+    const Status s = BuildChainDataset(rig, log, grey, {}, o, &r);
+    ASSERT_TRUE(s.ok()) << s.message();
+    const bool far = distance_m > 100;
+    EXPECT_EQ(r.model, far ? BuildLightModel::kDirectional : BuildLightModel::kSpot) << distance_m;
+    EXPECT_NE(r.model_reason.find(far ? "is within" : "exceeds"), std::string::npos)
+        << r.model_reason;
+  }
+}
+
 }  // namespace
 }  // namespace pif

@@ -146,6 +146,17 @@ TEST(PifFile, TargetBytesCountsRealBytes) {
   EXPECT_LE(static_cast<int64_t>(SerializePif(ds).size()), rep.bytes);  // report < its reserve
   EXPECT_LE(rep.bytes, opt.target_bytes);
   EXPECT_GT(rep.bytes, opt.target_bytes * 0.95);  // and it uses the budget
+  // The rate model takes at most 8 real sizes (the empty file, the first step and 6 checks; 4 on
+  // `pif bench codec`'s 2 MB row), where the reference bisection takes 15; both fit, the model
+  // within 5 % of the reference's bytes.
+  EXPECT_LE(rep.iterations, 8);
+  CodecOptions ref = opt;
+  ref.rate_search = RateSearch::kBisection;
+  CodecReport bisect;
+  MakePifDataset(maps, PifHeader{}, ref, &basis, nullptr, &bisect);
+  EXPECT_EQ(bisect.iterations, 15);
+  EXPECT_LE(bisect.bytes, opt.target_bytes);
+  EXPECT_GT(rep.bytes, 0.95 * bisect.bytes);
 }
 
 // Every chunk, cut in its middle: the error names that chunk.
