@@ -21,8 +21,10 @@
 #include "apps/synth_camera.h"
 #include "capture/chain_track.h"
 #include "capture/frame_radiometry.h"
+#include "pif/io/pif_file.h"
 #include "pif/io/rti_build.h"
 #include "pif/io/rti_capture.h"
+#include "pif/sh.h"
 #include "synth/scene_json.h"
 
 namespace pif {
@@ -117,7 +119,8 @@ RelitScore RtiBuildRow(const SyntheticCapture& capture, const PipelineOptions& o
   RtiBuildOptions build;
   build.quality = o.build.quality;
   build.threads = o.build.fit.threads;
-  const RtiBuildResult r = BuildRtiDataset(rti, build, "");
+  RtiBuildResult r;
+  ThrowIfError(BuildRtiDataset(rti, build, "", &r));
   // Its light frame is the .lp's: x right, y up, z towards the camera.
   const Eigen::Matrix3d lp_from_cam = Eigen::Vector3d(1, -1, -1).asDiagonal();
   return ScoreRelit(r.maps, {}, lp_from_cam * capture.scene().cam_from_table.linear(), held, truth);
@@ -203,12 +206,21 @@ class BenchPipelineCommand : public Command {
                   "keep the spot's cone at the build's angles instead of estimating it");
     app->add_flag("--no-aim{false}", o_.run.track.estimate_spot_aim,
                   "aim every spot at the image centre's table point instead of estimating");
+    app->add_option("--lmax", o_.run.build.fit.lmax,
+                    "highest SH band (with --order auto: a block's highest)")
+        ->capture_default_str();
+    app->add_option("--order", order_,
+                    "fixed (lmax everywhere) or auto (per 8x8 block, the direct route)")
+        ->capture_default_str();
     app->add_flag("--json", o_.json, "print JSON");
   }
 
   Status Run(CommandContext& ctx) override {
     const auto t0 = std::chrono::steady_clock::now();
     PipelineOptions o = o_.run;
+    if (order_ != "fixed" && order_ != "auto")
+      return Status::InvalidInput("--order must be fixed or auto, not '" + order_ + "'");
+    o.build.fit.adaptive_order = order_ == "auto";
     if (!ParseShResampling(o_.resampling, &o.build.fit.resampling))
       return Status::InvalidInput("--resampling must be direct or grid, not '" + o_.resampling +
                                   "'");
@@ -296,6 +308,15 @@ class BenchPipelineCommand : public Command {
     }
     PutEstimates(capture, centre, s, j);
     (*j)["build_s"] = s.build.seconds;
+    (*j)["dataset_bytes"] = SerializePif(s.build.dataset).size();
+    (*j)["order"] = s.build.fit.block_lmax.empty() ? "fixed" : "auto";
+    double coeffs = ShCount(s.build.maps.lmax);
+    if (!s.build.fit.block_lmax.empty()) {
+      coeffs = 0;
+      for (uint8_t l : s.build.fit.block_lmax) coeffs += ShCount(l);
+      coeffs /= s.build.fit.block_lmax.size();
+    }
+    (*j)["mean_coeffs"] = coeffs;
     (*j)["build_parts_s"] = {{"read", s.build.read_s},
                              {"accumulate", s.build.accumulate_s},
                              {"solve", s.build.solve_s},
@@ -322,6 +343,7 @@ class BenchPipelineCommand : public Command {
   }
 
   BenchPipelineOptions o_;
+  std::string order_ = "fixed";  // --order
 };
 
 }  // namespace

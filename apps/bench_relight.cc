@@ -325,7 +325,8 @@ class BenchRelightCommand : public Command {
         fo.threads = threads;
         const double c = ThreadCpuMs();
         auto a = std::chrono::steady_clock::now();
-        const ShMaps maps = FitShMaps(dirs, ptrs, fo, &summary);
+        ShMaps maps;
+        ThrowIfError(FitShMaps(dirs, ptrs, fo, &maps, &summary));
         (threads == 1 ? t1 : tn).push_back(Ms(std::chrono::steady_clock::now() - a));
         if (threads == 1) c1.push_back(ThreadCpuMs() - c);
       }

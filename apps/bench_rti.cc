@@ -74,7 +74,8 @@ nlohmann::ordered_json MeasureSetting(const BenchRtiOptions& o, const RtiBuildOp
   const auto t0 = std::chrono::steady_clock::now();
   RtiCapture all;
   ThrowIfError(LoadRtiCapture(load, &all));
-  const RtiBuildResult full = BuildRtiDataset(all, build, "");
+  RtiBuildResult full;
+  ThrowIfError(BuildRtiDataset(all, build, "", &full));
   const size_t bytes = SerializePif(full.dataset).size();
   const double build_s = Since(t0);
   // Leave one out.
@@ -87,7 +88,8 @@ nlohmann::ordered_json MeasureSetting(const BenchRtiOptions& o, const RtiBuildOp
     rest.light_dirs.erase(rest.light_dirs.begin() + i);
     rest.images.erase(rest.images.begin() + i);
     rest.files.erase(rest.files.begin() + i);
-    const RtiBuildResult r = BuildRtiDataset(rest, build, "");
+    RtiBuildResult r;
+    ThrowIfError(BuildRtiDataset(rest, build, "", &r));
     const ShMaps decoded = DecodePifMaps(r.dataset, build.threads);
     DirectionalLight light;
     light.dir_in_light = all.light_dirs[i];

@@ -128,7 +128,8 @@ class BuildCommand : public Command {
     prov["lp_file"] = std::filesystem::absolute(o_.lp_path).string();
     prov["images"] = static_cast<int>(capture.files.size());
     if (!near.is_null()) prov["near_light"] = near;
-    const RtiBuildResult r = BuildRtiDataset(capture, o_.build, prov.dump());
+    RtiBuildResult r;
+    if (s = BuildRtiDataset(capture, o_.build, prov.dump(), &r); !s.ok()) return s;
     s = WritePifFile(o_.out_path, r.dataset);
     if (!s.ok()) return s;
     const double build_s =
@@ -180,6 +181,9 @@ class BuildCommand : public Command {
     options.fit.threads = o_.build.threads;
     ParseShResampling(o_.resampling, &options.fit.resampling);  // checked in Check()
     options.quality = o_.build.quality;
+    options.fit.adaptive_order = o_.build.adaptive_order;
+    options.fit.gcv_tolerance = o_.build.gcv_tolerance;
+    options.rate_weight = o_.build.rate_weight;
     const std::string dir = o_.session;
     const FrameLoader load = [dir](const LightLogEntry& e, Frame* f) {
       return LoadSessionFrame(dir, e, f);
@@ -200,6 +204,12 @@ class BuildCommand : public Command {
     j["resampling"] = ShResamplingName(options.fit.resampling);
     j["ambient_frames"] = session.ambient.size();
     j["lmax"] = r.maps.lmax;
+    j["order"] = order_;
+    if (!r.fit.block_lmax.empty()) {
+      double coeffs = 0;
+      for (uint8_t l : r.fit.block_lmax) coeffs += ShCount(l);
+      j["mean_coeffs"] = coeffs / r.fit.block_lmax.size();
+    }
     j["radiometry"] = r.radiometry;
     j["bytes"] = std::filesystem::file_size(o_.out_path);
     j["codec_psnr_db"] = r.codec.psnr_db;

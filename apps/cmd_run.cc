@@ -22,11 +22,20 @@ class RunCommand : public Command {
         ->capture_default_str();
     app->add_option("--resampling", resampling_, "the build's route: direct or grid")
         ->capture_default_str();
+    app->add_option("--lmax", options_.build.fit.lmax,
+                    "highest SH band (with --order auto: a block's highest)")
+        ->capture_default_str();
+    app->add_option("--order", order_,
+                    "fixed (lmax everywhere) or auto (per 8x8 block, the direct route)")
+        ->capture_default_str();
     app->add_flag("--json", options_.json, "print the stage report as JSON");
   }
 
   Status Run(CommandContext& ctx) override {
     std::string why;
+    if (order_ != "fixed" && order_ != "auto")
+      return Status::InvalidInput("--order must be fixed or auto, not '" + order_ + "'");
+    options_.build.fit.adaptive_order = order_ == "auto";
     if (!ParseShResampling(resampling_, &options_.build.fit.resampling))
       return Status::InvalidInput("--resampling must be direct or grid, not '" + resampling_ + "'");
     if (!options_.Check(&why)) return Status::InvalidInput(why);
@@ -36,6 +45,7 @@ class RunCommand : public Command {
  private:
   PipelineOptions options_;
   std::string resampling_ = "direct";
+  std::string order_ = "fixed";  // --order
 };
 
 }  // namespace

@@ -18,6 +18,7 @@ pif_add_library(pif_capture
     coverage.cc
     coverage_plot.cc
     near_light_sh.cc
+    near_light_sh_orders.cc
     photo_tracking.cc
     v4l2_io.cc
     v4l2_source.cc

@@ -12,6 +12,7 @@
 #include "calibration/camera.h"
 #include "capture/dataset_geometry.h"
 #include "pif/sh.h"
+#include "pif/sh_order.h"
 #include "pif/util/angle.h"
 
 namespace pif {
@@ -163,6 +164,8 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
         "calibrate spheres with 3+ spheres resting on the table, or a board lying on it");
   NearLightShOptions fit = o.fit;
   fit.model = ChooseModel(rig, log, o, &r->model_reason);
+  // The order rule's rate term: the codec's quantiser at this quality (peak 1, as coded below).
+  fit.band_floor = o.rate_weight * QuantiserBandFloor(0.01 * std::exp2((50.0 - o.quality) / 6.0));
   if (o.cone_from_log && log.spot_cone_deg)
     fit.cone_inner_deg = log.spot_cone_deg->x(), fit.cone_outer_deg = log.spot_cone_deg->y();
   // Never lit above the noise: 3 sigma of the dark frames' temporal noise when the rig has them.
@@ -274,6 +277,7 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
     codec.quality = o.quality;
     codec.threads = fit.threads;
     codec.peak = 1.0;
+    codec.block_lmax = r->fit.block_lmax;  // empty unless fit.adaptive_order
     const Eigen::MatrixXd test_basis = ShBasisMatrix(r->maps.lmax, acc.reference_dirs()) *
                                        ShFromBasis(r->maps.basis, r->maps.lmax);
     PifHeader header;
@@ -283,8 +287,8 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
     header.units = PifUnits::kRelative;
     r->dataset = MakePifDataset(r->maps, header, codec, &test_basis, &r->mask, &r->codec);
     r->encode_s = Seconds(ts);
-  } catch (const StatusError& e) {
-    return e.status();
+  } catch (const std::invalid_argument& e) {  // the accumulator's checks of the frames and rig
+    return Status::InvalidInput(e.what());
   }
   nlohmann::ordered_json meta;
   meta["source"] = "chain";
@@ -293,6 +297,13 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
   if (fit.model == BuildLightModel::kSpot)
     meta["spot_cone_deg"] = {fit.cone_inner_deg, fit.cone_outer_deg};
   meta["tile_px"] = fit.tile_px;
+  meta["order"] = r->fit.block_lmax.empty() ? "fixed" : "auto";
+  if (!r->fit.block_lmax.empty()) {
+    double coeffs = 0;
+    for (uint8_t l : r->fit.block_lmax) coeffs += ShCount(l);
+    meta["mean_coeffs"] = coeffs / r->fit.block_lmax.size();
+    meta["order_rule"] = {{"gcv_tolerance", fit.gcv_tolerance}, {"band_floor", fit.band_floor}};
+  }
   meta["resampling"] = ShResamplingName(fit.resampling);
   if (fit.resampling == ShResampling::kGrid) {
     meta["grid_cell_deg"] = fit.grid_cell_deg;

@@ -39,6 +39,8 @@ struct ChainBuildOptions {
   // fit.cone_inner_deg / cone_outer_deg.
   bool cone_from_log = true;
   double quality = 70;  // codec quality 1..100
+  // fit.adaptive_order: the rate term's weight (QuantiserBandFloor units of the codec's step).
+  double rate_weight = 1.0;
   // False with the violated rule in *why.
   bool Check(std::string* why) const;
 };

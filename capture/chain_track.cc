@@ -67,8 +67,8 @@ Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig,
   std::optional<SpotAimEstimator> aims;
   try {
     if (options.estimate_spot_aim && rig.table) aims.emplace(rig, options.aim);
-  } catch (const StatusError& e) {
-    return e.status();  // bad aim options
+  } catch (const std::invalid_argument& e) {
+    return Status::InvalidInput(e.what());  // bad aim options
   }
   if (files.empty()) return Status::InvalidInput("no frames to track");
   std::unique_ptr<ChainFrameTracker> tracker;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "pif/sh.h"
 #include "pif/sh_fit.h"
@@ -123,6 +124,8 @@ bool NearLightShOptions::Check(std::string* why) const {
   if (threads < 1) return *why = "threads must be >= 1", false;
   if (!(grid_cell_deg >= 1 && grid_cell_deg <= 30 && grid_kernel_deg > 0 && grid_kernel_deg <= 30))
     return *why = "the grid's cells must be 1..30 deg and its kernel 0..30 deg", false;
+  if (!(gcv_tolerance >= 0) || !(band_floor >= 0))
+    return *why = "the order rule's tolerance and rate term must be >= 0", false;
   return true;
 }
 
@@ -133,16 +136,15 @@ NearLightShAccumulator::NearLightShAccumulator(const Camera& camera, const Plane
                                                const NearLightShOptions& options)
     : camera_(camera), options_(options), lights_(lights) {
   std::string why;
-  if (!options.Check(&why)) ThrowIfError(Status::InvalidInput(why));
-  if (lights.empty()) ThrowIfError(Status::InvalidInput("no accepted frames to build from"));
-  if (channels < 1 || channels > 4) ThrowIfError(Status::InvalidInput("1..4 channels"));
+  if (!options.Check(&why)) throw std::invalid_argument(why);
+  if (lights.empty()) throw std::invalid_argument("no accepted frames to build from");
+  if (channels < 1 || channels > 4) throw std::invalid_argument("1..4 channels");
   width_ = camera.width_px, height_ = camera.height_px, channels_ = channels;
   K_ = ShCount(options.lmax);
   table_from_cam_ = cam_from_table.linear().transpose();
   const Eigen::Vector3f c =
       RigSurfacePoint(camera, table, {}, 0.5 * (width_ - 1), 0.5 * (height_ - 1));
-  if (!c.allFinite())
-    ThrowIfError(Status::InvalidInput("the image centre does not see the table plane"));
+  if (!c.allFinite()) throw std::invalid_argument("the image centre does not see the table plane");
   centre_point_ = c.cast<double>();
   ref_d2_ = centre_point_.squaredNorm();
   for (const BuildFrameLight& l : lights) {
@@ -150,7 +152,7 @@ NearLightShAccumulator::NearLightShAccumulator(const Camera& camera, const Plane
                                   ? l.dir_in_cam
                                   : l.position_in_cam - centre_point_;
     if (!(d.norm() > 0) || !d.allFinite())
-      ThrowIfError(Status::InvalidInput("a light at the scene's centre or not finite"));
+      throw std::invalid_argument("a light at the scene's centre or not finite");
     ref_dirs_.push_back((table_from_cam_ * d).normalized());
   }
   left_out_.assign(lights.size(), false);
@@ -185,13 +187,15 @@ NearLightShAccumulator::NearLightShAccumulator(const Camera& camera, const Plane
   rhs_.assign(points_.size() * K_ * channels_, 0.0f);
   kept_.assign(points_.size(), 0);
   signal_.assign(points_.size(), 0.0f);
+  if (options_.adaptive_order && options_.resampling == ShResampling::kDirect)
+    energy_.assign(points_.size() * channels_, 0.0);
   clip_index_.assign(points_.size(), -1);
   clip_blocks_.resize(tiles_y_);
   report_.reference_distance_m = std::sqrt(ref_d2_);
 }
 
 void NearLightShAccumulator::LeaveOut(int light) {
-  if (prepared_) ThrowIfError(Status::Internal("LeaveOut after the first Add"));
+  if (prepared_) throw std::logic_error("LeaveOut after the first Add");
   left_out_.at(light) = true;
 }
 
@@ -202,7 +206,7 @@ void NearLightShAccumulator::Prepare() {
   std::vector<Eigen::Vector3d> kept;
   for (size_t i = 0; i < ref_dirs_.size(); ++i)
     if (!left_out_[i]) kept.push_back(ref_dirs_[i]);
-  if (kept.empty()) ThrowIfError(Status::InvalidInput("every frame was left out"));
+  if (kept.empty()) throw std::invalid_argument("every frame was left out");
   ShFitOptions fit;
   fit.lmax = options_.lmax;
   fit.basis = ShFitBasis::kHemisphereSh;
@@ -292,14 +296,14 @@ void NearLightShAccumulator::MakeGrid() {
 
 void NearLightShAccumulator::Add(int light, const LinearFrame& frame, const PlanarImage* ambient) {
   if (light < 0 || light >= static_cast<int>(lights_.size()) || left_out_[light])
-    ThrowIfError(Status::InvalidInput("light index out of range or left out"));
+    throw std::invalid_argument("light index out of range or left out");
   if (!prepared_) Prepare();
   if (frame.radiance.width() != width_ || frame.radiance.height() != height_ ||
       frame.radiance.planes() != channels_)
-    ThrowIfError(Status::InvalidInput("a frame of another size or channel count than the rig's"));
+    throw std::invalid_argument("a frame of another size or channel count than the rig's");
   if (ambient && (ambient->width() != width_ || ambient->height() != height_ ||
                   ambient->planes() != channels_))
-    ThrowIfError(Status::InvalidInput("the ambient frame differs in size from the frames"));
+    throw std::invalid_argument("the ambient frame differs in size from the frames");
   std::vector<int64_t> kept(tiles_y_, 0), clipped(tiles_y_, 0);
   ParallelFor(tiles_y_, options_.threads,
               [&](int ty) { AddTileRow(ty, light, frame, ambient, &kept[ty], &clipped[ty]); });
@@ -383,6 +387,9 @@ void NearLightShAccumulator::AddTileRow(int ty, int light, const LinearFrame& fr
           }
           ++kept_[p], ++*kept;
           signal_[p] += (v[0] + v[1] + v[2] + v[3]) / channels_;
+          if (!energy_.empty())  // sum of w y^2, y = v / factor: the residual of every order
+            for (int c = 0; c < channels_; ++c)
+              energy_[p * channels_ + c] += double(scale) * v[c] * v[c] / factor;
           continue;
         }
         ++*clipped;
@@ -399,21 +406,38 @@ void NearLightShAccumulator::AddTileRow(int ty, int light, const LinearFrame& fr
   }
 }
 
+Eigen::MatrixXd NearLightShAccumulator::TileNormal(size_t tile) const {
+  return Unpack(&normal_[tile * (K_ * (K_ + 1) / 2)], K_) + lambda_ * penalty_;
+}
+
+bool NearLightShAccumulator::OwnNormal(size_t p, int ty, const Eigen::MatrixXd& tile_normal,
+                                       Eigen::MatrixXd* own) const {
+  if (clip_index_[p] < 0 && kept_[p] >= K_) return false;
+  *own = tile_normal;
+  if (clip_index_[p] >= 0) *own -= Unpack(&clip_blocks_[ty][clip_index_[p]], K_);
+  if (kept_[p] < K_) *own += options_.fallback_lambda * penalty_;
+  return true;
+}
+
+int NearLightShAccumulator::MinSamples() const {
+  return options_.min_samples > 0 ? options_.min_samples : ShCount(std::min(2, options_.lmax));
+}
+
 ShMaps NearLightShAccumulator::Solve(std::vector<uint8_t>* mask, NearLightShReport* report) const {
+  if (options_.adaptive_order && options_.resampling == ShResampling::kDirect)
+    return SolveOrdered(mask, report);
   ShMaps maps(width_, height_, channels_, options_.lmax);
   maps.basis = ShBasisKind::kHemisphereSh;
   mask->assign(points_.size(), 0);
   const int s = options_.tile_px;
-  const int min_samples =
-      options_.min_samples > 0 ? options_.min_samples : ShCount(std::min(2, options_.lmax));
+  const int min_samples = MinSamples();
   std::vector<int64_t> masked(tiles_y_, 0), own(tiles_y_, 0), dark(tiles_y_, 0),
       fallback(tiles_y_, 0);
   ParallelFor(tiles_y_, options_.threads, [&](int ty) {
     Eigen::MatrixXd rhs(K_, channels_);
     for (int tx = 0; tx < tiles_x_; ++tx) {
       const size_t tile = static_cast<size_t>(ty) * tiles_x_ + tx;
-      const Eigen::MatrixXd n =
-          Unpack(&normal_[tile * (K_ * (K_ + 1) / 2)], K_) + lambda_ * penalty_;
+      const Eigen::MatrixXd n = TileNormal(tile);
       const Eigen::LDLT<Eigen::MatrixXd> shared(n);
       for (int y = ty * s; y < std::min(height_, ty * s + s); ++y)
         for (int x = tx * s; x < std::min(width_, tx * s + s); ++x) {
@@ -425,14 +449,12 @@ ShMaps NearLightShAccumulator::Solve(std::vector<uint8_t>* mask, NearLightShRepo
           }
           for (int c = 0; c < channels_; ++c)
             for (int k = 0; k < K_; ++k) rhs(k, c) = rhs_[(p * channels_ + c) * K_ + k];
-          Eigen::MatrixXd u;
-          if (clip_index_[p] < 0 && kept_[p] >= K_) {
+          Eigen::MatrixXd u, own_n;
+          if (!OwnNormal(p, ty, n, &own_n)) {
             u = shared.solve(rhs);
           } else {
             ++own[ty];
-            Eigen::MatrixXd own_n = n;
-            if (clip_index_[p] >= 0) own_n -= Unpack(&clip_blocks_[ty][clip_index_[p]], K_);
-            if (kept_[p] < K_) own_n += options_.fallback_lambda * penalty_, ++fallback[ty];
+            fallback[ty] += kept_[p] < K_;
             u = Eigen::LDLT<Eigen::MatrixXd>(own_n).solve(rhs);
           }
           if (!u.allFinite()) {

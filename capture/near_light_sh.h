@@ -65,6 +65,11 @@ struct NearLightShOptions {
   // takes lambda's penalty, so it is the plain quadrature projection when every cell is filled.
   double grid_cell_deg = 10;
   double grid_kernel_deg = 8;
+  // kDirect: the SH order per 8x8 block (pif/sh_order.h: cross-validated, plus a rate term), up to
+  // lmax; the report holds the orders. The grid route keeps lmax everywhere.
+  bool adaptive_order = false;
+  double gcv_tolerance = 0.05;  // OrderChoiceOptions::gcv_tolerance
+  double band_floor = 0.0;      // OrderChoiceOptions::band_floor (the codec's QuantiserBandFloor)
   int threads = 2;
   // False with the violated rule in *why.
   bool Check(std::string* why) const;
@@ -99,13 +104,14 @@ struct NearLightShReport {
   double bytes = 0;                 // memory of the accumulators
   int grid_cells = 0;               // kGrid: cells on the hemisphere
   double grid_empty_fraction = 0;   // kGrid: of the tiles' cells, the share left empty
+  std::vector<uint8_t> block_lmax;  // adaptive_order: the SH order of each 8x8 block
 };
 
 // The streaming accumulator.
 class NearLightShAccumulator {
  public:
   // `table` and `cam_from_table` give the surface and the light frame; `spheres` (may be empty)
-  // give their own surface points. Throws StatusError(InvalidInput) for bad options, no lights,
+  // give their own surface points. Throws std::invalid_argument for bad options, no lights,
   // or an image centre that does not see the table.
   NearLightShAccumulator(const Camera& camera, const Plane& table,
                          const Eigen::Isometry3d& cam_from_table,
@@ -122,7 +128,7 @@ class NearLightShAccumulator {
   // no density weight and fills no grid cell. Only before the first Add.
   void LeaveOut(int light);
   // Adds frame `light` (index into the lights): linear values, minus `ambient` when given.
-  // Throws StatusError(InvalidInput) for a frame of another size or channel count.
+  // Throws std::invalid_argument for a frame of another size or channel count.
   void Add(int light, const LinearFrame& frame, const PlanarImage* ambient);
   // The fitted maps (hemisphere-orthonormal basis, table light frame) and the mask (1 = fitted).
   ShMaps Solve(std::vector<uint8_t>* mask, NearLightShReport* report) const;
@@ -132,6 +138,15 @@ class NearLightShAccumulator {
  private:
   void AddTileRow(int ty, int light, const LinearFrame& frame, const PlanarImage* ambient,
                   int64_t* kept, int64_t* clipped);
+  // Solve with a per-block order (near_light_sh_orders.cc).
+  ShMaps SolveOrdered(std::vector<uint8_t>* mask, NearLightShReport* report) const;
+  // A tile's normal matrix with λ's penalty.
+  Eigen::MatrixXd TileNormal(size_t tile) const;
+  // Pixel p's own normal matrix (clipped samples left out, fallback λ for too few samples) in
+  // *own; false when it shares the tile's.
+  bool OwnNormal(size_t p, int ty, const Eigen::MatrixXd& tile_normal, Eigen::MatrixXd* own) const;
+  // A pixel with fewer kept samples is masked out.
+  int MinSamples() const;
   // At the first Add: the density weights of the lights kept, and the grid.
   void Prepare();
   // kGrid: the cells, each tile's kernel sums over every light, and its normal matrix.
@@ -161,6 +176,7 @@ class NearLightShAccumulator {
   std::vector<float> rhs_;                       // per pixel, K * channels
   std::vector<int32_t> kept_;                    // per pixel
   std::vector<float> signal_;                    // per pixel: sum of kept samples (channel mean)
+  std::vector<double> energy_;                   // adaptive_order: per pixel, channel: sum w y^2
   std::vector<int32_t> clip_index_;              // per pixel: offset into clip_blocks_[tile row]
   std::vector<std::vector<float>> clip_blocks_;  // per tile row: packed K(K+1)/2 blocks
   NearLightShReport report_;

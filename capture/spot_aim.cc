@@ -1,6 +1,7 @@
 #include "capture/spot_aim.h"
 
 #include <ceres/ceres.h>
+#include <stdexcept>
 
 #include <algorithm>
 #include <chrono>
@@ -93,9 +94,8 @@ bool SpotAimOptions::Check(std::string* why) const {
 
 SpotAimEstimator::SpotAimEstimator(const Rig& rig, const SpotAimOptions& o) : options_(o) {
   std::string why;
-  if (!o.Check(&why)) throw StatusError(Status::InvalidInput(why));
-  if (!rig.table)
-    throw StatusError(Status::InvalidInput("the spot's aim needs the rig's table plane"));
+  if (!o.Check(&why)) throw std::invalid_argument(why);
+  if (!rig.table) throw std::invalid_argument("the spot's aim needs the rig's table plane");
   const Camera& cam = rig.camera;
   const Plane& table = rig.table->plane;
   block_px_ = (std::max(cam.width_px, cam.height_px) + o.thumb_max_px - 1) / o.thumb_max_px;

@@ -49,7 +49,7 @@ struct SpotAimReport {
 // Gathers the thumbnails while frames are tracked, then estimates the aims.
 class SpotAimEstimator {
  public:
-  // Throws StatusError(InvalidInput) for bad options or a rig without the table plane. A view
+  // Throws std::invalid_argument for bad options or a rig without the table plane. A view
   // whose centre misses the table gathers nothing; Estimate then says so.
   SpotAimEstimator(const Rig& rig, const SpotAimOptions& options);
   // Adds frame `log_index` (an index into the light log the estimate will fill) lit from

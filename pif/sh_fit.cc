@@ -389,35 +389,37 @@ void FitRows(const ShFitter& fitter, const std::vector<const PlanarImage*>& imag
   }
 }
 
-void CheckImages(const std::vector<Eigen::Vector3d>& dirs,
-                 const std::vector<const PlanarImage*>& images) {
-  if (images.empty()) ThrowIfError(Status::InvalidInput("SH fit: no images"));
+Status CheckImages(const std::vector<Eigen::Vector3d>& dirs,
+                   const std::vector<const PlanarImage*>& images) {
+  if (images.empty()) return Status::InvalidInput("SH fit: no images");
   if (images.size() != dirs.size())
-    ThrowIfError(Status::InvalidInput("SH fit: " + std::to_string(images.size()) + " images for " +
-                                      std::to_string(dirs.size()) +
-                                      " light directions; give one direction per image"));
+    return Status::InvalidInput("SH fit: " + std::to_string(images.size()) + " images for " +
+                                std::to_string(dirs.size()) +
+                                " light directions; give one direction per image");
   for (size_t i = 0; i < images.size(); ++i) {
     if (!images[i] || images[i]->empty())
-      ThrowIfError(Status::InvalidInput("SH fit: image " + std::to_string(i) + " is empty"));
+      return Status::InvalidInput("SH fit: image " + std::to_string(i) + " is empty");
     if (images[i]->width() != images[0]->width() || images[i]->height() != images[0]->height() ||
         images[i]->planes() != images[0]->planes())
-      ThrowIfError(Status::InvalidInput("SH fit: image " + std::to_string(i) +
-                                        " differs in size or channels from image 0"));
+      return Status::InvalidInput("SH fit: image " + std::to_string(i) +
+                                  " differs in size or channels from image 0");
   }
+  return Status::Ok();
 }
 
 }  // namespace
 
-ShMaps FitShMaps(const std::vector<Eigen::Vector3d>& light_dirs,
+Status FitShMaps(const std::vector<Eigen::Vector3d>& light_dirs,
                  const std::vector<const PlanarImage*>& images, const ShFitOptions& options,
-                 ShFitSummary* summary) {
+                 ShMaps* out, ShFitSummary* summary) {
   std::string why;
-  if (!options.Check(&why)) ThrowIfError(Status::InvalidInput("SH fit options: " + why));
-  CheckImages(light_dirs, images);
+  if (!options.Check(&why)) return Status::InvalidInput("SH fit options: " + why);
+  if (Status s = CheckImages(light_dirs, images); !s.ok()) return s;
   const ShFitter fitter(light_dirs, options);
-  if (!fitter.usable()) ThrowIfError(Status::InvalidInput("SH fit: " + fitter.summary().message));
+  if (!fitter.usable()) return Status::InvalidInput("SH fit: " + fitter.summary().message);
   const int w = images[0]->width(), h = images[0]->height(), ch = images[0]->planes();
-  ShMaps maps(w, h, ch, options.lmax);
+  ShMaps& maps = *out;
+  maps = ShMaps(w, h, ch, options.lmax);
   maps.basis = fitter.summary().basis;
 
   const int threads = std::max(1, std::min(options.threads, h));
@@ -452,7 +454,7 @@ ShMaps FitShMaps(const std::vector<Eigen::Vector3d>& light_dirs,
       summary->clipped_samples += c.clipped;
     }
   }
-  return maps;
+  return Status::Ok();
 }
 
 }  // namespace pif

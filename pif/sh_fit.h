@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "pif/image.h"
+#include "pif/util/status.h"
 
 namespace pif {
 
@@ -136,11 +137,11 @@ class ShFitter {
 };
 
 // Fits every pixel of an image set sharing light directions: images[i] is the photo under light
-// i (all the same size and plane count; planes are colour channels, linear radiance). Runs on
-// options.threads threads over rows. Throws StatusError(InvalidInput) for mismatched images or
-// rank-deficient lights (unless allowed), with one line saying what to do.
-ShMaps FitShMaps(const std::vector<Eigen::Vector3d>& light_dirs,
+// i (all the same size and plane count; planes are colour channels, linear radiance), into *maps.
+// Runs on options.threads threads over rows. InvalidInput, with one line saying what to do, for
+// bad options, mismatched images or rank-deficient lights (unless allowed).
+Status FitShMaps(const std::vector<Eigen::Vector3d>& light_dirs,
                  const std::vector<const PlanarImage*>& images, const ShFitOptions& options,
-                 ShFitSummary* summary);
+                 ShMaps* maps, ShFitSummary* summary);
 
 }  // namespace pif

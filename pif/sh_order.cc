@@ -166,8 +166,9 @@ std::vector<uint8_t> ChooseBlockOrders(const BlockOrderStats& s, const OrderChoi
     // noise of the K_l coded coefficients.
     std::vector<double> cost(top + 1, std::numeric_limits<double>::infinity());
     double best = std::numeric_limits<double>::infinity();
+    const double n = s.block_lights.empty() ? s.lights : s.block_lights[b] / s.terms[b];
     for (int l = bottom; l <= top; ++l) {
-      const double dof = 1.0 - double(ShCount(l)) / s.lights;
+      const double dof = 1.0 - double(ShCount(l)) / n;
       if (dof <= 0.0) break;
       cost[l] = rss[l] / (dof * dof) / (s.coverage_sr * s.terms[b]) + o.band_floor * ShCount(l);
       best = std::min(best, cost[l]);
@@ -205,37 +206,38 @@ ShMaps OrderedCoefficients(const NestedShFit& fit, const ShMaps& z,
   return out;
 }
 
-ShMaps FitShMapsPerBlockOrder(const std::vector<Eigen::Vector3d>& light_dirs,
+Status FitShMapsPerBlockOrder(const std::vector<Eigen::Vector3d>& light_dirs,
                               const std::vector<const PlanarImage*>& images,
                               const ShFitOptions& options, const std::vector<uint8_t>& orders,
-                              ShFitSummary* top_summary) {
-  if (images.empty()) throw std::invalid_argument("FitShMapsPerBlockOrder: no images");
+                              ShMaps* out, ShFitSummary* top_summary) {
+  if (images.empty()) return Status::InvalidInput("SH fit: no images");
   const int w = images[0]->width(), h = images[0]->height(), bx = (w + 7) / 8;
   if (orders.size() != static_cast<size_t>(bx) * ((h + 7) / 8))
     throw std::invalid_argument("FitShMapsPerBlockOrder: one order per 8x8 block is needed");
   const int top = *std::max_element(orders.begin(), orders.end());
-  ShMaps out;
+  *out = ShMaps();
   for (int l = 0; l <= top; ++l) {
     if (std::find(orders.begin(), orders.end(), l) == orders.end()) continue;
     ShFitOptions at = options;
     at.lmax = l;
     ShFitSummary summary;
-    const ShMaps maps = FitShMaps(light_dirs, images, at, &summary);
-    if (out.coeffs.empty()) {
-      out = ShMaps(w, h, maps.channels, top);
-      out.basis = maps.basis;
+    ShMaps maps;
+    if (Status s = FitShMaps(light_dirs, images, at, &maps, &summary); !s.ok()) return s;
+    if (out->coeffs.empty()) {
+      *out = ShMaps(w, h, maps.channels, top);
+      out->basis = maps.basis;
     }
     if (l == top && top_summary) *top_summary = summary;
     for (int c = 0; c < maps.channels; ++c)
       for (int k = 0; k < maps.coeff_count(); ++k) {
         const float* src = maps.map(c, k);
-        float* dst = out.map(c, k);
+        float* dst = out->map(c, k);
         for (int y = 0; y < h; ++y)
           for (int x = 0; x < w; ++x)
             if (orders[(y / 8) * bx + x / 8] == l) dst[size_t(y) * w + x] = src[size_t(y) * w + x];
       }
   }
-  return out;
+  return Status::Ok();
 }
 
 }  // namespace pif

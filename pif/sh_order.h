@@ -75,6 +75,9 @@ struct BlockOrderStats {
   double coverage_sr = 0.0;    // sample weights' sum (RSS / coverage_sr = relit MSE over lights)
   std::vector<double> rss;     // per block, per order 0..lmax: weighted RSS summed (radiance^2 sr)
   std::vector<int64_t> terms;  // per block: pixels x channels summed
+  // Per block: the sum over its terms of their sample counts, when pixels have their own (the
+  // GCV's N is then its mean); empty = `lights` everywhere.
+  std::vector<double> block_lights;
 
   int block_count() const { return blocks_x * blocks_y; }
 };
@@ -117,13 +120,13 @@ ShMaps OrderedCoefficients(const NestedShFit& fit, const ShMaps& z,
                            const std::vector<uint8_t>& orders, int threads);
 
 // Fits every pixel with the product's fitter (FitShMaps: its λ, conditioning and sample masks) at
-// its block's order: one FitShMaps per distinct order, each block taken from its own. The result
-// has lmax = the largest order used (options.lmax is ignored); bands above a block's order are 0.
-// The hemisphere basis is nested (ShFromBasis is a QR in band order), so the orders share one
-// basis. Throws as FitShMaps does.
-ShMaps FitShMapsPerBlockOrder(const std::vector<Eigen::Vector3d>& light_dirs,
+// its block's order, into *maps: one FitShMaps per distinct order, each block taken from its own.
+// The result has lmax = the largest order used (options.lmax is ignored); bands above a block's
+// order are 0. The hemisphere basis is nested (ShFromBasis is a QR in band order), so the orders
+// share one basis. Fails as FitShMaps does.
+Status FitShMapsPerBlockOrder(const std::vector<Eigen::Vector3d>& light_dirs,
                               const std::vector<const PlanarImage*>& images,
                               const ShFitOptions& options, const std::vector<uint8_t>& orders,
-                              ShFitSummary* top_summary);
+                              ShMaps* maps, ShFitSummary* top_summary);
 
 }  // namespace pif

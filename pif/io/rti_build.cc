@@ -70,20 +70,25 @@ PifColourSpace PifColourSpaceFor(ColorEncoding fit_space, int channels) {
   return channels == 1 ? PifColourSpace::kLinearGrey : PifColourSpace::kLinearRec709;
 }
 
-RtiBuildResult BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions& options,
-                               const std::string& provenance_json) {
+Status BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions& options,
+                       const std::string& provenance_json, RtiBuildResult* out) {
   std::string why;
-  if (!options.Check(&why)) ThrowIfError(Status::InvalidInput(why));
-  RtiBuildResult r;
+  if (!options.Check(&why)) return Status::InvalidInput(why);
+  RtiBuildResult& r = *out;
+  r = RtiBuildResult{};
   std::vector<const PlanarImage*> images;
   for (const PlanarImage& im : capture.images) images.push_back(&im);
   auto t0 = std::chrono::steady_clock::now();
   const ShFitOptions fit_options = RtiFitOptions(options, capture);
   if (options.adaptive_order) {
     r.block_lmax = ChooseRtiBlockOrders(capture, options, images);
-    r.maps = FitShMapsPerBlockOrder(capture.light_dirs, images, fit_options, r.block_lmax, &r.fit);
-  } else {
-    r.maps = FitShMaps(capture.light_dirs, images, fit_options, &r.fit);
+    if (Status s = FitShMapsPerBlockOrder(capture.light_dirs, images, fit_options, r.block_lmax,
+                                          &r.maps, &r.fit);
+        !s.ok())
+      return s;
+  } else if (Status s = FitShMaps(capture.light_dirs, images, fit_options, &r.maps, &r.fit);
+             !s.ok()) {
+    return s;
   }
   r.fit_s = Seconds(t0);
 
@@ -129,7 +134,7 @@ RtiBuildResult BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions&
   fit["summary"] = r.fit.BriefReport();
   meta["fit"] = fit;
   r.dataset.metadata_json = meta.dump();
-  return r;
+  return Status::Ok();
 }
 
 }  // namespace pif

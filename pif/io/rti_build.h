@@ -51,10 +51,11 @@ struct RtiBuildResult {
 // The fitter's options for a capture under `options` (levels from the capture's bit depth).
 ShFitOptions RtiFitOptions(const RtiBuildOptions& options, const RtiCapture& capture);
 
-// Fits and encodes a loaded capture; `provenance` (a JSON object, may be "") goes into the dataset
-// metadata together with the fit settings. Throws StatusError for unusable lights.
-RtiBuildResult BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions& options,
-                               const std::string& provenance_json);
+// Fits and encodes a loaded capture into *result; `provenance` (a JSON object, may be "") goes into
+// the dataset metadata together with the fit settings. InvalidInput (one line) for bad options or
+// lights that cannot support the fit.
+Status BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions& options,
+                       const std::string& provenance_json, RtiBuildResult* result);
 
 // Per-block orders for a capture (RtiBuildOptions::adaptive_order): the nested projections of its
 // images up to options.lmax, then ChooseBlockOrders with the codec's step at options.quality.

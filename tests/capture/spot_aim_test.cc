@@ -150,10 +150,10 @@ TEST(SpotAim, FitsTheConeFromAWrongStart) {
 TEST(SpotAim, RefusesBadInput) {
   Rig no_table = TestRig();
   no_table.table.reset();
-  EXPECT_THROW(SpotAimEstimator(no_table, SpotAimOptions{}), StatusError);
+  EXPECT_THROW(SpotAimEstimator(no_table, SpotAimOptions{}), std::invalid_argument);
   SpotAimOptions bad;
   bad.cone_inner_deg = 50, bad.cone_outer_deg = 40;
-  EXPECT_THROW(SpotAimEstimator(TestRig(), bad), StatusError);
+  EXPECT_THROW(SpotAimEstimator(TestRig(), bad), std::invalid_argument);
   SpotAimEstimator empty(TestRig(), SpotAimOptions{});
   LightLog log;
   SpotAimReport r;

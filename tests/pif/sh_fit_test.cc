@@ -279,8 +279,10 @@ TEST(ShFitMaps, NonFiniteSamplesAreMaskedAndCounted) {
   imgs[5].at(2, 1, 0) = std::numeric_limits<float>::quiet_NaN();
   imgs[9].at(6, 3, 2) = std::numeric_limits<float>::infinity();
   ShFitSummary s;
-  const ShMaps maps = FitShMaps(d, Ptrs(imgs), ShFitOptions(), &s);
-  const ShMaps ref = FitShMaps(d, Ptrs(clean), ShFitOptions(), nullptr);
+  ShMaps maps;
+  ASSERT_TRUE(FitShMaps(d, Ptrs(imgs), ShFitOptions(), &maps, &s).ok());
+  ShMaps ref;
+  ASSERT_TRUE(FitShMaps(d, Ptrs(clean), ShFitOptions(), &ref, nullptr).ok());
   EXPECT_EQ(s.nonfinite_samples, 2);
   EXPECT_EQ(s.masked_pixels, 2);
   EXPECT_EQ(s.pixels, 32);
@@ -305,7 +307,8 @@ TEST(ShFitMaps, BlackConstantAndHdrPixels) {
     }
   }
   ShFitSummary s;
-  const ShMaps maps = FitShMaps(d, Ptrs(imgs), ShFitOptions(), &s);
+  ShMaps maps;
+  ASSERT_TRUE(FitShMaps(d, Ptrs(imgs), ShFitOptions(), &maps, &s).ok());
   const ShFitter fit(d, ShFitOptions());
   for (int k = 0; k < 25; ++k) EXPECT_EQ(maps.map(0, k)[0], 0.0f);
   Eigen::VectorXd u(25), hi(25), lo(25);
@@ -332,8 +335,10 @@ TEST(ShFitMaps, SaturatedSamplesAreMaskedPerPixel) {
   ShFitOptions o;
   o.saturation_level = 1.0;
   ShFitSummary s;
-  const ShMaps masked = FitShMaps(d, Ptrs(imgs), o, &s);
-  const ShMaps clipped = FitShMaps(d, Ptrs(imgs), ShFitOptions(), nullptr);
+  ShMaps masked;
+  ASSERT_TRUE(FitShMaps(d, Ptrs(imgs), o, &masked, &s).ok());
+  ShMaps clipped;
+  ASSERT_TRUE(FitShMaps(d, Ptrs(imgs), ShFitOptions(), &clipped, nullptr).ok());
   EXPECT_GT(s.clipped_samples, 5);
   EXPECT_EQ(s.masked_pixels, 1);
   const ShFitter fit(d, o);
@@ -363,7 +368,8 @@ TEST(ShFitMaps, HeavilyClippedPixelStaysBrightAndBounded) {
     ShFitOptions o;
     o.saturation_level = 1.0;
     o.masked_fallback_lambda = fallback;
-    const ShMaps maps = FitShMaps(d, Ptrs(imgs), o, s);
+    ShMaps maps;
+    EXPECT_TRUE(FitShMaps(d, Ptrs(imgs), o, &maps, s).ok());
     const ShFitter fit(d, o);
     Eigen::VectorXd u(25);
     for (int k = 0; k < 25; ++k) u[k] = maps.map(0, k)[0];
@@ -395,14 +401,18 @@ TEST(ShFitMaps, ThreadsGiveIdenticalMaps) {
   ShFitOptions one, two;
   one.threads = 1;
   two.threads = 2;
-  const ShMaps a = FitShMaps(d, Ptrs(imgs), one, nullptr);
-  const ShMaps b = FitShMaps(d, Ptrs(imgs), two, nullptr);
+  ShMaps a;
+  ASSERT_TRUE(FitShMaps(d, Ptrs(imgs), one, &a, nullptr).ok());
+  ShMaps b;
+  ASSERT_TRUE(FitShMaps(d, Ptrs(imgs), two, &b, nullptr).ok());
   EXPECT_EQ(a.coeffs.data(), b.coeffs.data());
   EXPECT_EQ(a.basis, ShBasisKind::kHemisphereSh);
   std::vector<PlanarImage> wrong = imgs;
   wrong[2] = PlanarImage(3, 3, 3);
-  EXPECT_THROW(FitShMaps(d, Ptrs(wrong), one, nullptr), StatusError);
-  EXPECT_THROW(FitShMaps(Ring(49, 1.0), Ptrs(imgs), one, nullptr), StatusError);
+  ShMaps none;
+  EXPECT_EQ(FitShMaps(d, Ptrs(wrong), one, &none, nullptr).code(), StatusCode::kInvalidInput);
+  EXPECT_EQ(FitShMaps(Ring(49, 1.0), Ptrs(imgs), one, &none, nullptr).code(),
+            StatusCode::kInvalidInput);
 }
 
 // Quantises each coefficient map to 8 bits over its [min, max] range (per-plane scaling).
@@ -444,7 +454,8 @@ TEST(ShFitMaps, EightBitQuantisationOfHemisphereFitCostsLittle) {
   const std::vector<PlanarImage> photos = LambertImages(d, 20, 10, 38, 1.0 / 255);
   const std::vector<PlanarImage> truth = LambertImages(held, 20, 10, 38);
   auto ratio = [&](ShFitOptions o) {
-    ShMaps maps = FitShMaps(d, Ptrs(photos), o, nullptr);
+    ShMaps maps;
+    EXPECT_TRUE(FitShMaps(d, Ptrs(photos), o, &maps, nullptr).ok());
     const double e = HeldOutRms(maps, held, truth);
     Quantise8(&maps);
     return HeldOutRms(maps, held, truth) / e;

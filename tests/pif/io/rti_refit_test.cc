@@ -54,7 +54,9 @@ ShMaps SyntheticMaps(int w, int h, uint64_t seed, const Eigen::Matrix3d& frame_f
   fit.max_condition = 0;
   if (frame_from_rti(2, 2) < 0) fit.basis = ShFitBasis::kSh;  // camera frame: lights at z < 0
   ShFitSummary summary;
-  return FitShMaps(dirs_frame, ptrs, fit, &summary);
+  ShMaps maps;
+  EXPECT_TRUE(FitShMaps(dirs_frame, ptrs, fit, &maps, &summary).ok());
+  return maps;
 }
 
 class RtiRefit : public ::testing::Test {
