@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
@@ -17,6 +18,8 @@
 #include "apps/command.h"
 #include "pif/codec.h"
 #include "pif/io/pif_file.h"
+#include "pif/io/ptm_file.h"
+#include "pif/io/rti_file.h"
 #include "pif/relight.h"
 #include "pif/sh.h"
 #include "pif/sh_order.h"
@@ -62,13 +65,55 @@ struct BenchAdaptiveOptions {
 using Truth = std::vector<std::vector<float>>;
 
 // The scene projected once at lmax_max (NestedShFit) and its true held-out renders.
+// A fixed basis of the RTI tools, fitted the usual way (unweighted least squares per pixel and
+// channel from the capture lights) and scored at the held-out lights as the samples stream past.
+struct RtiBaseline {
+  std::string name;                                           // "ptm_6", "hsh_9", "hsh_16"
+  int terms = 0;                                              // coefficients per channel
+  std::function<void(const Eigen::Vector3d&, double*)> eval;  // basis at a direction
+  Eigen::MatrixXf fit;          // terms x capture lights: pinv of the basis
+  Eigen::MatrixXf test;         // test lights x terms
+  std::vector<double> se_rows;  // per image row: squared 8-bit error
+};
+
+std::vector<RtiBaseline> MakeBaselines(const CodecScene& lights, int height) {
+  std::vector<RtiBaseline> out;
+  out.push_back({"ptm_6", 6, [](const Eigen::Vector3d& d, double* o) { EvalPtmBasis(d, o); }});
+  for (int terms : {9, 16})
+    out.push_back({"hsh_" + std::to_string(terms), terms,
+                   [terms](const Eigen::Vector3d& d, double* o) { EvalHsh(terms, d, o); }});
+  for (RtiBaseline& b : out) {
+    auto matrix = [&](const std::vector<Eigen::Vector3d>& dirs) {
+      Eigen::MatrixXd m(dirs.size(), b.terms);
+      std::vector<double> row(b.terms);
+      for (size_t i = 0; i < dirs.size(); ++i) {
+        b.eval(dirs[i], row.data());
+        for (int k = 0; k < b.terms; ++k) m(i, k) = row[k];
+      }
+      return m;
+    };
+    const Eigen::MatrixXd a = matrix(lights.capture_dirs);
+    b.fit =
+        a.colPivHouseholderQr().solve(Eigen::MatrixXd::Identity(a.rows(), a.rows())).cast<float>();
+    b.test = matrix(lights.test_dirs).cast<float>();
+    b.se_rows.assign(height, 0.0);
+  }
+  return out;
+}
+
 struct AdaptiveScene {
   CodecScene lights;
   std::unique_ptr<NestedShFit> fit;
   NestedProjection projection;
   Truth truth;
+  std::vector<RtiBaseline> baselines;
   double render_s = 0.0;
 };
+
+// 8-bit sRGB code of a linear value.
+double Code8(float v) {
+  return std::round(std::clamp(LinearToSrgb(std::max(v, 0.0f)), 0.f, 1.f) * 255);
+}
 
 AdaptiveScene MakeScene(const BenchAdaptiveOptions& o) {
   AdaptiveScene s;
@@ -81,6 +126,7 @@ AdaptiveScene MakeScene(const BenchAdaptiveOptions& o) {
   s.projection.z.basis = ShBasisKind::kHemisphereSh;
   s.projection.stats = MakeBlockOrderStats(w, h, *s.fit);
   s.truth.assign(s.lights.test_dirs.size(), std::vector<float>(size_t(w) * h * 3));
+  s.baselines = MakeBaselines(s.lights, h);
   ParallelFor((h + 7) / 8, o.scene.threads, [&](int by) {  // a job per block row: no shared stats
     Eigen::MatrixXf f, z, t;
     Eigen::VectorXf rss;
@@ -95,15 +141,20 @@ AdaptiveScene MakeScene(const BenchAdaptiveOptions& o) {
       RenderCodecSceneRow(o.scene, s.lights, y, s.lights.test_dirs, &t);
       for (size_t i = 0; i < s.truth.size(); ++i)
         for (int j = 0; j < 3 * w; ++j) s.truth[i][size_t(y) * w * 3 + j] = t(i, j);
+      for (RtiBaseline& b : s.baselines) {  // fitted from the row's samples, relit, scored
+        const Eigen::MatrixXf relit = b.test * (b.fit * f);  // test lights x (3 w)
+        double se = 0;
+        for (int i = 0; i < relit.rows(); ++i)
+          for (int j = 0; j < 3 * w; ++j) {
+            const double d = Code8(relit(i, j)) - Code8(t(i, j));
+            se += d * d;
+          }
+        b.se_rows[y] = se;
+      }
     }
   });
   s.render_s = Since(t0);
   return s;
-}
-
-// 8-bit sRGB code of a linear value.
-double Code8(float v) {
-  return std::round(std::clamp(LinearToSrgb(std::max(v, 0.0f)), 0.f, 1.f) * 255);
 }
 
 // Relit error against the truth at every held-out light.
@@ -398,6 +449,19 @@ class BenchAdaptiveCommand : public Command {
     j["adaptive_lmax4_bytes_saving"] = NumberOrNull(saving(adaptive25, &bound4));
     j["adaptive_lmax4_bytes_saving_is_lower_bound"] = bound4;
     j["nearest_sample_psnr_db"] = nearest;
+    // The RTI tools' bases fitted the usual way; bytes as their files store them (8 bits per
+    // coefficient and channel, uncompressed), uncoded PSNR.
+    Json rti = Json::object();
+    for (const RtiBaseline& b : s.baselines) {
+      double se = 0;
+      for (double v : b.se_rows) se += v;
+      const double mse =
+          se / (double(o_.scene.width) * o_.scene.height * 3 * s.lights.test_dirs.size());
+      rti[b.name] = {{"terms", b.terms},
+                     {"psnr_db", mse > 0 ? 10 * std::log10(255.0 * 255.0 / mse) : 99.0},
+                     {"bytes", int64_t(b.terms) * 3 * o_.scene.width * o_.scene.height}};
+    }
+    j["rti_baselines"] = rti;
     j["render_s"] = s.render_s;
     j["configs"] = configs;
     if (o_.json) {
@@ -413,7 +477,8 @@ class BenchAdaptiveCommand : public Command {
           << " dB; bytes saved at "
           << "the reference's PSNR: " << j["adaptive_bytes_saving"]
           << " (lmax 4 cap: " << j["adaptive_lmax4_bytes_saving"] << ")\n"
-          << "nearest-sample relighting: " << nearest << " dB\n";
+          << "nearest-sample relighting: " << nearest << " dB; "
+          << "PTM/HSH fitted the usual way: " << rti.dump() << "\n";
       ctx.out << out.str();
     }
     return Status::Ok();

@@ -135,6 +135,15 @@ void AdaptiveTable(const Json& a, std::ostream& md) {
      << (a.value("adaptive_lmax4_bytes_saving_is_lower_bound", false) ? "at least " : "")
      << F(a["adaptive_lmax4_bytes_saving"], 3) << "); nearest-sample relighting "
      << F(a["nearest_sample_psnr_db"], 2) << " dB.\n\n";
+  if (a.contains("rti_baselines")) {
+    md << "The RTI tools' bases fitted the usual way (per pixel and channel, unweighted least "
+          "squares; bytes as their files store them, 8 bits per coefficient):\n\n| basis | "
+          "PSNR dB | bytes |\n|---|---|---|\n";
+    for (auto it = a["rti_baselines"].begin(); it != a["rti_baselines"].end(); ++it)
+      md << "| " << it.key() << " | " << F((*it)["psnr_db"], 2) << " | " << (*it)["bytes"]
+         << " |\n";
+    md << "\n";
+  }
 }
 
 void DomeTable(const Json& fixed, const Json& adaptive, std::ostream& md) {
@@ -297,6 +306,9 @@ class BenchAllCommand : public Command {
       }
     baselines["nearest_sample"] = {
         {"psnr_db", glossy.value("nearest_sample_psnr_db", Json(nullptr))}};
+    if (glossy.contains("rti_baselines"))
+      for (auto it = glossy["rti_baselines"].begin(); it != glossy["rti_baselines"].end(); ++it)
+        baselines[it.key()] = *it;
     if (dome.contains("rows"))
       for (const Json& row : dome["rows"])
         baselines["dome_fixed_lmax" + std::to_string(row["lmax"].get<int>())] = {

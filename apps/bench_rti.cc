@@ -110,7 +110,8 @@ nlohmann::ordered_json MeasureSetting(const BenchRtiOptions& o, const RtiBuildOp
     for (uint8_t l : full.block_lmax) coeffs += ShCount(l);
     row["mean_coeffs"] = coeffs / full.block_lmax.size();
   }
-  row["lambda"] = build.lambda;
+  row["lambda"] = build.auto_lambda ? full.fit.lambda : build.lambda;
+  row["lambda_rule"] = build.auto_lambda ? "gcv" : "given";
   row["fit_space"] = space;
   row["quality"] = build.quality;
   row["mask_black"] = build.mask_black;
@@ -147,6 +148,8 @@ class BenchRtiCommand : public Command {
         ->capture_default_str();
     app->add_option("--rate-weight", o_.build.rate_weight, "--order auto: weight of the rate term")
         ->capture_default_str();
+    app->add_flag("--auto-lambda", o_.build.auto_lambda,
+                  "choose the Tikhonov weight by generalised cross-validation (over 1e-6..1e-2)");
     app->add_flag("--json", o_.json, "print JSON");
   }
 

@@ -98,6 +98,8 @@ class BuildCommand : public Command {
         ->capture_default_str();
     app->add_option("--rate-weight", o_.build.rate_weight, "--order auto: weight of the rate term")
         ->capture_default_str();
+    app->add_flag("--auto-lambda", o_.build.auto_lambda,
+                  "choose the Tikhonov weight by generalised cross-validation (over 1e-6..1e-2)");
     app->add_flag("--json", o_.json, "print the result as JSON");
   }
 
@@ -154,6 +156,8 @@ class BuildCommand : public Command {
     j["encode_s"] = r.encode_s;
     j["build_s"] = build_s;
     j["fit"] = r.fit.BriefReport();
+    j["lambda"] = r.fit.lambda;
+    j["lambda_rule"] = o_.build.auto_lambda ? "gcv" : "given";
     if (!near.is_null()) j["near_light"] = near;
     if (o_.json) {
       ctx.out << j.dump(2) << "\n";

@@ -41,6 +41,7 @@ std::string RadiometryLine(const Response& r) {
 std::vector<Eigen::Vector3d> CornerTablePoints(const Rig& rig) {
   std::vector<Eigen::Vector3d> points;
   const double w = rig.camera.width_px, h = rig.camera.height_px;
+  if (!(w > 0 && h > 0)) return points;  // no image size: no footprint to measure
   for (const Eigen::Vector2d& px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0),
                                     Eigen::Vector2d(0, h), Eigen::Vector2d(w, h)}) {
     const ViewRay ray = PixelToRay(rig.camera, px);
@@ -96,6 +97,10 @@ BuildLightModel ChooseModel(const Rig& rig, const LightLog& log, const ChainBuil
     if (e.dir_std_deg >= 0) sigma.push_back(e.dir_std_deg);
   }
   const double p = MedianOf(parallax), s = MedianOf(sigma);
+  if (p < 0) {
+    *reason = "the table's footprint in the image is unknown: a near model from the positions";
+    return o.fit.model == BuildLightModel::kDirectional ? BuildLightModel::kSpot : o.fit.model;
+  }
   char buf[160];
   std::snprintf(buf, sizeof(buf),
                 "median parallax across the scene %.2f deg %s the tracker's "

@@ -240,4 +240,56 @@ Status FitShMapsPerBlockOrder(const std::vector<Eigen::Vector3d>& light_dirs,
   return Status::Ok();
 }
 
+Status ChooseLambdaByGcv(const std::vector<Eigen::Vector3d>& light_dirs,
+                         const std::vector<const PlanarImage*>& images, const ShFitOptions& options,
+                         const std::vector<double>& ladder, int pixel_stride, LambdaChoice* out) {
+  if (images.empty() || images.size() != light_dirs.size())
+    return Status::InvalidInput("SH fit: give one image per light direction");
+  if (ladder.empty() || pixel_stride < 1)
+    throw std::invalid_argument("ChooseLambdaByGcv: an empty ladder or a stride below 1");
+  const int w = images[0]->width(), h = images[0]->height(), ch = images[0]->planes();
+  const int n = static_cast<int>(light_dirs.size());
+  *out = LambdaChoice{};
+  out->ladder = ladder;
+  // The scored samples: pixels on the stride whose samples the fitter keeps, one column each.
+  ShFitOptions probe = options;
+  probe.lambda = ladder.front();
+  std::vector<float> columns;
+  {
+    const ShFitter keep(light_dirs, probe);
+    for (int y = pixel_stride / 2; y < h; y += pixel_stride)
+      for (int x = pixel_stride / 2; x < w; x += pixel_stride)
+        for (int c = 0; c < ch; ++c) {
+          bool ok = true;
+          for (int i = 0; i < n && ok; ++i) ok = keep.KeepSample(images[i]->at(x, y, c));
+          if (!ok) continue;
+          for (int i = 0; i < n; ++i) columns.push_back(images[i]->at(x, y, c));
+        }
+  }
+  const Eigen::Map<const Eigen::MatrixXf> f(columns.data(), n, columns.size() / n);
+  out->pixels = f.cols() / std::max(1, ch);
+  double best = std::numeric_limits<double>::infinity();
+  for (double lambda : ladder) {
+    ShFitOptions at = options;
+    at.lambda = lambda;
+    const ShFitter fitter(light_dirs, at);
+    if (!fitter.usable()) return Status::InvalidInput("SH fit: " + fitter.summary().message);
+    std::vector<Eigen::Vector3d> dirs;
+    for (const Eigen::Vector3d& d : light_dirs) dirs.push_back(d.normalized());
+    const Eigen::MatrixXd a = ShBasisMatrix(at.lmax, dirs) *
+                              ShFromBasis(fitter.summary().basis, at.lmax);  // unweighted design
+    const Eigen::MatrixXd hat = a * fitter.solve_matrix();                   // N x N
+    const Eigen::MatrixXf residual = (Eigen::MatrixXd::Identity(n, n) - hat).cast<float>() * f;
+    const Eigen::VectorXf wt = fitter.weights().cast<float>();
+    const double rss = (wt.asDiagonal() * residual.cwiseAbs2()).sum();
+    const double dof = hat.trace(), denom = 1.0 - dof / n;
+    const double score = denom > 0 ? rss / (denom * denom) / std::max<Eigen::Index>(1, f.cols())
+                                   : std::numeric_limits<double>::infinity();
+    out->gcv.push_back(score);
+    out->dof.push_back(dof);
+    if (score < best) best = score, out->lambda = fitter.summary().lambda;
+  }
+  return Status::Ok();
+}
+
 }  // namespace pif

@@ -129,4 +129,23 @@ Status FitShMapsPerBlockOrder(const std::vector<Eigen::Vector3d>& light_dirs,
                               const ShFitOptions& options, const std::vector<uint8_t>& orders,
                               ShMaps* maps, ShFitSummary* top_summary);
 
+// The Tikhonov weight chosen from the data: for each λ of a ladder, the shared-direction fit's
+// generalised cross-validation score GCV(λ) = RSS(λ) / (1 - tr H(λ) / N)^2 (H the hat matrix of
+// the regularised fit, RSS weighted as the fit is), summed over a strided subset of the pixels
+// whose samples are all kept; the λ of the smallest score wins.
+struct LambdaChoice {
+  double lambda = 0.0;         // the chosen λ (as the fitter applies it: raised for conditioning)
+  std::vector<double> ladder;  // the λ tried
+  std::vector<double> gcv;     // their scores (radiance^2 sr per term)
+  std::vector<double> dof;     // tr H: the fit's effective degrees of freedom
+  int64_t pixels = 0;          // pixels scored
+};
+
+// options.lambda is ignored; options.max_condition still raises a λ too small to be conditioned.
+// pixel_stride: every pixel_stride-th pixel in x and in y is scored (>= 1). Fails as FitShMaps
+// does for bad options or images.
+Status ChooseLambdaByGcv(const std::vector<Eigen::Vector3d>& light_dirs,
+                         const std::vector<const PlanarImage*>& images, const ShFitOptions& options,
+                         const std::vector<double>& ladder, int pixel_stride, LambdaChoice* choice);
+
 }  // namespace pif

@@ -79,7 +79,16 @@ Status BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions& options
   std::vector<const PlanarImage*> images;
   for (const PlanarImage& im : capture.images) images.push_back(&im);
   auto t0 = std::chrono::steady_clock::now();
-  const ShFitOptions fit_options = RtiFitOptions(options, capture);
+  ShFitOptions fit_options = RtiFitOptions(options, capture);
+  if (options.auto_lambda) {
+    constexpr int kLambdaStride = 4;  // 1 pixel in 16 scores each λ: the choice, not the fit
+    if (Status s = ChooseLambdaByGcv(capture.light_dirs, images, fit_options, kRtiLambdaLadder,
+                                     kLambdaStride, &r.lambda_choice);
+        !s.ok())
+      return s;
+    fit_options.lambda = r.lambda_choice.lambda;
+    fit_options.allow_rank_deficient = fit_options.lambda > 0.0;
+  }
   if (options.adaptive_order) {
     r.block_lmax = ChooseRtiBlockOrders(capture, options, images);
     if (Status s = FitShMapsPerBlockOrder(capture.light_dirs, images, fit_options, r.block_lmax,
@@ -125,6 +134,12 @@ Status BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions& options
   }
   fit["basis"] = r.maps.basis == ShBasisKind::kHemisphereSh ? "hemisphere_sh" : "sh";
   fit["lambda"] = r.fit.lambda;
+  fit["lambda_rule"] = options.auto_lambda ? "gcv" : "given";
+  if (options.auto_lambda)
+    fit["lambda_gcv"] = {{"ladder", r.lambda_choice.ladder},
+                         {"score", r.lambda_choice.gcv},
+                         {"dof", r.lambda_choice.dof},
+                         {"pixels", r.lambda_choice.pixels}};
   fit["fit_space"] = ColorEncodingName(capture.fit_space);
   fit["source_encoding"] = ColorEncodingName(capture.source_encoding);
   fit["bit_depth"] = capture.bit_depth;

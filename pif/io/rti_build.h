@@ -9,6 +9,7 @@
 #include "pif/io/pif_file.h"
 #include "pif/io/rti_capture.h"
 #include "pif/sh_fit.h"
+#include "pif/sh_order.h"
 
 namespace pif {
 
@@ -32,6 +33,8 @@ struct RtiBuildOptions {
   bool adaptive_order = false;
   double gcv_tolerance = 0.05;  // the order rule's tolerance (OrderChoiceOptions)
   double rate_weight = 1.0;     // the order rule's rate term, in QuantiserBandFloor units
+  // λ chosen from the data (ChooseLambdaByGcv over kRtiLambdaLadder) instead of `lambda`.
+  bool auto_lambda = false;
 
   // False with the violated rule in *why.
   bool Check(std::string* why) const;
@@ -46,7 +49,12 @@ struct RtiBuildResult {
   double fit_s = 0.0;               // fitting time (s)
   double encode_s = 0.0;            // codec time (s)
   std::vector<uint8_t> block_lmax;  // per-block orders (adaptive_order), else empty
+  LambdaChoice lambda_choice;       // auto_lambda: the ladder and its scores
 };
+
+// The λ ladder of auto_lambda (a factor of about 3 per step).
+inline const std::vector<double> kRtiLambdaLadder = {1e-6, 3e-6, 1e-5, 3e-5, 1e-4,
+                                                     3e-4, 1e-3, 3e-3, 1e-2};
 
 // The fitter's options for a capture under `options` (levels from the capture's bit depth).
 ShFitOptions RtiFitOptions(const RtiBuildOptions& options, const RtiCapture& capture);

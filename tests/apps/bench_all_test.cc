@@ -32,7 +32,8 @@ TEST(BenchAll, QuickRunWritesTheReportAndItsKeys) {
                         "dome_loo_psnr_db", "baselines", "machine", "build_type", "command"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_TRUE(j["dome_loo_psnr_db"].is_null());  // --quick leaves the RTI capture out
-  for (const char* b : {"fixed_9", "fixed_16", "fixed_25", "fixed_36", "nearest_sample"})
+  for (const char* b : {"fixed_9", "fixed_16", "fixed_25", "fixed_36", "nearest_sample", "ptm_6",
+                        "hsh_9", "hsh_16"})
     EXPECT_TRUE(j["baselines"].contains(b)) << b;
   EXPECT_GT(j["adaptive_oracle_psnr_db"].get<double>(),
             j["oracle_psnr_db"].get<double>() + kAdaptiveOracleGainDb);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 #include "pif/sh.h"
@@ -110,6 +111,60 @@ TEST(ChooseBlockOrders, FindsEachBlocksOrderAboveTheNoise) {
 TEST(NestedShFit, RefusesFewerLightsThanCoefficients) {
   EXPECT_THROW(NestedShFit(CapLights(20, 1.0, 1), 4, ShBasisKind::kSh, false),
                std::invalid_argument);
+}
+
+// λ by generalised cross-validation: on noisy samples of a glossy lobe the chosen λ's error at
+// held-out lights is within 25 % of the best λ of the ladder (the oracle that sees the truth),
+// and more noise gets a larger λ.
+TEST(ChooseLambdaByGcv, PicksNearTheHeldOutBestAndGrowsWithTheNoise) {
+  const std::vector<Eigen::Vector3d> lights = CapLights(60, 75 * kPi / 180, 21);
+  const std::vector<Eigen::Vector3d> held = CapLights(200, 70 * kPi / 180, 22);
+  auto truth = [](const Eigen::Vector3d& l, int p) {
+    const Eigen::Vector3d n = Eigen::Vector3d(0.1 * (p % 4), 0.05 * (p / 4), 1).normalized();
+    const double ndh = std::max(0.0, n.dot((l + Eigen::Vector3d::UnitZ()).normalized()));
+    return 0.4 * std::max(0.0, n.dot(l)) + 0.3 * std::pow(ndh, 8.0);
+  };
+  const std::vector<double> ladder = {1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1};
+  ShFitOptions o;
+  o.lmax = 6, o.allow_rank_deficient = true, o.max_condition = 0;
+  double chosen_at[2] = {0, 0};
+  for (int noisy = 0; noisy < 2; ++noisy) {
+    Rng rng(30 + noisy);
+    std::vector<PlanarImage> images(lights.size(), PlanarImage(8, 8, 1));
+    for (size_t i = 0; i < lights.size(); ++i)
+      for (int p = 0; p < 64; ++p)
+        images[i].plane(0)[p] =
+            static_cast<float>(truth(lights[i], p) + rng.Normal(0, noisy ? 0.05 : 0.002));
+    std::vector<const PlanarImage*> ptrs;
+    for (const PlanarImage& im : images) ptrs.push_back(&im);
+    LambdaChoice choice;
+    ASSERT_TRUE(ChooseLambdaByGcv(lights, ptrs, o, ladder, 1, &choice).ok());
+    EXPECT_EQ(choice.gcv.size(), ladder.size());
+    EXPECT_EQ(choice.pixels, 64);
+    chosen_at[noisy] = choice.lambda;
+    // Held-out RMS of the fit at every λ of the ladder.
+    std::vector<double> err;
+    double chosen_err = 0;
+    for (double lambda : ladder) {
+      ShFitOptions at = o;
+      at.lambda = lambda;
+      ShMaps maps;
+      ASSERT_TRUE(FitShMaps(lights, ptrs, at, &maps, nullptr).ok());
+      const Eigen::MatrixXd b = ShBasisMatrix(6, held) * ShFromBasis(maps.basis, 6);
+      double se = 0;
+      for (int p = 0; p < 64; ++p) {
+        Eigen::VectorXd u(maps.coeff_count());
+        for (int k = 0; k < maps.coeff_count(); ++k) u[k] = maps.map(0, k)[p];
+        const Eigen::VectorXd v = b * u;
+        for (size_t i = 0; i < held.size(); ++i) se += std::pow(v[i] - truth(held[i], p), 2);
+      }
+      err.push_back(std::sqrt(se / (64.0 * held.size())));
+      if (lambda == choice.lambda) chosen_err = err.back();
+    }
+    ASSERT_GT(chosen_err, 0) << "the chosen λ is on the ladder";
+    EXPECT_LT(chosen_err, 1.25 * *std::min_element(err.begin(), err.end())) << "noisy " << noisy;
+  }
+  EXPECT_GT(chosen_at[1], chosen_at[0]);
 }
 
 }  // namespace
