@@ -3,6 +3,8 @@ pif_add_library(pif_core
   SRCS
     codec.cc
     codec_decode.cc
+    codec_orders.cc
+    codec_rate.cc
     dct.cc
     image.cc
     sh.cc

@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "pif/codec_rate.h"
 #include "pif/dct.h"
 #include "pif/sh.h"
 #include "pif/util/parallel_for.h"
@@ -67,48 +68,6 @@ double MapDistortion(const std::vector<float>& map, double step, double rounding
   }
   return sum;
 }
-
-// The DCT magnitudes in units of each map's step weight (x / w_p: quantising x with step s w_p is
-// quantising x / w_p with step s) as a histogram in log2, kBinsPerOctave bins per octave: what the
-// rate proxy needs, so that each proxy evaluation costs the bins, not the values.
-struct MagnitudeHistogram {
-  static constexpr int kBinsPerOctave = 32, kMinLog2 = -60, kMaxLog2 = 40;
-  std::vector<double> counts =
-      std::vector<double>((kMaxLog2 - kMinLog2) * kBinsPerOctave, 0.0);  // per bin
-  double zeros = 0;                                                      // exact zeros
-
-  MagnitudeHistogram(const BlockMaps<float>& dct, const std::vector<double>& weights, int threads) {
-    std::vector<std::vector<double>> per(dct.map_count(), std::vector<double>(counts.size(), 0));
-    std::vector<double> z(dct.map_count(), 0);
-    ParallelFor(dct.map_count(), threads, [&](int p) {
-      const double log2_w = std::log2(weights[p]);
-      for (float x : dct.maps[p]) {
-        if (x == 0.0f) {
-          ++z[p];
-          continue;
-        }
-        const double b = (std::log2(std::abs(double(x))) - log2_w - kMinLog2) * kBinsPerOctave;
-        per[p][std::clamp(static_cast<int>(b), 0, static_cast<int>(counts.size()) - 1)] += 1;
-      }
-    });
-    for (size_t p = 0; p < per.size(); ++p) {
-      zeros += z[p];
-      for (size_t i = 0; i < counts.size(); ++i) counts[i] += per[p][i];
-    }
-  }
-
-  // Rate proxy of quantising with `step` (bits, up to a scale): a value quantised to 0 costs
-  // nothing (zero runs compress away), one above half a step about 2 + log2 of its size in steps.
-  double RateProxy(double step) const {
-    double bits = 0.0;
-    for (size_t i = 0; i < counts.size(); ++i) {
-      if (counts[i] == 0) continue;
-      const double a = std::exp2((i + 0.5) / kBinsPerOctave + kMinLog2) / step;
-      if (a >= 0.5) bits += counts[i] * (2.0 + std::log2(a + 0.5));
-    }
-    return bits;
-  }
-};
 
 // Per-map weights of the step rule, mean 1 (all 1 for kCommon).
 std::vector<double> RuleWeights(const ShMaps& maps, const PixelMask* mask, StepRule rule) {
@@ -282,48 +241,6 @@ void WhiteningMatrices(const Eigen::MatrixXd& gram, double floor, std::vector<fl
   for (int r = 0; r < k; ++r)
     for (int c = 0; c < k; ++c) d_float(r, c) = (*decode)[r * k + c] = static_cast<float>(d(r, c));
   *encode = d_float.inverse();
-}
-
-void TriangularWhiteningMatrices(const Eigen::MatrixXd& gram, double floor,
-                                 std::vector<float>* decode, Eigen::MatrixXd* encode) {
-  const int k = static_cast<int>(gram.rows());
-  const double top = std::max(gram.diagonal().maxCoeff(), 1e-300);
-  const Eigen::MatrixXd g = gram + floor * top * Eigen::MatrixXd::Identity(k, k);
-  const Eigen::LLT<Eigen::MatrixXd> llt(g);
-  if (llt.info() != Eigen::Success)
-    throw std::invalid_argument("codec: the test lights' Gram matrix is not positive definite");
-  const Eigen::MatrixXd u = llt.matrixU();
-  const Eigen::MatrixXd d = u.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(k, k));
-  decode->assign(static_cast<size_t>(k) * k, 0.0f);
-  Eigen::MatrixXd d_float = Eigen::MatrixXd::Zero(k, k);
-  for (int r = 0; r < k; ++r)
-    for (int c = r; c < k; ++c) d_float(r, c) = (*decode)[r * k + c] = static_cast<float>(d(r, c));
-  // The inverse of an upper-triangular matrix is upper triangular: solve, do not invert.
-  *encode = d_float.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(k, k));
-  *encode = encode->triangularView<Eigen::Upper>();
-}
-
-bool CarriesMap(const QuantisedMaps& q, int block, int map) {
-  if (!q.coded_blocks[block]) return false;
-  return q.block_lmax.empty() || ShBand(map % ShCount(q.lmax)) <= q.block_lmax[block];
-}
-
-void TruncateBlockOrders(const std::vector<uint8_t>& block_lmax, ShMaps* maps) {
-  if (block_lmax.empty()) return;
-  const int w = maps->width(), h = maps->height(), bx = (w + 7) / 8, by = (h + 7) / 8;
-  if (block_lmax.size() != static_cast<size_t>(bx) * by)
-    throw std::invalid_argument("codec: block orders do not match the maps' 8x8 blocks");
-  for (uint8_t l : block_lmax)
-    if (l > maps->lmax) throw std::invalid_argument("codec: a block order exceeds the maps' lmax");
-  const int k_count = maps->coeff_count();
-  for (int c = 0; c < maps->channels; ++c)
-    for (int k = 1; k < k_count; ++k) {
-      const int band = ShBand(k);
-      float* plane = maps->map(c, k);
-      for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-          if (band > block_lmax[(y / 8) * bx + x / 8]) plane[static_cast<size_t>(y) * w + x] = 0;
-    }
 }
 
 void ApplyCoeffMatrix(const Eigen::MatrixXf& m, ShMaps* maps, int threads) {

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "pif/codec.h"
+#include "pif/codec_rate.h"
 #include "tests/pif/codec_test_util.h"
 
 namespace pif {
@@ -69,6 +70,26 @@ TEST(CodecRate, CommonStepIsMseOptimalForAnOrthonormalBasis) {
     RecordProperty("bits_per_coef_" + std::to_string(bits_per_coef),
                    std::to_string(common) + " common, " + std::to_string(by_range) + " range, " +
                        std::to_string(by_std) + " std");
+  }
+}
+
+// The rate model's histogram against the per-value sum it stands for (the slow reference): bins of
+// 1/32 octave move a value's log2 by at most 1/32, and a value near half a step may fall on the
+// other side of the cut, so the two agree to about 2 %.
+TEST(CodecRateModel, HistogramProxyMatchesThePerValueSum) {
+  const ShMaps maps = testing::SmoothMaps(40, 24, 3, 2, 71);
+  const BlockMaps<float> dct = TransformMaps(maps, nullptr, 2);
+  std::vector<double> weights(dct.map_count());
+  for (size_t p = 0; p < weights.size(); ++p) weights[p] = 0.5 + 0.1 * p;
+  const MagnitudeHistogram histogram(dct, weights, 2);
+  for (double step : {1e-4, 1e-3, 1e-2, 1e-1}) {
+    double direct = 0;
+    for (int p = 0; p < dct.map_count(); ++p)
+      for (float x : dct.maps[p]) {
+        const double a = std::abs(x) / (step * weights[p]);
+        if (a >= 0.5) direct += 2.0 + std::log2(a + 0.5);
+      }
+    EXPECT_NEAR(histogram.RateProxy(step), direct, 0.02 * direct + 1.0) << step;
   }
 }
 
