@@ -12,9 +12,11 @@
 namespace pif {
 namespace {
 
-// Distinct colours (BGR) for up to 8 series, then repeated.
+// Distinct colours (BGR) for up to 10 series (the tableau palette), then repeated.
 const cv::Scalar kColours[] = {{180, 119, 31},  {14, 127, 255}, {44, 160, 44},   {40, 39, 214},
-                               {189, 103, 148}, {75, 86, 140},  {194, 119, 227}, {34, 189, 188}};
+                               {189, 103, 148}, {75, 86, 140},  {194, 119, 227}, {127, 127, 127},
+                               {34, 189, 188},  {207, 190, 23}};
+constexpr int kColourCount = sizeof(kColours) / sizeof(kColours[0]);
 const cv::Scalar kInk(40, 40, 40), kGrid(225, 225, 225);
 constexpr int kLeft = 80, kRight = 20, kTop = 40, kBottom = 60;  // margins (px)
 
@@ -98,11 +100,11 @@ Status WriteLinePlot(const std::string& path, const PlotSpec& spec,
     cv::putText(img, Label(t), {8, at.y + 5}, font, 0.45, kInk, 1, cv::LINE_AA);
   }
   cv::rectangle(img, {kLeft, kTop}, {kLeft + pw, kTop + ph}, kInk, 1);
-  cv::putText(img, spec.title, {kLeft, 26}, font, 0.6, kInk, 1, cv::LINE_AA);
+  cv::putText(img, spec.title, {kLeft, 18}, font, 0.6, kInk, 1, cv::LINE_AA);
   cv::putText(img, spec.x_label, {kLeft + pw / 2 - 60, h - 15}, font, 0.5, kInk, 1, cv::LINE_AA);
-  cv::putText(img, spec.y_label, {8, kTop - 8}, font, 0.45, kInk, 1, cv::LINE_AA);
+  cv::putText(img, spec.y_label, {kLeft, kTop - 6}, font, 0.45, kInk, 1, cv::LINE_AA);  // above
   for (size_t i = 0; i < series.size(); ++i) {
-    const cv::Scalar colour = kColours[i % 8];
+    const cv::Scalar colour = kColours[i % kColourCount];
     std::vector<cv::Point> pts;
     for (const auto& p : series[i].points)
       if (Usable(p, spec.log_x)) pts.push_back(px(p.first, p.second));
