@@ -38,6 +38,7 @@ pif_add_library(pif_commands
     bench_all.cc
     bench_plot.cc
     bench_stability.cc
+    model_options.cc
     cmd_run.cc
     cmd_version.cc
     options.cc

@@ -274,13 +274,6 @@ double NearestSamplePsnr(const AdaptiveScene& s, const BenchAdaptiveOptions& o, 
   return mse > 0 ? 10 * std::log10(255.0 * 255.0 / mse) : 99.0;
 }
 
-// Mean number of coefficients per pixel of an order map.
-double MeanCoeffs(const std::vector<uint8_t>& orders) {
-  double sum = 0;
-  for (uint8_t l : orders) sum += ShCount(l);
-  return orders.empty() ? 0 : sum / orders.size();
-}
-
 // Bytes at a PSNR on a rate-distortion curve (rows sorted by quality): linear in log(bytes)
 // between the two points around it; -1 outside the curve.
 double BytesAtPsnr(const Json& rows, double psnr) {
@@ -356,7 +349,7 @@ class BenchAdaptiveCommand : public Command {
       Json rows = Json::array();
       const auto orders_for = [&](double quality) {
         if (!adaptive) return std::vector<uint8_t>(s.projection.stats.block_count(), cap);
-        const double step = peak * 0.01 * std::exp2((50.0 - quality) / 6.0);
+        const double step = QualityStep(quality, peak);
         OrderChoiceOptions oc;
         oc.lmax = cap, oc.gcv_tolerance = o_.gcv_tolerance;
         oc.band_floor = floor_scale * QuantiserBandFloor(step);

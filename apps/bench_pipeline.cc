@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "apps/command.h"
+#include "apps/model_options.h"
 #include "apps/pipeline.h"
 #include "apps/pipeline_eval.h"
 #include "apps/synth_camera.h"
@@ -25,6 +26,7 @@
 #include "pif/io/rti_build.h"
 #include "pif/io/rti_capture.h"
 #include "pif/sh.h"
+#include "pif/sh_order.h"
 #include "synth/scene_json.h"
 
 namespace pif {
@@ -218,9 +220,7 @@ class BenchPipelineCommand : public Command {
   Status Run(CommandContext& ctx) override {
     const auto t0 = std::chrono::steady_clock::now();
     PipelineOptions o = o_.run;
-    if (order_ != "fixed" && order_ != "auto")
-      return Status::InvalidInput("--order must be fixed or auto, not '" + order_ + "'");
-    o.build.fit.adaptive_order = order_ == "auto";
+    if (Status s = ParseOrderOption(order_, &o.build.fit.adaptive_order); !s.ok()) return s;
     if (!ParseShResampling(o_.resampling, &o.build.fit.resampling))
       return Status::InvalidInput("--resampling must be direct or grid, not '" + o_.resampling +
                                   "'");
@@ -310,13 +310,8 @@ class BenchPipelineCommand : public Command {
     (*j)["build_s"] = s.build.seconds;
     (*j)["dataset_bytes"] = SerializePif(s.build.dataset).size();
     (*j)["order"] = s.build.fit.block_lmax.empty() ? "fixed" : "auto";
-    double coeffs = ShCount(s.build.maps.lmax);
-    if (!s.build.fit.block_lmax.empty()) {
-      coeffs = 0;
-      for (uint8_t l : s.build.fit.block_lmax) coeffs += ShCount(l);
-      coeffs /= s.build.fit.block_lmax.size();
-    }
-    (*j)["mean_coeffs"] = coeffs;
+    (*j)["mean_coeffs"] = s.build.fit.block_lmax.empty() ? double(ShCount(s.build.maps.lmax))
+                                                         : MeanCoeffs(s.build.fit.block_lmax);
     (*j)["build_parts_s"] = {{"read", s.build.read_s},
                              {"accumulate", s.build.accumulate_s},
                              {"solve", s.build.solve_s},

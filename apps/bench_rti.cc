@@ -9,9 +9,11 @@
 #include <sstream>
 
 #include "apps/command.h"
+#include "apps/model_options.h"
 #include "pif/io/rti_build.h"
 #include "pif/io/rti_relight.h"
 #include "pif/sh.h"
+#include "pif/sh_order.h"
 #include "pif/srgb.h"
 #include "pif/util/progress.h"
 
@@ -106,9 +108,7 @@ nlohmann::ordered_json MeasureSetting(const BenchRtiOptions& o, const RtiBuildOp
   row["lmax"] = build.lmax;
   row["order"] = build.adaptive_order ? "auto" : "fixed";
   if (!full.block_lmax.empty()) {
-    double coeffs = 0;
-    for (uint8_t l : full.block_lmax) coeffs += ShCount(l);
-    row["mean_coeffs"] = coeffs / full.block_lmax.size();
+    row["mean_coeffs"] = MeanCoeffs(full.block_lmax);
   }
   row["lambda"] = build.auto_lambda ? full.fit.lambda : build.lambda;
   row["lambda_rule"] = build.auto_lambda ? "gcv" : "given";
@@ -140,23 +140,12 @@ class BenchRtiCommand : public Command {
     app->add_flag("--no-mask-saturated{false}", o_.build.mask_saturated, "keep saturated samples");
     app->add_flag("--plain-sh{false}", o_.build.hemisphere_basis,
                   "store the paper's SH instead of the hemisphere-orthonormal basis");
-    app->add_option("--order", order_,
-                    "fixed (lmax everywhere) or auto (per 8x8 block, up to lmax)")
-        ->capture_default_str();
-    app->add_option("--gcv-tolerance", o_.build.gcv_tolerance,
-                    "--order auto: within (1+tol) of the best")
-        ->capture_default_str();
-    app->add_option("--rate-weight", o_.build.rate_weight, "--order auto: weight of the rate term")
-        ->capture_default_str();
-    app->add_flag("--auto-lambda", o_.build.auto_lambda,
-                  "choose the Tikhonov weight by generalised cross-validation (over 1e-6..1e-2)");
+    AddModelChoiceOptions(app, &o_.build, &order_);
     app->add_flag("--json", o_.json, "print JSON");
   }
 
   Status Run(CommandContext& ctx) override {
-    if (order_ != "fixed" && order_ != "auto")
-      return Status::InvalidInput("--order must be fixed or auto, not '" + order_ + "'");
-    o_.build.adaptive_order = order_ == "auto";
+    if (Status s = ParseOrderOption(order_, &o_.build.adaptive_order); !s.ok()) return s;
     std::string why;
     if (!o_.Check(&why)) return Status::InvalidInput(why);
     const std::string lp = (std::filesystem::path(o_.data_dir) / o_.lp_name).string();

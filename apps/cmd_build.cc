@@ -8,11 +8,13 @@
 #include <ostream>
 
 #include "apps/command.h"
+#include "apps/model_options.h"
 #include "apps/near_light_build.h"
 #include "capture/chain_build.h"
 #include "capture/session_folder.h"
 #include "pif/io/rti_build.h"
 #include "pif/sh.h"
+#include "pif/sh_order.h"
 
 namespace pif {
 namespace {
@@ -90,23 +92,12 @@ class BuildCommand : public Command {
                     "spot cone: full intensity within this angle of its aim (degrees)");
     app->add_option("--cone-outer-deg", o_.near.cone_outer_deg,
                     "spot cone: zero intensity beyond this angle (degrees)");
-    app->add_option("--order", order_,
-                    "fixed (lmax everywhere) or auto (per 8x8 block, up to lmax)")
-        ->capture_default_str();
-    app->add_option("--gcv-tolerance", o_.build.gcv_tolerance,
-                    "--order auto: within (1+tol) of the best")
-        ->capture_default_str();
-    app->add_option("--rate-weight", o_.build.rate_weight, "--order auto: weight of the rate term")
-        ->capture_default_str();
-    app->add_flag("--auto-lambda", o_.build.auto_lambda,
-                  "choose the Tikhonov weight by generalised cross-validation (over 1e-6..1e-2)");
+    AddModelChoiceOptions(app, &o_.build, &order_);
     app->add_flag("--json", o_.json, "print the result as JSON");
   }
 
   Status Run(CommandContext& ctx) override {
-    if (order_ != "fixed" && order_ != "auto")
-      return Status::InvalidInput("--order must be fixed or auto, not '" + order_ + "'");
-    o_.build.adaptive_order = order_ == "auto";
+    if (Status s = ParseOrderOption(order_, &o_.build.adaptive_order); !s.ok()) return s;
     std::string why;
     if (!o_.Check(&why)) return Status::InvalidInput(why);
     if (!o_.session.empty()) return RunSession(ctx);
@@ -145,9 +136,7 @@ class BuildCommand : public Command {
     j["lmax"] = r.maps.lmax;
     j["order"] = order_;
     if (!r.block_lmax.empty()) {
-      double coeffs = 0;
-      for (uint8_t l : r.block_lmax) coeffs += ShCount(l);
-      j["mean_coeffs"] = coeffs / r.block_lmax.size();
+      j["mean_coeffs"] = MeanCoeffs(r.block_lmax);
     }
     j["fit_space"] = o_.fit_space;
     j["bytes"] = bytes;
@@ -210,9 +199,7 @@ class BuildCommand : public Command {
     j["lmax"] = r.maps.lmax;
     j["order"] = order_;
     if (!r.fit.block_lmax.empty()) {
-      double coeffs = 0;
-      for (uint8_t l : r.fit.block_lmax) coeffs += ShCount(l);
-      j["mean_coeffs"] = coeffs / r.fit.block_lmax.size();
+      j["mean_coeffs"] = MeanCoeffs(r.fit.block_lmax);
     }
     j["radiometry"] = r.radiometry;
     j["bytes"] = std::filesystem::file_size(o_.out_path);

@@ -7,6 +7,7 @@
 #include "apps/command.h"
 #include "pif/io/atomic_file.h"
 #include "pif/io/pif_file.h"
+#include "pif/sh_order.h"
 
 namespace pif {
 namespace {
@@ -42,10 +43,9 @@ nlohmann::ordered_json Describe(const PifDataset& ds, const std::vector<PifChunk
   // Per-block SH orders (ORDR): blocks per order and the mean coefficients per channel.
   if (!ds.maps.block_lmax.empty()) {
     std::vector<int> per_order(h.lmax + 1, 0);
-    double coeffs = 0;
-    for (uint8_t l : ds.maps.block_lmax) ++per_order[l], coeffs += (l + 1) * (l + 1);
+    for (uint8_t l : ds.maps.block_lmax) ++per_order[l];
     j["blocks_per_order"] = per_order;
-    j["mean_coeffs"] = coeffs / ds.maps.block_lmax.size();
+    j["mean_coeffs"] = MeanCoeffs(ds.maps.block_lmax);
   } else {
     j["blocks_per_order"] = nullptr;
   }

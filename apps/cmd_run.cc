@@ -4,6 +4,7 @@
 #include <ostream>
 
 #include "apps/command.h"
+#include "apps/model_options.h"
 #include "apps/pipeline.h"
 
 namespace pif {
@@ -33,9 +34,7 @@ class RunCommand : public Command {
 
   Status Run(CommandContext& ctx) override {
     std::string why;
-    if (order_ != "fixed" && order_ != "auto")
-      return Status::InvalidInput("--order must be fixed or auto, not '" + order_ + "'");
-    options_.build.fit.adaptive_order = order_ == "auto";
+    if (Status s = ParseOrderOption(order_, &options_.build.fit.adaptive_order); !s.ok()) return s;
     if (!ParseShResampling(resampling_, &options_.build.fit.resampling))
       return Status::InvalidInput("--resampling must be direct or grid, not '" + resampling_ + "'");
     if (!options_.Check(&why)) return Status::InvalidInput(why);

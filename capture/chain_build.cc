@@ -170,7 +170,7 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
   NearLightShOptions fit = o.fit;
   fit.model = ChooseModel(rig, log, o, &r->model_reason);
   // The order rule's rate term: the codec's quantiser at this quality (peak 1, as coded below).
-  fit.band_floor = o.rate_weight * QuantiserBandFloor(0.01 * std::exp2((50.0 - o.quality) / 6.0));
+  fit.band_floor = o.rate_weight * QuantiserBandFloor(QualityStep(o.quality, 1.0));
   if (o.cone_from_log && log.spot_cone_deg)
     fit.cone_inner_deg = log.spot_cone_deg->x(), fit.cone_outer_deg = log.spot_cone_deg->y();
   // Never lit above the noise: 3 sigma of the dark frames' temporal noise when the rig has them.
@@ -304,9 +304,7 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
   meta["tile_px"] = fit.tile_px;
   meta["order"] = r->fit.block_lmax.empty() ? "fixed" : "auto";
   if (!r->fit.block_lmax.empty()) {
-    double coeffs = 0;
-    for (uint8_t l : r->fit.block_lmax) coeffs += ShCount(l);
-    meta["mean_coeffs"] = coeffs / r->fit.block_lmax.size();
+    meta["mean_coeffs"] = MeanCoeffs(r->fit.block_lmax);
     meta["order_rule"] = {{"gcv_tolerance", fit.gcv_tolerance}, {"band_floor", fit.band_floor}};
   }
   meta["resampling"] = ShResamplingName(fit.resampling);

@@ -406,6 +406,22 @@ void NearLightShAccumulator::AddTileRow(int ty, int light, const LinearFrame& fr
   }
 }
 
+NearLightShReport NearLightShAccumulator::FinishReport(const std::vector<int64_t>& masked,
+                                                       const std::vector<int64_t>& own,
+                                                       const std::vector<int64_t>& dark,
+                                                       const std::vector<int64_t>& fallback) const {
+  NearLightShReport report = report_;
+  for (size_t i = 0; i < masked.size(); ++i)
+    report.pixels_masked += masked[i], report.pixels_with_clipped += own[i],
+        report.pixels_dark += dark[i], report.pixels_fallback += fallback[i];
+  double bytes = normal_.size() * sizeof(double) + rhs_.size() * sizeof(float) +
+                 energy_.size() * sizeof(double) + cell_weight_.size() * sizeof(float) +
+                 points_.size() * (sizeof(Eigen::Vector3f) + 2 * sizeof(int32_t));
+  for (const auto& b : clip_blocks_) bytes += b.size() * sizeof(float);
+  report.bytes = bytes;
+  return report;
+}
+
 Eigen::MatrixXd NearLightShAccumulator::TileNormal(size_t tile) const {
   return Unpack(&normal_[tile * (K_ * (K_ + 1) / 2)], K_) + lambda_ * penalty_;
 }
@@ -467,15 +483,7 @@ ShMaps NearLightShAccumulator::Solve(std::vector<uint8_t>* mask, NearLightShRepo
         }
     }
   });
-  *report = report_;
-  for (int ty = 0; ty < tiles_y_; ++ty)
-    report->pixels_masked += masked[ty], report->pixels_with_clipped += own[ty],
-        report->pixels_dark += dark[ty], report->pixels_fallback += fallback[ty];
-  double bytes = normal_.size() * sizeof(double) + rhs_.size() * sizeof(float) +
-                 points_.size() * (sizeof(Eigen::Vector3f) + 2 * sizeof(int32_t));
-  for (const auto& b : clip_blocks_) bytes += b.size() * sizeof(float);
-  bytes += cell_weight_.size() * sizeof(float);
-  report->bytes = bytes;
+  *report = FinishReport(masked, own, dark, fallback);
   return maps;
 }
 

@@ -145,6 +145,11 @@ class NearLightShAccumulator {
   // Pixel p's own normal matrix (clipped samples left out, fallback λ for too few samples) in
   // *own; false when it shares the tile's.
   bool OwnNormal(size_t p, int ty, const Eigen::MatrixXd& tile_normal, Eigen::MatrixXd* own) const;
+  // The report of a solve: the accumulation's, plus the per-row pixel counts summed and the
+  // accumulators' memory.
+  NearLightShReport FinishReport(const std::vector<int64_t>& masked,
+                                 const std::vector<int64_t>& own, const std::vector<int64_t>& dark,
+                                 const std::vector<int64_t>& fallback) const;
   // A pixel with fewer kept samples is masked out.
   int MinSamples() const;
   // At the first Add: the density weights of the lights kept, and the grid.

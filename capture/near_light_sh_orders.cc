@@ -96,16 +96,8 @@ ShMaps NearLightShAccumulator::SolveOrdered(std::vector<uint8_t>* mask,
         }
     });
   }
-  *report = report_;
-  for (int by = 0; by < by_count; ++by)
-    report->pixels_masked += masked[by], report->pixels_with_clipped += own[by],
-        report->pixels_dark += dark[by], report->pixels_fallback += fallback[by];
+  *report = FinishReport(masked, own, dark, fallback);
   report->block_lmax = orders;
-  double bytes = normal_.size() * sizeof(double) + rhs_.size() * sizeof(float) +
-                 energy_.size() * sizeof(double) +
-                 points_.size() * (sizeof(Eigen::Vector3f) + 2 * sizeof(int32_t));
-  for (const auto& blocks : clip_blocks_) bytes += blocks.size() * sizeof(float);
-  report->bytes = bytes;
   return maps;
 }
 

@@ -374,6 +374,10 @@ double EntropyBits(const QuantisedMaps& q) {
   return bits;
 }
 
+double QualityStep(double quality, double peak) {
+  return peak * 0.01 * std::exp2((50.0 - quality) / 6.0);
+}
+
 QuantisedMaps EncodeShMaps(const ShMaps& input, const CodecOptions& options,
                            const Eigen::MatrixXd* test_basis, const PixelMask* mask,
                            const SizeFunction& size_fn, CodecReport* report) {
@@ -467,7 +471,7 @@ QuantisedMaps EncodeShMaps(const ShMaps& input, const CodecOptions& options,
   CodecReport rep;
   rep.step_rule = StepRuleName(options.step_rule);
   rep.test_lights = test_basis ? static_cast<int>(test_basis->rows()) : 0;
-  double s = peak * 0.01 * std::exp2((50.0 - options.quality) / 6.0);
+  double s = QualityStep(options.quality, peak);
   QuantisedMaps q;
   double mse = 0;
   double lo = std::log(peak * 1e-7), hi = std::log(peak * 10.0);  // log-step bracket

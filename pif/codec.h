@@ -130,6 +130,10 @@ void TruncateBlockOrders(const std::vector<uint8_t>& block_lmax, ShMaps* maps);
 void WhiteningMatrices(const Eigen::MatrixXd& gram, double floor, std::vector<float>* decode,
                        Eigen::MatrixXd* encode);
 
+// The common step s of a quality (CodecOptions::quality) for a PSNR peak: peak * 0.01 *
+// 2^((50 - quality) / 6), so +6 halves the step.
+double QualityStep(double quality, double peak);
+
 // Whitening by an upper-triangular factor, for per-block orders: G + floor * max(diag G) I =
 // U^T U (Cholesky), encode W = U, decode D = U^-1 (both upper triangular, so coefficients of a
 // truncated order stay 0 in the coded domain and after decoding). Same outputs as above.

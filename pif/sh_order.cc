@@ -156,6 +156,12 @@ NestedProjection ProjectImages(const NestedShFit& fit,
   return out;
 }
 
+double MeanCoeffs(const std::vector<uint8_t>& orders) {
+  double sum = 0;
+  for (uint8_t l : orders) sum += ShCount(l);
+  return orders.empty() ? 0.0 : sum / orders.size();
+}
+
 std::vector<uint8_t> ChooseBlockOrders(const BlockOrderStats& s, const OrderChoiceOptions& o) {
   const int top = std::min(o.lmax, s.lmax), bottom = std::clamp(o.lmin, 0, top);
   std::vector<uint8_t> orders(s.block_count(), static_cast<uint8_t>(bottom));
@@ -268,14 +274,14 @@ Status ChooseLambdaByGcv(const std::vector<Eigen::Vector3d>& light_dirs,
   }
   const Eigen::Map<const Eigen::MatrixXf> f(columns.data(), n, columns.size() / n);
   out->pixels = f.cols() / std::max(1, ch);
+  std::vector<Eigen::Vector3d> dirs;
+  for (const Eigen::Vector3d& d : light_dirs) dirs.push_back(d.normalized());
   double best = std::numeric_limits<double>::infinity();
   for (double lambda : ladder) {
     ShFitOptions at = options;
     at.lambda = lambda;
     const ShFitter fitter(light_dirs, at);
     if (!fitter.usable()) return Status::InvalidInput("SH fit: " + fitter.summary().message);
-    std::vector<Eigen::Vector3d> dirs;
-    for (const Eigen::Vector3d& d : light_dirs) dirs.push_back(d.normalized());
     const Eigen::MatrixXd a = ShBasisMatrix(at.lmax, dirs) *
                               ShFromBasis(fitter.summary().basis, at.lmax);  // unweighted design
     const Eigen::MatrixXd hat = a * fitter.solve_matrix();                   // N x N

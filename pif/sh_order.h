@@ -110,6 +110,9 @@ void AccumulateBlockStats(const Eigen::MatrixXf& z, const Eigen::VectorXf& rss_t
 // Empty statistics for a width x height image (8x8 blocks) at `fit`'s order and lights.
 BlockOrderStats MakeBlockOrderStats(int width, int height, const NestedShFit& fit);
 
+// Mean coefficients per pixel and channel of an order map (0 for an empty one).
+double MeanCoeffs(const std::vector<uint8_t>& orders);
+
 // The order of each block by the rule above (blocks with no terms get lmin).
 std::vector<uint8_t> ChooseBlockOrders(const BlockOrderStats& stats,
                                        const OrderChoiceOptions& options);

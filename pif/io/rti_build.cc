@@ -30,7 +30,7 @@ std::vector<uint8_t> ChooseRtiBlockOrders(const RtiCapture& capture, const RtiBu
   choice.lmax = std::min(cap, fit.supported_lmax());
   choice.gcv_tolerance = options.gcv_tolerance;
   // The codec's step at this quality (peak 1, CodecOptions::quality).
-  const double step = 0.01 * std::exp2((50.0 - options.quality) / 6.0);
+  const double step = QualityStep(options.quality, 1.0);
   choice.band_floor = options.rate_weight * QuantiserBandFloor(step);
   return ChooseBlockOrders(projection.stats, choice);
 }
@@ -125,10 +125,9 @@ Status BuildRtiDataset(const RtiCapture& capture, const RtiBuildOptions& options
   fit["order"] = options.adaptive_order ? "auto" : "fixed";
   if (options.adaptive_order) {
     std::vector<int> histogram(r.maps.lmax + 1, 0);
-    double coeffs = 0;
-    for (uint8_t l : r.block_lmax) ++histogram[l], coeffs += ShCount(l);
+    for (uint8_t l : r.block_lmax) ++histogram[l];
     fit["blocks_per_order"] = histogram;
-    fit["mean_coeffs"] = coeffs / std::max<size_t>(1, r.block_lmax.size());
+    fit["mean_coeffs"] = MeanCoeffs(r.block_lmax);
     fit["order_rule"] = {{"gcv_tolerance", options.gcv_tolerance},
                          {"rate_weight", options.rate_weight}};
   }

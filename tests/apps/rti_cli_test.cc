@@ -79,6 +79,17 @@ class RtiCliTest : public ::testing::Test {
     LinearToSrgb(&img.pixels);
     return img.pixels;
   }
+  // Largest code-value error of d.pif relit at a light no photo had, against the known functions.
+  double NovelLightError() {
+    const Eigen::Vector3d novel = Eigen::Vector3d(0.3, -0.2, 0.9).normalized();
+    const PlanarImage relit = RelitCodes(novel);
+    double worst = 0;
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x)
+        for (int c = 0; c < 3; ++c)
+          worst = std::max(worst, std::fabs(relit.at(x, y, c) - TrueCode(x, y, c, novel)));
+    return worst;
+  }
   fs::path dir_;
   std::vector<Eigen::Vector3d> dirs_;
 };
@@ -86,14 +97,7 @@ class RtiCliTest : public ::testing::Test {
 TEST_F(RtiCliTest, BuildRecoversKnownPerPixelFunctions) {
   const Result b = Build(Path("capture.lp"));
   ASSERT_EQ(b.code, 0) << b.err;
-  const Eigen::Vector3d novel = Eigen::Vector3d(0.3, -0.2, 0.9).normalized();
-  const PlanarImage relit = RelitCodes(novel);
-  double worst = 0;
-  for (int y = 0; y < kSize; ++y)
-    for (int x = 0; x < kSize; ++x)
-      for (int c = 0; c < 3; ++c)
-        worst = std::max(worst, std::fabs(relit.at(x, y, c) - TrueCode(x, y, c, novel)));
-  EXPECT_LT(worst, kRecoverTol);
+  EXPECT_LT(NovelLightError(), kRecoverTol);
 }
 
 // --order auto: the per-pixel functions are degree-2 polynomials of the light (inside SH lmax 2),
@@ -108,14 +112,7 @@ TEST_F(RtiCliTest, AutoOrderFindsTheFunctionsOrderAndRecoversThem) {
   EXPECT_EQ(j["order"], "auto");
   EXPECT_EQ(j["lmax"], 2);
   EXPECT_DOUBLE_EQ(j["mean_coeffs"].get<double>(), 9.0);
-  const Eigen::Vector3d novel = Eigen::Vector3d(0.3, -0.2, 0.9).normalized();
-  const PlanarImage relit = RelitCodes(novel);
-  double worst = 0;
-  for (int y = 0; y < kSize; ++y)
-    for (int x = 0; x < kSize; ++x)
-      for (int c = 0; c < 3; ++c)
-        worst = std::max(worst, std::fabs(relit.at(x, y, c) - TrueCode(x, y, c, novel)));
-  EXPECT_LT(worst, kRecoverTol);
+  EXPECT_LT(NovelLightError(), kRecoverTol);
   EXPECT_EQ(Build(Path("capture.lp"), {"--order", "sometimes"}).code, 2);
 }
 
