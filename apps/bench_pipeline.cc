@@ -317,7 +317,8 @@ class BenchPipelineCommand : public Command {
                              {"solve", s.build.solve_s},
                              {"encode", s.build.encode_s}};
     (*j)["build_accumulator_mb"] = s.build.fit.bytes / 1e6;
-    (*j)["frames_left_out_power"] = s.build.left_out.size();
+    (*j)["frames_left_out_power"] = s.build.left_out.size() - s.build.frames_uncertain;
+    (*j)["frames_left_out_uncertain"] = s.build.frames_uncertain;
     (*j)["pixels_masked"] = s.build.fit.pixels_masked;
     (*j)["pixels_dark"] = s.build.fit.pixels_dark;
     (*j)["pixels_fallback"] = s.build.fit.pixels_fallback;

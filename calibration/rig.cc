@@ -363,4 +363,10 @@ Status CheckImageSize(const Rig& rig, int width_px, int height_px) {
                               "; use frames of the calibrated camera or recalibrate");
 }
 
+Eigen::Vector3d SpheresCentroid(const Rig& rig) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const RigSphere& s : rig.spheres) c += s.center_in_cam;
+  return rig.spheres.empty() ? c : Eigen::Vector3d(c / static_cast<double>(rig.spheres.size()));
+}
+
 }  // namespace pif

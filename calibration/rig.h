@@ -69,4 +69,8 @@ Status WriteRig(const std::string& path, const Rig& rig);
 // InvalidInput unless an image of width x height matches the rig's camera.
 Status CheckImageSize(const Rig& rig, int width_px, int height_px);
 
+// The mean of the rig's sphere centres (camera frame, metres; the origin without spheres): the
+// scene point that light distances are measured from.
+Eigen::Vector3d SpheresCentroid(const Rig& rig);
+
 }  // namespace pif

@@ -153,6 +153,7 @@ std::vector<double> MattePowers(const Rig& rig, const NearLightShAccumulator& ac
 bool ChainBuildOptions::Check(std::string* why) const {
   if (!(quality >= 1 && quality <= 100)) return *why = "--quality must be 1..100", false;
   if (!(max_power_disagreement > 0)) return *why = "max_power_disagreement must be > 0", false;
+  if (!(max_position_std_rel > 0)) return *why = "max_position_std_rel must be > 0", false;
   return fit.Check(why);
 }
 
@@ -178,10 +179,20 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
     fit.min_mean_signal = std::max(fit.min_mean_signal, 3 * sd);
   const bool near = fit.model != BuildLightModel::kDirectional;
   std::vector<const LightLogEntry*> used;
+  const Eigen::Vector3d scene = SpheresCentroid(rig);
   for (const LightLogEntry& e : log.frames) {
     if (!e.accepted) continue;
-    if (near && !e.position_in_cam) {
-      ++r->frames_left_out;
+    if (near && !PositionTrusted(e, scene, o.max_position_std_rel)) {
+      if (!e.position_in_cam) {
+        ++r->frames_left_out;
+        continue;
+      }
+      ++r->frames_uncertain;
+      r->left_out.push_back(
+          e.frame + " (its position σ is " +
+          std::to_string(static_cast<int>(
+              std::lround(100 * 1e-3 * e.position_std_mm / (*e.position_in_cam - scene).norm()))) +
+          "% of its distance)");
       continue;
     }
     used.push_back(&e);
@@ -276,7 +287,7 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
     r->solve_s = Seconds(ts);
     ts = std::chrono::steady_clock::now();
     r->model = fit.model;
-    r->frames_used = static_cast<int>(used.size() - r->left_out.size());
+    r->frames_used = static_cast<int>(order.size());
     r->radiometry = RadiometryLine(rig.response);
     CodecOptions codec;
     codec.quality = o.quality;
@@ -321,7 +332,8 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
   meta["reference_distance_m"] = r->fit.reference_distance_m;
   meta["frames_used"] = r->frames_used;
   meta["frames_left_out"] = r->frames_left_out;
-  meta["frames_power_outliers"] = static_cast<int>(r->left_out.size());
+  meta["frames_power_outliers"] = static_cast<int>(r->left_out.size()) - r->frames_uncertain;
+  meta["frames_position_uncertain"] = r->frames_uncertain;
   meta["matte_power_frames"] = r->matte_power_frames;
   if (r->matte_power_frames) meta["matte_power_range"] = {r->matte_power_min, r->matte_power_max};
   meta["pixels_masked"] = r->fit.pixels_masked;

@@ -35,6 +35,9 @@ struct ChainBuildOptions {
   // fraction (either way) has a wrong light position (the tracker's range along its ray): it is
   // left out with its reason.
   double max_power_disagreement = 0.15;
+  // Near models: a frame whose position σ exceeds this fraction of its distance from the spheres
+  // (PositionTrusted) is left out with its reason.
+  double max_position_std_rel = kMaxPositionStdRel;
   // A spot's cone from the light log (the tracking stage's estimate) when it has one, over
   // fit.cone_inner_deg / cone_outer_deg.
   bool cone_from_log = true;
@@ -59,7 +62,9 @@ struct ChainBuildResult {
   std::string model_reason;  // why that model (positions, parallax against the tracker's σ)
   int frames_used = 0;
   int frames_left_out = 0;            // accepted, but no position for a near model
-  std::vector<std::string> left_out;  // frames left out: a position the matte sphere refutes
+  int frames_uncertain = 0;           // of left_out, those whose position σ is too large
+  std::vector<std::string> left_out;  // frames left out with the reason: a position the matte
+                                      // sphere refutes, or one too uncertain (PositionTrusted)
   int matte_power_frames = 0;         // frames whose power came from the matte sphere
   double matte_power_min = 0, matte_power_max = 0;  // their range, relative to the first
   std::string radiometry;  // e.g. "linear, black level 0.0156 (rig response)"

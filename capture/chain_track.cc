@@ -33,6 +33,17 @@ Status ChainFrameTracker::Track(const Frame& frame, const std::string& name, Fra
       return s;
     tracker_ =
         std::make_unique<Tracker>(setup_, PhotoTrackerOptions(options_.mode, frame.bit_depth));
+    const PlanarImage* room = options_.ambient;
+    if (options_.mask_room && room && room->width() == cam.width_px &&
+        room->height() == cam.height_px) {
+      // The spotlight-off frame's brightest channel, as the tracker reads the lit frames.
+      std::vector<float> grey(room->plane_size(), 0.0f);
+      for (int c = 0; c < room->planes(); ++c) {
+        const float* p = room->plane(c);
+        for (size_t i = 0; i < grey.size(); ++i) grey[i] = std::max(grey[i], p[i]);
+      }
+      tracker_->SetRoomImage(grey.data(), cam.width_px, cam.height_px);
+    }
   }
   LinearFrame& l = lin ? *lin : lin_;
   // A highlight clips in its brightest channel first: the maximum over channels. Without a caller
@@ -75,6 +86,7 @@ Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig,
   if (Status s = ChainFrameTracker::Make(rig, options, &tracker); !s.ok()) return s;
   Frame frame;
   LinearFrame lin;
+  const Eigen::Vector3d scene = SpheresCentroid(rig);
   for (size_t i = 0; i < files.size(); ++i) {
     if (Status s = ReadFrameFile(files[i], &frame); !s.ok()) return s;
     frame.index = static_cast<int64_t>(i);
@@ -84,7 +96,7 @@ Status TrackFrameFiles(const std::vector<std::string>& files, const Rig& rig,
     const std::string name = std::filesystem::path(files[i]).filename().string();
     if (Status s = tracker->Track(frame, files[i], &t, &e, &lin); !s.ok()) return s;
     e.frame = name;
-    if (aims && e.accepted && e.position_in_cam) {
+    if (aims && e.accepted && PositionTrusted(e, scene, options.max_position_std_rel)) {
       const PlanarImage& p = lin.radiance;
       const bool fits = ambient && ambient->width() == p.width() && ambient->height() == p.height();
       aims->Add(static_cast<int>(log->frames.size()), *e.position_in_cam, lin,

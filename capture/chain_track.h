@@ -22,10 +22,16 @@ struct ChainTrackOptions {
   // The mean of frames with the spotlight off (MeanLinearFrame), subtracted before the matte
   // reading and the aim's thumbnails; may be null.
   const PlanarImage* ambient = nullptr;
+  // With `ambient`: the room's bright reflections in it (a lamp, a window) are left out of the
+  // highlight search (Tracker::SetRoomImage), so a highlight touching one keeps its own outline.
+  bool mask_room = true;
   // With light positions and the rig's table: every frame's spot aim from the table's brightness
   // (SpotAimEstimator), written to the log (its cone too when aim.fit_cone).
   bool estimate_spot_aim = true;
   SpotAimOptions aim;
+  // The aim and cone are estimated from frames whose position is trusted (PositionTrusted): a
+  // wrong distance reads as a wrong cone.
+  double max_position_std_rel = kMaxPositionStdRel;
 };
 
 // What the tracking stage measured besides the log.

@@ -41,6 +41,13 @@ int LightLog::with_position() const {
   return n;
 }
 
+bool PositionTrusted(const LightLogEntry& e, const Eigen::Vector3d& scene_in_cam,
+                     double max_std_rel) {
+  if (!e.position_in_cam) return false;
+  if (e.position_std_mm < 0) return true;
+  return 1e-3 * e.position_std_mm <= max_std_rel * (*e.position_in_cam - scene_in_cam).norm();
+}
+
 LightLogEntry LightLogEntryOf(const FrameTrack& track, const std::string& frame,
                               double exposure_s) {
   LightLogEntry e;

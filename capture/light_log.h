@@ -44,6 +44,17 @@ struct LightLog {
   int with_position() const;
 };
 
+// A position σ above this fraction of the light's distance to the scene is not trusted by the
+// near-light stages (the spot's aim, the build): the inverse square law would turn it into an
+// error of twice that fraction in every sample of the frame. Measured on `pif bench pipeline`:
+// the frames above 0.1 are the ones whose position is 38-135 % off.
+inline constexpr double kMaxPositionStdRel = 0.1;
+
+// Whether the entry's position may serve a near-light model: it has one, and its σ (when known)
+// is at most max_std_rel times its distance from `scene_in_cam` (camera frame, metres).
+bool PositionTrusted(const LightLogEntry& e, const Eigen::Vector3d& scene_in_cam,
+                     double max_std_rel);
+
 // The entry of a tracked frame.
 LightLogEntry LightLogEntryOf(const FrameTrack& track, const std::string& frame, double exposure_s);
 

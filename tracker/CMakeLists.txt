@@ -7,6 +7,7 @@ pif_add_library(pif_tracker
     light_solver.cc
     mirror_geometry.cc
     near_light.cc
+    room_mask.cc
     track_report.cc
     tracker.cc
     triangulate.cc

@@ -99,7 +99,9 @@ bool GaussianFit(const GreyRoi& roi, const Eigen::Vector2i& peak, double bg, dou
     for (int dx = -2; dx <= 2; ++dx) {
       const int x = peak.x() + dx, y = peak.y() + dy;
       if (x < 0 || y < 0 || x >= roi.width || y >= roi.height) continue;
-      const double a = roi.v[static_cast<size_t>(y) * roi.width + x] - bg;
+      const size_t i = static_cast<size_t>(y) * roi.width + x;
+      if (roi.is_room(i)) continue;
+      const double a = roi.v[i] - bg;
       if (a < 0.1 * contrast) continue;
       Eigen::Matrix<double, 6, 1> row;
       row << 1, dx, dy, dx * dx, dy * dy, dx * dy;
@@ -120,20 +122,22 @@ bool GaussianFit(const GreyRoi& roi, const Eigen::Vector2i& peak, double bg, dou
   return true;
 }
 
-// Sub-pixel crossings of `level` between 4-neighbours inside the box [x0, x1] x [y0, y1].
+// Sub-pixel crossings of `level` between 4-neighbours inside the box [x0, x1] x [y0, y1]; none
+// between pixels of which one is the room's reflection (that edge is the room's, not the blob's).
 std::vector<Eigen::Vector2d> LevelCrossings(const GreyRoi& roi, double level, int x0, int y0,
                                             int x1, int y1) {
   std::vector<Eigen::Vector2d> pts;
-  auto val = [&](int x, int y) { return roi.v[static_cast<size_t>(y) * roi.width + x]; };
+  auto idx = [&](int x, int y) { return static_cast<size_t>(y) * roi.width + x; };
   for (int y = y0; y <= y1; ++y) {
     for (int x = x0; x <= x1; ++x) {
-      const double a = val(x, y);
-      if (x < x1) {
-        const double b = val(x + 1, y);
+      const double a = roi.v[idx(x, y)];
+      if (roi.is_room(idx(x, y))) continue;
+      if (x < x1 && !roi.is_room(idx(x + 1, y))) {
+        const double b = roi.v[idx(x + 1, y)];
         if ((a >= level) != (b >= level)) pts.emplace_back(x + (level - a) / (b - a), y);
       }
-      if (y < y1) {
-        const double b = val(x, y + 1);
+      if (y < y1 && !roi.is_room(idx(x, y + 1))) {
+        const double b = roi.v[idx(x, y + 1)];
         if ((a >= level) != (b >= level)) pts.emplace_back(x, y + (level - a) / (b - a));
       }
     }
@@ -208,6 +212,27 @@ bool ClippedCoreCenter(const GreyRoi& roi, const std::vector<int>& blob, double 
   return true;
 }
 
+// Of the edges between blob pixels (`in`) and the rest, the share whose other side is the
+// room's reflection: how much of the blob's outline the room hides.
+double RoomEdgeFraction(const GreyRoi& roi, const std::vector<uint8_t>& in) {
+  if (roi.room.empty()) return 0;
+  const int w = roi.width, h = roi.height;
+  int edges = 0, hidden = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (!in[y * w + x]) continue;
+      const int nx[4] = {x - 1, x + 1, x, x}, ny[4] = {y, y, y - 1, y + 1};
+      for (int k = 0; k < 4; ++k) {
+        if (nx[k] < 0 || ny[k] < 0 || nx[k] >= w || ny[k] >= h) continue;
+        const int j = ny[k] * w + nx[k];
+        if (in[j]) continue;
+        ++edges;
+        hidden += roi.room[j] != 0;
+      }
+    }
+  return edges ? static_cast<double>(hidden) / edges : 0.0;
+}
+
 }  // namespace
 
 bool HighlightOptions::Check(std::string* why) const {
@@ -266,7 +291,7 @@ bool MeasureBlob(const GreyRoi& roi, const Eigen::Vector2i& seed, double bg,
     for (int k = 0; k < 4; ++k) {
       if (nx[k] < 0 || ny[k] < 0 || nx[k] >= w || ny[k] >= h) continue;
       const int j = idx(nx[k], ny[k]);
-      if (seen[j] || roi.v[j] < level || (allowed && !(*allowed)[j])) continue;
+      if (seen[j] || roi.v[j] < level || (allowed && !(*allowed)[j]) || roi.is_room(j)) continue;
       seen[j] = 1;
       stack.push_back(j);
     }
@@ -282,6 +307,7 @@ bool MeasureBlob(const GreyRoi& roi, const Eigen::Vector2i& seed, double bg,
     out->flux += roi.v[i] - bg;
   }
   out->touches_border = x_lo == 0 || y_lo == 0 || x_hi == w - 1 || y_hi == h - 1;
+  out->room_edge_fraction = RoomEdgeFraction(roi, seen);
   out->center_px = Centroid(roi, *blob, bg, &out->elongation);
   out->fitted = false;
   if (options.method == HighlightMethod::kCentroid) return true;
@@ -352,7 +378,8 @@ HighlightDetection DetectHighlight(const GreyRoi& roi, const Eigen::Vector2d& di
     const double dy = roi.y0 + y - disc_center_px.y();
     for (int x = 0; x < w; ++x) {
       const double dx = roi.x0 + x - disc_center_px.x();
-      if (dx * dx + dy * dy <= r2) allowed[static_cast<size_t>(y) * w + x] = 1, ++n_allowed;
+      const size_t i = static_cast<size_t>(y) * w + x;
+      if (dx * dx + dy * dy <= r2 && !roi.is_room(i)) allowed[i] = 1, ++n_allowed;
     }
   }
   if (n_allowed < 9) {
@@ -380,11 +407,20 @@ HighlightDetection DetectHighlight(const GreyRoi& roi, const Eigen::Vector2d& di
       for (int x = 1; x + 1 < w; ++x) {
         const size_t i = static_cast<size_t>(y) * w + x;
         if (!allowed[i] || roi.v[i] <= best) continue;
-        const float* r0 = &roi.v[i - w - 1];
-        const float* r1 = &roi.v[i - 1];
-        const float* r2p = &roi.v[i + w - 1];
-        const double s =
-            (r0[0] + r0[1] + r0[2] + r1[0] + r1[1] + r1[2] + r2p[0] + r2p[1] + r2p[2]) / 9.0;
+        double s = 0;
+        if (roi.room.empty()) {
+          const float* r0 = &roi.v[i - w - 1];
+          const float* r1 = &roi.v[i - 1];
+          const float* r2p = &roi.v[i + w - 1];
+          s = (r0[0] + r0[1] + r0[2] + r1[0] + r1[1] + r1[2] + r2p[0] + r2p[1] + r2p[2]) / 9.0;
+        } else {
+          for (int dy = -1; dy <= 1; ++dy)  // the room's pixels count as the background
+            for (int dx = -1; dx <= 1; ++dx) {
+              const size_t j = i + static_cast<size_t>(dy * w + dx);
+              s += roi.is_room(j) ? d.background : roi.v[j];
+            }
+          s /= 9.0;
+        }
         if (s > best) best = s, seed = {x, y};
       }
     }
@@ -393,7 +429,8 @@ HighlightDetection DetectHighlight(const GreyRoi& roi, const Eigen::Vector2d& di
     Eigen::Vector2i s = seed;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx)
-        if (roi.v[(seed.y() + dy) * w + seed.x() + dx] > roi.v[s.y() * w + s.x()])
+        if (!roi.is_room((seed.y() + dy) * w + seed.x() + dx) &&
+            roi.v[(seed.y() + dy) * w + seed.x() + dx] > roi.v[s.y() * w + s.x()])
           s = {seed.x() + dx, seed.y() + dy};
     if (roi.v[s.y() * w + s.x()] - d.background < need) break;
     HighlightCandidate c;

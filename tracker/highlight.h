@@ -10,6 +10,7 @@
 // between spheres and frames.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -20,8 +21,14 @@ struct GreyRoi {
   int x0 = 0, y0 = 0;  // top-left pixel in the full image
   int width = 0, height = 0;
   std::vector<float> v;  // width * height values
+  // width * height flags, or empty: 1 where the room's reflection is bright with the spotlight
+  // off (a lamp or a window in a mirror). Those pixels seed no blob, join none and give no contour
+  // point, so a highlight that touches such a reflection keeps its own outline.
+  std::vector<uint8_t> room;
 
   float at(int x, int y) const { return v[static_cast<size_t>(y - y0) * width + (x - x0)]; }
+  // Whether pixel i (row-major in the rectangle) is the room's reflection.
+  bool is_room(size_t i) const { return !room.empty() && room[i]; }
   bool contains(int x, int y) const {
     return x >= x0 && y >= y0 && x < x0 + width && y < y0 + height;
   }
@@ -67,6 +74,7 @@ struct HighlightCandidate {
   bool from_core = false;       // true: centred on a large clipped core (no contour kept)
   bool touches_border = false;  // the blob reaches the search rectangle's edge (may be cut)
   bool is_static = false;  // set by the tracker: at this pixel in many frames (a room reflection)
+  double room_edge_fraction = 0;  // of the blob's outline, the share against room pixels (hidden)
   std::vector<Eigen::Vector2d> contour_px;  // sub-pixel level contour of the blob (full-image px;
                                             // empty for the centroid method and tiny blobs)
 };

@@ -59,6 +59,7 @@ nlohmann::ordered_json TrackFrameJson(const std::string& name, const FrameTrack&
       js["contrast"] = s.contrast;
       js["snr"] = s.snr;
       js["rival_flux_ratio"] = s.rival_flux_ratio;
+      if (s.room_edge_fraction > 0) js["room_edge_fraction"] = s.room_edge_fraction;
     }
     if (s.used) js["residual_px"] = s.residual_px;
     j["spheres"].push_back(js);

@@ -7,6 +7,7 @@
 
 #include "pif/util/angle.h"
 #include "tracker/highlight_cap.h"
+#include "tracker/room_mask.h"
 #include "tracker/triangulate.h"
 
 namespace pif {
@@ -90,6 +91,8 @@ bool TrackerOptions::Check(std::string* why) const {
   if (!(blur_elongation >= 1)) return *why = "blur_elongation must be >= 1", false;
   if (!(max_dir_std_deg > 0)) return *why = "max_dir_std_deg must be > 0", false;
   if (!(max_rival_flux_ratio > 0)) return *why = "max_rival_flux_ratio must be > 0", false;
+  if (!(room_level > 0)) return *why = "room_level must be > 0", false;
+  if (room_grow_px < 0) return *why = "room_grow_px must be >= 0", false;
   return true;
 }
 
@@ -168,16 +171,27 @@ void Tracker::Reset() {
   for (Disc& d : discs_) d.reference.clear(), d.spots.clear();
 }
 
+void Tracker::SetRoomImage(const float* grey, int width, int height) {
+  if (width != setup_.camera.width_px || height != setup_.camera.height_px)
+    throw std::invalid_argument("Tracker: the room image's size differs from the camera's");
+  room_ = RoomReflectionMask(grey, width, height, options_.room_level, options_.room_grow_px);
+  room_pixels_ = 0;
+  for (const Disc& d : discs_)
+    for (int y = d.y0; y <= d.y1; ++y)
+      for (int x = d.x0; x <= d.x1; ++x) room_pixels_ += room_[static_cast<size_t>(y) * width + x];
+}
+
 ViewModel Tracker::view() const {
   const Camera& c = setup_.camera;
   return {c.projection == Projection::kOrthographic, c.fx_px, c.fy_px};
 }
 
-HighlightObservation Tracker::ObservationOf(int i, const Eigen::Vector2d& px) const {
+HighlightObservation Tracker::ObservationOf(int i, const Eigen::Vector2d& px,
+                                            double room_edge_fraction) const {
   HighlightObservation o;
   o.sphere = setup_.spheres[i].sphere;
   o.image_xy = PixelToNormalized(setup_.camera, px);
-  o.sigma_px = options_.highlight_sigma_px;
+  o.sigma_px = options_.highlight_sigma_px / std::max(0.1, 1.0 - room_edge_fraction);
   return o;
 }
 
@@ -276,6 +290,7 @@ bool Tracker::BrighterOutside(const Getter& get, const Disc& d, int wx0, int wy0
     for (int x = d.x0; x <= d.x1; x += 2) {
       if (x >= wx0 && x <= wx1 && y >= wy0 && y <= wy1) continue;
       const double dx = x - d.center.x();
+      if (!room_.empty() && room_[static_cast<size_t>(y) * setup_.camera.width_px + x]) continue;
       if (dx * dx + dy * dy <= r2 && get(x, y) > above) return true;
     }
   }
@@ -297,6 +312,12 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
     roi.v.resize(static_cast<size_t>(roi.width) * roi.height);
     for (int y = 0; y < roi.height; ++y)
       for (int x = 0; x < roi.width; ++x) roi.v[y * roi.width + x] = get(x0 + x, y0 + y);
+    if (!room_.empty()) {
+      roi.room.resize(roi.v.size());
+      for (int y = 0; y < roi.height; ++y)
+        for (int x = 0; x < roi.width; ++x)
+          roi.room[y * roi.width + x] = room_[static_cast<size_t>(y0 + y) * width + x0 + x];
+    }
     return roi;
   };
   // Detects in `roi` of disc i; with the fit method, centres move to the cap fitted on the sphere.
@@ -532,6 +553,7 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
     st.blob_px = c.blob_px;
     st.clipped_px = c.clipped_px;
     st.from_core = c.from_core;
+    st.room_edge_fraction = c.room_edge_fraction;
     st.rival_flux_ratio = 0;
     for (const HighlightCandidate& o : det[i].candidates)
       if (&o != &c && c.flux > 0)
@@ -543,7 +565,9 @@ void Tracker::Select(std::vector<HighlightDetection>& det,
     out->spheres[i].candidates = static_cast<int>(det[i].candidates.size());
   while (!used.empty()) {
     std::vector<HighlightObservation> obs;
-    for (int i : used) obs.push_back(ObservationOf(i, out->spheres[i].highlight_px));
+    for (int i : used)
+      obs.push_back(
+          ObservationOf(i, out->spheres[i].highlight_px, out->spheres[i].room_edge_fraction));
     out->light = SolveLight(obs, vm, options_.solve);
     if (!out->light.ok) break;
     size_t worst = 0;

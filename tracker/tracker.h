@@ -5,6 +5,7 @@
 // and accepts or rejects the frame with a reason.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,6 +60,10 @@ struct TrackerOptions {
   double max_dir_std_deg = 2.0;       // frames with a larger direction uncertainty are rejected
   double max_rival_flux_ratio = 0.5;  // stills seen by one sphere: a second highlight with this
                                       // fraction of the chosen one's flux rejects the image
+  double room_level = 0.2;  // SetRoomImage: a pixel this bright with the spotlight off is the
+                            // room's reflection (normalised; the half level of a clipped blob is
+                            // 0.5, so dimmer room light cannot make a contour of its own) ...
+  int room_grow_px = 1;     // ... and so are the pixels this near it (their edge mixes both)
 
   // Names the violated rule in `why`.
   bool Check(std::string* why) const;
@@ -85,15 +90,16 @@ struct SphereTrack {
   Eigen::Vector2d highlight_px = Eigen::Vector2d::Zero();  // distorted pixel
   double snr = 0;
   double elongation = 1;
-  double contrast = 0;          // peak over the disc background (normalised)
-  int blob_px = 0;              // pixels of the highlight above its half level
-  int clipped_px = 0;           // of them, pixels at the clip level
-  bool from_core = false;       // centred on a large clipped core (tracker/highlight_core.h)
-  int candidates = 0;           // highlight candidates found in the disc
-  double rival_flux_ratio = 0;  // the strongest other candidate's flux over the chosen one's
-  double residual_px = 0;       // against the joint solution (used spheres)
-  bool used = false;            // in the light solution
-  bool windowed = false;        // found in the predicted window
+  double contrast = 0;            // peak over the disc background (normalised)
+  int blob_px = 0;                // pixels of the highlight above its half level
+  int clipped_px = 0;             // of them, pixels at the clip level
+  bool from_core = false;         // centred on a large clipped core (tracker/highlight_core.h)
+  int candidates = 0;             // highlight candidates found in the disc
+  double rival_flux_ratio = 0;    // the strongest other candidate's flux over the chosen one's
+  double room_edge_fraction = 0;  // of the highlight's outline, the share the room hides
+  double residual_px = 0;         // against the joint solution (used spheres)
+  bool used = false;              // in the light solution
+  bool windowed = false;          // found in the predicted window
   Eigen::Vector3d dir_in_cam = Eigen::Vector3d::Zero();  // this sphere's own reflected direction
                                                          // (unit, camera frame; ok and spurious)
 };
@@ -122,6 +128,12 @@ class Tracker {
   FrameTrack Track(const float* grey, int width, int height, int64_t index);
   // Forgets the previous frames (prediction, references).
   void Reset();
+  // A normalised grey frame with the spotlight off (width x height as the camera): the discs'
+  // pixels where the room's reflection is bright (options.room_level) are left out of every later
+  // highlight search (tracker/room_mask.h). Throws std::invalid_argument for another size.
+  void SetRoomImage(const float* grey, int width, int height);
+  // Pixels flagged by SetRoomImage inside the discs (0 without a room image).
+  int room_pixels() const { return room_pixels_; }
 
   const TrackerSetup& setup() const { return setup_; }
   const TrackerOptions& options() const { return options_; }
@@ -161,12 +173,17 @@ class Tracker {
   void Select(std::vector<HighlightDetection>& det,
               const std::vector<std::optional<Eigen::Vector2d>>& predicted, FrameTrack* out);
   void Predict(std::vector<std::optional<Eigen::Vector2d>>* predicted) const;
-  HighlightObservation ObservationOf(int sphere, const Eigen::Vector2d& px) const;
+  // The observation of a highlight at `px` on sphere i; its σ grows as 1 / (1 - f) (at most 10x)
+  // with the share f of its outline that the room's reflection hides (a centre from a short arc).
+  HighlightObservation ObservationOf(int sphere, const Eigen::Vector2d& px,
+                                     double room_edge_fraction = 0) const;
   ViewModel view() const;
 
   TrackerSetup setup_;
   TrackerOptions options_;
   std::vector<Disc> discs_;
+  std::vector<uint8_t> room_;  // full-image room flags (SetRoomImage), or empty
+  int room_pixels_ = 0;
   std::vector<LightEstimate> history_;  // last accepted estimates (up to 2)
   int64_t last_index_ = -1;
 };

@@ -7,6 +7,7 @@
 // calibration stages have their own tests, and `pif bench pipeline` runs them in the chain.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "apps/pipeline_eval.h"
@@ -103,6 +104,61 @@ TEST(Chain, ASmallCaptureRelightsCloseToTheTruth) {
       ScoreRelit(wrong.maps, wrong.mask, Eigen::Matrix3d::Identity(), held, truth);
   EXPECT_LT(bad.psnr_covered_db, score.psnr_covered_db - 1.0);  // measured -2.8 dB
   fs::remove_all(dir);
+}
+
+// The default rig's chrome sphere reflects the room's ceiling lamp, which clips as hard as the
+// spotlight's emitter. In frames 85-88 of seed 1 the two touch and merge into one blob; the
+// ambient frames (the spotlight off) tell the lamp's pixels, and the highlight keeps its own
+// outline (the light's position was 42 % off in these frames without it: `pif bench pipeline`).
+TEST(Chain, TheRoomsLampBesideTheHighlightIsLeftOut) {
+  constexpr double kMergedErrPx = 2.0;  // merged: 2.6-3.0 px off on the chrome sphere (measured)
+  constexpr double kMaskedErrPx = 0.6;  // masked, the median of the 4 frames (0.34-0.38, one 1.07)
+  constexpr double kTouchPx = 8;        // the precondition: the lamp's reflection is this near
+  const SyntheticCapture capture(DefaultScene(), 120, 1);
+  const Rig rig = TruthRigOf(capture);
+  int chrome = -1;
+  for (size_t i = 0; i < rig.spheres.size(); ++i)
+    if (rig.spheres[i].kind == RigSphereKind::kMirror) chrome = static_cast<int>(i);
+  ASSERT_GE(chrome, 0);
+  std::vector<Frame> off;
+  for (int i = 0; i < kCalibrationFrames; ++i) off.push_back(capture.RenderAmbientFrame(i));
+  FrameLinearizer lin;
+  ASSERT_TRUE(FrameLinearizer::Make(rig.response, off[0].bit_depth, off[0].channels, &lin).ok());
+  PlanarImage ambient;
+  ASSERT_TRUE(MeanLinearFrame(off, lin, &ambient).ok());
+  ChainTrackOptions plain, masked;
+  plain.mode = masked.mode = TrackMode::kStills;
+  plain.ambient = masked.ambient = &ambient;
+  plain.mask_room = false;
+  std::unique_ptr<ChainFrameTracker> a, b;
+  ASSERT_TRUE(ChainFrameTracker::Make(rig, plain, &a).ok());
+  ASSERT_TRUE(ChainFrameTracker::Make(rig, masked, &b).ok());
+  std::vector<double> plain_px, masked_px;
+  for (int f = 85; f <= 88; ++f) {
+    Frame frame = capture.RenderFrame(f);
+    const Eigen::Vector2d truth = capture.FrameTruthOf(f).spheres[chrome].highlight_px;
+    FrameTrack ta, tb;
+    LightLogEntry ea, eb;
+    ASSERT_TRUE(a->Track(frame, "a", &ta, &ea).ok());
+    ASSERT_TRUE(b->Track(frame, "b", &tb, &eb).ok());
+    // The lamp's clipped reflection lies beside the highlight (else this tests nothing).
+    double nearest = 1e9;
+    for (int y = 0; y < ambient.height(); ++y)
+      for (int x = 0; x < ambient.width(); ++x)
+        if (ambient.at(x, y, 1) >= 0.9)
+          nearest = std::min(nearest, (Eigen::Vector2d(x, y) - truth).norm());
+    ASSERT_LT(nearest, kTouchPx) << "frame " << f;
+    plain_px.push_back((ta.spheres[chrome].highlight_px - truth).norm());
+    ASSERT_EQ(tb.spheres[chrome].status, SphereStatus::kOk) << "frame " << f;
+    masked_px.push_back((tb.spheres[chrome].highlight_px - truth).norm());
+    // The hidden part of its outline raises the highlight's σ, and the light's with it.
+    EXPECT_GT(tb.spheres[chrome].room_edge_fraction, 0.2) << "frame " << f;
+    EXPECT_GT(eb.position_std_mm, ea.position_std_mm) << "frame " << f;
+  }
+  std::sort(plain_px.begin(), plain_px.end());
+  std::sort(masked_px.begin(), masked_px.end());
+  EXPECT_GT(plain_px.front(), kMergedErrPx);
+  EXPECT_LT(0.5 * (masked_px[1] + masked_px[2]), kMaskedErrPx);
 }
 
 }  // namespace

@@ -42,5 +42,17 @@ TEST(LightLog, ABadConeOrAimSaysWhich) {
   EXPECT_NE(s.message().find("aim_in_cam"), std::string::npos) << s.message();
 }
 
+TEST(LightLog, APositionIsTrustedWhenItsSigmaIsSmallAgainstItsDistance) {
+  LightLogEntry e;
+  const Eigen::Vector3d scene(0, 0, 0.7);
+  EXPECT_FALSE(PositionTrusted(e, scene, kMaxPositionStdRel));  // no position
+  e.position_in_cam = Eigen::Vector3d(0, 0, -0.3);              // 1 m from the scene
+  EXPECT_TRUE(PositionTrusted(e, scene, kMaxPositionStdRel));   // σ unknown
+  e.position_std_mm = 99;
+  EXPECT_TRUE(PositionTrusted(e, scene, kMaxPositionStdRel));
+  e.position_std_mm = 101;
+  EXPECT_FALSE(PositionTrusted(e, scene, kMaxPositionStdRel));
+}
+
 }  // namespace
 }  // namespace pif

@@ -1,10 +1,13 @@
 // Highlight detection on analytic blobs: Gaussian, clipped, noisy, with a spurious second blob.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "pif/util/random.h"
 #include "tracker/highlight.h"
+#include "tracker/room_mask.h"
 
 namespace pif {
 namespace {
@@ -117,6 +120,41 @@ TEST(Highlight, MotionBlurIsElongated) {
   const HighlightDetection d = DetectHighlight(roi, kDisc, kDiscRadiusPx, HighlightOptions());
   ASSERT_EQ(d.status, HighlightStatus::kFound);
   EXPECT_GT(d.candidates[0].elongation, 3.0);
+}
+
+// A ceiling lamp's clipped reflection touching the spotlight's clipped highlight (a chrome sphere
+// under a room light): one merged blob. With the spotlight-off frame's room mask, the highlight
+// keeps its own outline.
+TEST(Highlight, RoomReflectionTouchingTheHighlightIsLeftOut) {
+  constexpr double kMergedBiasPx = 1.0;  // the merged blob's centre is pulled this far (1.5)
+  constexpr double kTolPx = 0.15;        // an ellipse on the rim's free part (0.06 here)
+  const Eigen::Vector2d c(150.3, 90.6), lamp_c(155.2, 93.4);
+  const GreyRoi lamp = Blob(lamp_c, 12.0, 1.2, 0.0, 0, nullptr);  // a small clipped disc
+  GreyRoi room = Blob(lamp_c, 0.0, 1.0, 0.05, 0, nullptr);        // the background only
+  for (size_t i = 0; i < room.v.size(); ++i) room.v[i] = std::min(1.0f, room.v[i] + lamp.v[i]);
+  GreyRoi lit = Blob(c, 8.0, 2.0, 0.05, 0, nullptr);
+  for (size_t i = 0; i < lit.v.size(); ++i) lit.v[i] = std::min(1.0f, lit.v[i] + lamp.v[i]);
+  const HighlightDetection merged = DetectHighlight(lit, kDisc, kDiscRadiusPx, HighlightOptions());
+  ASSERT_EQ(merged.status, HighlightStatus::kFound);
+  EXPECT_GT((merged.candidates[0].center_px - c).norm(), kMergedBiasPx);
+  lit.room = RoomReflectionMask(room.v.data(), room.width, room.height, 0.2, 1);
+  const HighlightDetection d = DetectHighlight(lit, kDisc, kDiscRadiusPx, HighlightOptions());
+  ASSERT_EQ(d.status, HighlightStatus::kFound);
+  EXPECT_LT((d.candidates[0].center_px - c).norm(), kTolPx);
+  for (const HighlightCandidate& k : d.candidates)  // the lamp itself is no candidate
+    EXPECT_GT((k.center_px - lamp_c).norm(), 2.0);
+}
+
+TEST(RoomMask, GrowsByThePixelsAsked) {
+  std::vector<float> grey(7 * 5, 0.0f);
+  grey[2 * 7 + 3] = 0.5f;  // one bright pixel at (3, 2)
+  const std::vector<uint8_t> none = RoomReflectionMask(grey.data(), 7, 5, 0.6, 1);
+  EXPECT_EQ(std::count(none.begin(), none.end(), 1), 0);
+  const std::vector<uint8_t> one = RoomReflectionMask(grey.data(), 7, 5, 0.2, 0);
+  EXPECT_EQ(std::count(one.begin(), one.end(), 1), 1);
+  const std::vector<uint8_t> grown = RoomReflectionMask(grey.data(), 7, 5, 0.2, 1);
+  EXPECT_EQ(std::count(grown.begin(), grown.end(), 1), 9);
+  EXPECT_THROW(RoomReflectionMask(grey.data(), 7, 5, 0.2, -1), std::invalid_argument);
 }
 
 }  // namespace
