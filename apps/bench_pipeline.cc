@@ -208,6 +208,8 @@ class BenchPipelineCommand : public Command {
                   "keep the spot's cone at the build's angles instead of estimating it");
     app->add_flag("--no-aim{false}", o_.run.track.estimate_spot_aim,
                   "aim every spot at the image centre's table point instead of estimating");
+    app->add_flag("--no-matte-power{false}", o_.run.build.matte_power,
+                  "every frame's light at the same power (no reading off the matte sphere)");
     app->add_option("--lmax", o_.run.build.fit.lmax,
                     "highest SH band (with --order auto: a block's highest)")
         ->capture_default_str();

@@ -175,6 +175,7 @@ void Tracker::SetRoomImage(const float* grey, int width, int height) {
   if (width != setup_.camera.width_px || height != setup_.camera.height_px)
     throw std::invalid_argument("Tracker: the room image's size differs from the camera's");
   room_ = RoomReflectionMask(grey, width, height, options_.room_level, options_.room_grow_px);
+  room_grey_.assign(grey, grey + static_cast<size_t>(width) * height);
   room_pixels_ = 0;
   for (const Disc& d : discs_)
     for (int y = d.y0; y <= d.y1; ++y)
@@ -313,10 +314,17 @@ FrameTrack Tracker::TrackImpl(const Getter& get, int width, int height, int64_t 
     for (int y = 0; y < roi.height; ++y)
       for (int x = 0; x < roi.width; ++x) roi.v[y * roi.width + x] = get(x0 + x, y0 + y);
     if (!room_.empty()) {
+      // The room's own light comes off every pixel that did not clip (a clipped one's excess is
+      // unknown); where the room itself clips, the mask.
+      const float clip = static_cast<float>(options_.highlight.clip_level);
       roi.room.resize(roi.v.size());
       for (int y = 0; y < roi.height; ++y)
-        for (int x = 0; x < roi.width; ++x)
-          roi.room[y * roi.width + x] = room_[static_cast<size_t>(y0 + y) * width + x0 + x];
+        for (int x = 0; x < roi.width; ++x) {
+          const size_t i = static_cast<size_t>(y0 + y) * width + x0 + x;
+          float& v = roi.v[y * roi.width + x];
+          if (v < clip) v = std::max(0.0f, v - room_grey_[i]);
+          roi.room[y * roi.width + x] = room_[i];
+        }
     }
     return roi;
   };

@@ -60,10 +60,10 @@ struct TrackerOptions {
   double max_dir_std_deg = 2.0;       // frames with a larger direction uncertainty are rejected
   double max_rival_flux_ratio = 0.5;  // stills seen by one sphere: a second highlight with this
                                       // fraction of the chosen one's flux rejects the image
-  double room_level = 0.2;  // SetRoomImage: a pixel this bright with the spotlight off is the
-                            // room's reflection (normalised; the half level of a clipped blob is
-                            // 0.5, so dimmer room light cannot make a contour of its own) ...
-  int room_grow_px = 1;     // ... and so are the pixels this near it (their edge mixes both)
+  double room_level = 0.9;  // SetRoomImage: a pixel this bright with the spotlight off (near
+                            // the clip level: nothing can be read on top of it) is masked ...
+  int room_grow_px = 1;     // ... and so are the pixels this near it (their edge mixes both);
+                            // dimmer room light is subtracted from the frame instead
 
   // Names the violated rule in `why`.
   bool Check(std::string* why) const;
@@ -128,9 +128,10 @@ class Tracker {
   FrameTrack Track(const float* grey, int width, int height, int64_t index);
   // Forgets the previous frames (prediction, references).
   void Reset();
-  // A normalised grey frame with the spotlight off (width x height as the camera): the discs'
-  // pixels where the room's reflection is bright (options.room_level) are left out of every later
-  // highlight search (tracker/room_mask.h). Throws std::invalid_argument for another size.
+  // A normalised grey frame with the spotlight off (width x height as the camera): in every later
+  // highlight search it is subtracted from the frame's unclipped pixels, and the pixels where it
+  // is itself near clipping (options.room_level) are left out (tracker/room_mask.h). Throws
+  // std::invalid_argument for another size.
   void SetRoomImage(const float* grey, int width, int height);
   // Pixels flagged by SetRoomImage inside the discs (0 without a room image).
   int room_pixels() const { return room_pixels_; }
@@ -182,7 +183,8 @@ class Tracker {
   TrackerSetup setup_;
   TrackerOptions options_;
   std::vector<Disc> discs_;
-  std::vector<uint8_t> room_;  // full-image room flags (SetRoomImage), or empty
+  std::vector<uint8_t> room_;     // full-image room flags (SetRoomImage), or empty
+  std::vector<float> room_grey_;  // full-image spotlight-off values (SetRoomImage), or empty
   int room_pixels_ = 0;
   std::vector<LightEstimate> history_;  // last accepted estimates (up to 2)
   int64_t last_index_ = -1;
