@@ -61,9 +61,11 @@ struct TrackerOptions {
   double max_rival_flux_ratio = 0.5;  // stills seen by one sphere: a second highlight with this
                                       // fraction of the chosen one's flux rejects the image
   double room_level = 0.9;  // SetRoomImage: a pixel this bright with the spotlight off (near
-                            // the clip level: nothing can be read on top of it) is masked ...
-  int room_grow_px = 1;     // ... and so are the pixels this near it (their edge mixes both);
-                            // dimmer room light is subtracted from the frame instead
+                            // the clip level: nothing can be read on top of it) is masked, and
+                            // dimmer room light is subtracted from the frame instead ...
+  int room_grow_px = 0;     // ... and the mask grown by this many pixels (their light is already
+                            // subtracted: a 1 px growth hid part of 66 of 120 chrome highlights
+                            // on `pif bench pipeline` and cost 0.25 dB)
 
   // Names the violated rule in `why`.
   bool Check(std::string* why) const;
