@@ -202,6 +202,8 @@ class BenchPipelineCommand : public Command {
         ->capture_default_str();
     app->add_option("--grid-kernel-deg", o_.run.build.fit.grid_kernel_deg, "the grid's kernel σ")
         ->capture_default_str();
+    app->add_option("--board-views", o_.run.board_views, "chessboard views for the camera")
+        ->capture_default_str();
     app->add_flag("--reuse", o_.run.reuse_capture,
                   "with --out: keep that session's frames and rig from an earlier run");
     app->add_flag("--no-fit-cone{false}", o_.run.track.aim.fit_cone,
