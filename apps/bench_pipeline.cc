@@ -43,9 +43,11 @@ void TruthCone(const Scene& scene, NearLightShOptions* fit) {
   if (!scene.nuisances.spot_cone) fit->model = BuildLightModel::kPoint;
 }
 
-// The captured frames with the true light positions, aims and cone and the true rig.
+// Frames `load` gives (the session's captured ones, or an ideal capture's) with the true light
+// positions, aims and cone and the true rig.
 RelitScore TruthLightsRow(const SyntheticCapture& capture, const PipelineOptions& o,
                           const HeldOutLights& held, const TruthRenders& truth,
+                          const FrameLoader& load, const std::vector<Frame>& ambient,
                           ChainBuildResult* out) {
   const SceneTruth t = capture.Truth();
   LightLog log;
@@ -62,11 +64,30 @@ RelitScore TruthLightsRow(const SyntheticCapture& capture, const PipelineOptions
   ChainBuildOptions build = o.build;
   TruthCone(capture.scene(), &build.fit);
   build.auto_model = false;
-  const FrameLoader load = SessionFrameLoader(o);
-  std::vector<Frame> ambient;
-  if (o.ambient) ThrowIfError(SessionAmbientFrames(o, &ambient));
   ThrowIfError(BuildChainDataset(TruthRigOf(capture), log, load, ambient, build, out));
   return ScoreRelit(out->maps, out->mask, Eigen::Matrix3d::Identity(), held, truth);
+}
+
+constexpr double kIdealLight = 0.25;  // of the light's intensity in the ideal capture
+
+// The same scene and light path with every nuisance of the sensor and the room off (no noise, no
+// clipping: a quarter of the light at 16 bits; no motion blur, hand, ambient, room reflections or
+// emitter), rendered as the build reads each frame: what near-light sampling alone costs against
+// the oracle's directional renders, so truth_lights minus this row is what the nuisances cost.
+RelitScore IdealNearRow(const Scene& scene, const PipelineOptions& o, const HeldOutLights& held,
+                        const TruthRenders& truth, ChainBuildResult* out) {
+  Scene ideal = scene;
+  Nuisances& n = ideal.nuisances;
+  n.shot_noise = n.read_noise = n.motion_blur = n.hand = n.ambient = n.environment = false;
+  n.emitter_visible = n.black_level = n.saturation = false;
+  ideal.light.intensity_w_sr *= kIdealLight;  // nothing reaches the full well
+  ideal.sensor.bit_depth = 16;
+  const SyntheticCapture capture(ideal, o.frames, o.seed);
+  const FrameLoader load = [&capture](const LightLogEntry& e, Frame* f) {
+    *f = capture.RenderFrame(static_cast<int>(e.index));
+    return Status::Ok();
+  };
+  return TruthLightsRow(capture, o, held, truth, load, {}, out);
 }
 
 // The chain on the true rig: the tracker and the build with the true calibration.
@@ -277,8 +298,20 @@ class BenchPipelineCommand : public Command {
     stages["oracle"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     t0 = std::chrono::steady_clock::now();
     ChainBuildResult truth_build;
-    PutScore(j, "truth_lights", TruthLightsRow(capture, o, s.held_out, truth, &truth_build));
+    std::vector<Frame> ambient;
+    if (o.ambient) ThrowIfError(SessionAmbientFrames(o, &ambient));
+    PutScore(j, "truth_lights",
+             TruthLightsRow(capture, o, s.held_out, truth, SessionFrameLoader(o), ambient,
+                            &truth_build));
     stages["truth_lights"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    t0 = std::chrono::steady_clock::now();
+    ChainBuildResult ideal;
+    PutScore(j, "ideal_near", IdealNearRow(scene, o, s.held_out, truth, &ideal));
+    (*j)["ideal_near_samples_clipped"] = ideal.fit.samples_clipped;
+    (*j)["ideal_near_pixels_masked"] = ideal.fit.pixels_masked;
+    (*j)["truth_lights_pixels_masked"] = truth_build.fit.pixels_masked;
+    stages["ideal_near"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     t0 = std::chrono::steady_clock::now();
     PipelineSession truth_rig;
