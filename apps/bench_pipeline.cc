@@ -225,6 +225,8 @@ class BenchPipelineCommand : public Command {
         ->capture_default_str();
     app->add_option("--board-views", o_.run.board_views, "chessboard views for the camera")
         ->capture_default_str();
+    app->add_option("--lambda", o_.run.build.fit.lambda, "the build's Tikhonov weight on l(l+1)")
+        ->capture_default_str();
     app->add_flag("--reuse", o_.run.reuse_capture,
                   "with --out: keep that session's frames and rig from an earlier run");
     app->add_flag("--no-fit-cone{false}", o_.run.track.aim.fit_cone,

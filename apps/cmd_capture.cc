@@ -19,7 +19,9 @@
 #include "apps/command.h"
 #include "apps/pipeline_eval.h"
 #include "capture/capture_session.h"
+#include "capture/frame_radiometry.h"
 #include "capture/frame_sources.h"
+#include "capture/session_folder.h"
 #include "synth/live_person.h"
 #include "synth/scene_json.h"
 
@@ -195,6 +197,14 @@ class CaptureCommand : public Command {
     } else if (Status s = writer.Create(o_.out, info, rig_); !s.ok()) {
       return s;
     }
+    // Spotlight-off frames already in the session (ambient/): the tracker subtracts the room's
+    // reflections and masks where they clip (Tracker::SetRoomImage).
+    const std::vector<std::string> ambient_files = SessionAmbientFrameFiles(o_.out);
+    if (!ambient_files.empty()) {
+      if (Status s = MeanLinearFrameOfFiles(ambient_files, rig_.response, &ambient_); !s.ok())
+        return Status(s.code(), "ambient frames: " + s.message());
+      o_.session.track.ambient = &ambient_;
+    }
     CaptureSession session(rig_, o_.session, &writer);
     session.Seed(held);
     session_ = &session;
@@ -301,6 +311,7 @@ class CaptureCommand : public Command {
 
   CaptureCommandOptions o_;
   Rig rig_;
+  PlanarImage ambient_;  // the mean of the session's spotlight-off frames (may be empty)
   std::shared_ptr<SyntheticCapture> capture_;
   std::unique_ptr<FrameSource> source_;
   std::map<std::string, std::string> controls_;

@@ -206,17 +206,22 @@ Status ReadSessionFolder(const std::string& dir, SessionContents* c) {
     if (Status s = ParseLightLog(text, c->log_file, &c->log); !s.ok()) return s;
   }
   c->ambient.clear();
-  const std::string ambient = SessionFile(dir, "ambient");
-  if (!fs::is_directory(ambient)) return Status::Ok();
-  std::vector<std::string> files;
-  for (const fs::directory_entry& e : fs::directory_iterator(ambient))
-    if (e.path().extension() == ".png") files.push_back(e.path().string());
-  std::sort(files.begin(), files.end());
-  for (const std::string& f : files) {
+  for (const std::string& f : SessionAmbientFrameFiles(dir)) {
     c->ambient.emplace_back();
     if (Status s = ReadFrameFile(f, &c->ambient.back()); !s.ok()) return s;
   }
   return Status::Ok();
+}
+
+std::vector<std::string> SessionAmbientFrameFiles(const std::string& dir) {
+  std::vector<std::string> files;
+  const std::string ambient = SessionFile(dir, "ambient");
+  std::error_code ec;
+  if (!fs::is_directory(ambient, ec)) return files;
+  for (const fs::directory_entry& e : fs::directory_iterator(ambient, ec))
+    if (e.path().extension() == ".png") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
 }
 
 Status LoadSessionFrame(const std::string& dir, const LightLogEntry& entry, Frame* frame) {

@@ -126,6 +126,8 @@ struct SessionContents {
 };
 // Reads `dir`; NotFound/InvalidInput naming the missing or bad file.
 Status ReadSessionFolder(const std::string& dir, SessionContents* contents);
+// The session's spotlight-off frames (ambient/*.png, sorted; none without the folder).
+std::vector<std::string> SessionAmbientFrameFiles(const std::string& dir);
 // Loads an entry's frame from the session's frames/ folder.
 Status LoadSessionFrame(const std::string& dir, const LightLogEntry& entry, Frame* frame);
 

@@ -287,5 +287,31 @@ TEST(CaptureCli, BadSourcesAndRigsFailWithOneLine) {
   fs::remove_all(dir);
 }
 
+// Spotlight-off frames in the session's ambient/ folder reach the live tracker on --resume (it
+// subtracts the room's reflections); one that cannot be read stops the capture with one line.
+TEST(CaptureCli, ResumeTracksWithTheSessionsAmbientFrames) {
+  const fs::path dir = TempDir("ambient");
+  Result r = RunCli({"capture", "--source", "synthetic", "--out", dir.string(), "--headless",
+                     "--max-frames", "6", "--target-gap-deg", "0", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  fs::create_directories(dir / "ambient");
+  const SyntheticCapture capture(DefaultScene(), 2, 1);
+  for (int i = 0; i < 2; ++i)
+    ASSERT_TRUE(
+        WriteFrameFile((dir / "ambient" / ("ambient_" + std::to_string(i) + ".png")).string(),
+                       capture.RenderAmbientFrame(i))
+            .ok());
+  r = RunCli({"capture", "--source", "synthetic", "--out", dir.string(), "--resume", "--headless",
+              "--seed", "2", "--max-frames", "6", "--target-gap-deg", "0", "--quiet"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(WriteFileAtomically((dir / "ambient" / "broken.png").string(), "not a png").ok());
+  r = RunCli({"capture", "--source", "synthetic", "--out", dir.string(), "--resume", "--headless",
+              "--seed", "3", "--max-frames", "6", "--target-gap-deg", "0", "--quiet"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("ambient frames"), std::string::npos) << r.err;
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace pif
