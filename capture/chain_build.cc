@@ -199,7 +199,7 @@ Status BuildChainDataset(const Rig& rig, const LightLog& log, const FrameLoader&
   }
   if (used.empty())
     return Status::InvalidInput("the light log has no accepted frame" +
-                                std::string(near ? " with a light position" : "") +
+                                std::string(near ? " with a trusted light position" : "") +
                                 "; track the frames first (pif track)");
   std::vector<BuildFrameLight> lights;
   for (const LightLogEntry* e : used) lights.push_back(FrameLight(*e));

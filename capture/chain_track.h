@@ -22,8 +22,8 @@ struct ChainTrackOptions {
   // The mean of frames with the spotlight off (MeanLinearFrame), subtracted before the matte
   // reading and the aim's thumbnails; may be null.
   const PlanarImage* ambient = nullptr;
-  // With `ambient`: the room's bright reflections in it (a lamp, a window) are left out of the
-  // highlight search (Tracker::SetRoomImage), so a highlight touching one keeps its own outline.
+  // With `ambient`: the tracker subtracts the room's reflections in it and masks where they clip
+  // (a lamp, a window; Tracker::SetRoomImage), so a highlight touching one keeps its own outline.
   bool mask_room = true;
   // With light positions and the rig's table: every frame's spot aim from the table's brightness
   // (SpotAimEstimator), written to the log (its cone too when aim.fit_cone).

@@ -416,7 +416,7 @@ HighlightDetection DetectHighlight(const GreyRoi& roi, const Eigen::Vector2d& di
         } else {
           for (int dy = -1; dy <= 1; ++dy)  // the room's pixels count as the background
             for (int dx = -1; dx <= 1; ++dx) {
-              const size_t j = i + static_cast<size_t>(dy * w + dx);
+              const size_t j = static_cast<size_t>(static_cast<int64_t>(i) + dy * w + dx);
               s += roi.is_room(j) ? d.background : roi.v[j];
             }
           s /= 9.0;

@@ -21,9 +21,9 @@ struct GreyRoi {
   int x0 = 0, y0 = 0;  // top-left pixel in the full image
   int width = 0, height = 0;
   std::vector<float> v;  // width * height values
-  // width * height flags, or empty: 1 where the room's reflection is bright with the spotlight
-  // off (a lamp or a window in a mirror). Those pixels seed no blob, join none and give no contour
-  // point, so a highlight that touches such a reflection keeps its own outline.
+  // width * height flags, or empty: 1 where the room's reflection clips with the spotlight off (a
+  // lamp or a window in a mirror). Those pixels seed no blob, join none and give no contour point,
+  // so a highlight that touches such a reflection keeps its own outline.
   std::vector<uint8_t> room;
 
   float at(int x, int y) const { return v[static_cast<size_t>(y - y0) * width + (x - x0)]; }

@@ -176,10 +176,6 @@ void Tracker::SetRoomImage(const float* grey, int width, int height) {
     throw std::invalid_argument("Tracker: the room image's size differs from the camera's");
   room_ = RoomReflectionMask(grey, width, height, options_.room_level, options_.room_grow_px);
   room_grey_.assign(grey, grey + static_cast<size_t>(width) * height);
-  room_pixels_ = 0;
-  for (const Disc& d : discs_)
-    for (int y = d.y0; y <= d.y1; ++y)
-      for (int x = d.x0; x <= d.x1; ++x) room_pixels_ += room_[static_cast<size_t>(y) * width + x];
 }
 
 ViewModel Tracker::view() const {

@@ -135,8 +135,6 @@ class Tracker {
   // is itself near clipping (options.room_level) are left out (tracker/room_mask.h). Throws
   // std::invalid_argument for another size.
   void SetRoomImage(const float* grey, int width, int height);
-  // Pixels flagged by SetRoomImage inside the discs (0 without a room image).
-  int room_pixels() const { return room_pixels_; }
 
   const TrackerSetup& setup() const { return setup_; }
   const TrackerOptions& options() const { return options_; }
@@ -185,9 +183,8 @@ class Tracker {
   TrackerSetup setup_;
   TrackerOptions options_;
   std::vector<Disc> discs_;
-  std::vector<uint8_t> room_;     // full-image room flags (SetRoomImage), or empty
-  std::vector<float> room_grey_;  // full-image spotlight-off values (SetRoomImage), or empty
-  int room_pixels_ = 0;
+  std::vector<uint8_t> room_;           // full-image room flags (SetRoomImage), or empty
+  std::vector<float> room_grey_;        // full-image spotlight-off values (SetRoomImage), or empty
   std::vector<LightEstimate> history_;  // last accepted estimates (up to 2)
   int64_t last_index_ = -1;
 };
