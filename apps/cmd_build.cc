@@ -192,6 +192,7 @@ class BuildCommand : public Command {
     j["light_log"] = session.log_file;
     j["frames_used"] = r.frames_used;
     j["frames_left_out"] = r.frames_left_out + static_cast<int>(r.left_out.size());
+    j["frames_position_uncertain"] = r.frames_uncertain;
     j["light_model"] = BuildLightModelName(r.model);
     j["light_model_reason"] = r.model_reason;
     j["resampling"] = ShResamplingName(options.fit.resampling);

@@ -196,8 +196,9 @@ Status BuildStage(const PipelineOptions& o, PipelineSession* s, std::string* out
   std::ostringstream line;
   line << "wrote scene.pif: " << b.frames_used << " frames, light model "
        << BuildLightModelName(b.model) << ", " << ShResamplingName(o.build.fit.resampling)
-       << " resampling, lmax " << b.maps.lmax << ", " << b.left_out.size()
-       << " left out (the matte sphere refutes their light position), " << b.fit.pixels_masked
+       << " resampling, lmax " << b.maps.lmax << ", " << b.left_out.size() - b.frames_uncertain
+       << " left out (the matte sphere refutes their light position), " << b.frames_uncertain
+       << " (their position too uncertain), " << b.fit.pixels_masked
        << " pixels masked (too few samples or never lit), "
        << fs::file_size(SessionPath(o, "scene.pif")) << " bytes, " << b.seconds << " s\n  "
        << b.radiometry << (o.ambient ? "; ambient frames subtracted" : "") << "\n";
