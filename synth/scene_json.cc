@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 #include <set>
+#include <stdexcept>
 
 #include "pif/io/atomic_file.h"
 
@@ -14,7 +15,7 @@ using nlohmann::json;
 class Reader {
  public:
   Reader(const json& j, std::string where) : j_(j), where_(std::move(where)) {
-    if (!j_.is_object()) throw StatusError(Status::InvalidInput(where_ + " must be a JSON object"));
+    if (!j_.is_object()) throw std::invalid_argument(where_ + " must be a JSON object");
   }
   template <typename T>
   void Get(const char* key, T* value) {
@@ -23,7 +24,7 @@ class Reader {
     try {
       *value = j_.at(key).get<T>();
     } catch (const json::exception&) {
-      throw StatusError(Status::InvalidInput(where_ + "." + key + " has the wrong type"));
+      throw std::invalid_argument(where_ + "." + key + " has the wrong type");
     }
   }
   void Get(const char* key, Eigen::Vector3d* v) { GetVec<3>(key, v->data()); }
@@ -37,7 +38,7 @@ class Reader {
   void Finish() const {
     for (auto it = j_.begin(); it != j_.end(); ++it) {
       if (!known_.count(it.key()))
-        throw StatusError(Status::InvalidInput("unknown key " + where_ + "." + it.key()));
+        throw std::invalid_argument("unknown key " + where_ + "." + it.key());
     }
   }
   const std::string& where() const { return where_; }
@@ -50,8 +51,8 @@ class Reader {
     const json& a = j_.at(key);
     if (!a.is_array() || a.size() != N ||
         !std::all_of(a.begin(), a.end(), [](const json& x) { return x.is_number(); }))
-      throw StatusError(Status::InvalidInput(where_ + "." + key + " must be an array of " +
-                                             std::to_string(N) + " numbers"));
+      throw std::invalid_argument(where_ + "." + key + " must be an array of " + std::to_string(N) +
+                                  " numbers");
     for (int i = 0; i < N; ++i) out[i] = a[i].get<double>();
   }
   const json& j_;
@@ -92,7 +93,7 @@ void ReadCamera(Reader& r, Scene* s) {
     cr.Get("distortion", &dist);
     if (j->contains("distortion")) {
       if (dist.size() != 5)
-        throw StatusError(Status::InvalidInput("camera.distortion must be [k1, k2, p1, p2, k3]"));
+        throw std::invalid_argument("camera.distortion must be [k1, k2, p1, p2, k3]");
       c.k1 = dist[0], c.k2 = dist[1], c.p1 = dist[2], c.p2 = dist[3], c.k3 = dist[4];
     }
     cr.Finish();
@@ -107,8 +108,7 @@ void ReadCamera(Reader& r, Scene* s) {
     pr.Finish();
     if (j->contains("cam_from_table")) {
       if (m.size() < 3 || m[0].size() != 4 || m[1].size() != 4 || m[2].size() != 4)
-        throw StatusError(
-            Status::InvalidInput("camera_pose.cam_from_table must be a 4x4 (or 3x4) matrix"));
+        throw std::invalid_argument("camera_pose.cam_from_table must be a 4x4 (or 3x4) matrix");
       Eigen::Matrix3d rot;
       Eigen::Vector3d t;
       for (int i = 0; i < 3; ++i) {
@@ -117,8 +117,7 @@ void ReadCamera(Reader& r, Scene* s) {
       }
       if ((rot * rot.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
           rot.determinant() < 0)
-        throw StatusError(
-            Status::InvalidInput("camera_pose.cam_from_table rotation is not a rotation"));
+        throw std::invalid_argument("camera_pose.cam_from_table rotation is not a rotation");
       s->cam_from_table = Eigen::Isometry3d::Identity();
       s->cam_from_table.linear() = rot;
       s->cam_from_table.translation() = t;
@@ -130,7 +129,7 @@ void ReadCamera(Reader& r, Scene* s) {
 
 void ReadObjects(Reader& r, Scene* s) {
   if (const json* j = r.Child("spheres")) {
-    if (!j->is_array()) throw StatusError(Status::InvalidInput("spheres must be an array"));
+    if (!j->is_array()) throw std::invalid_argument("spheres must be an array");
     s->spheres.clear();
     for (size_t i = 0; i < j->size(); ++i) {
       Reader o((*j)[i], "spheres[" + std::to_string(i) + "]");
@@ -139,8 +138,8 @@ void ReadObjects(Reader& r, Scene* s) {
       o.Get("name", &so.name);
       o.Get("kind", &kind);
       if (!ParseSphereKind(kind, &so.kind))
-        throw StatusError(Status::InvalidInput(
-            o.where() + ".kind must be mirror, glossy_black, matte_white or diffuse"));
+        throw std::invalid_argument(o.where() +
+                                    ".kind must be mirror, glossy_black, matte_white or diffuse");
       so.material = MaterialOfKind(so.kind);
       o.Get("center_in_table", &so.center_in_table);
       o.Get("radius", &so.radius);
@@ -152,7 +151,7 @@ void ReadObjects(Reader& r, Scene* s) {
     }
   }
   if (const json* j = r.Child("boxes")) {
-    if (!j->is_array()) throw StatusError(Status::InvalidInput("boxes must be an array"));
+    if (!j->is_array()) throw std::invalid_argument("boxes must be an array");
     s->boxes.clear();
     for (size_t i = 0; i < j->size(); ++i) {
       Reader o((*j)[i], "boxes[" + std::to_string(i) + "]");
@@ -169,7 +168,7 @@ void ReadObjects(Reader& r, Scene* s) {
     }
   }
   if (const json* j = r.Child("reliefs")) {
-    if (!j->is_array()) throw StatusError(Status::InvalidInput("reliefs must be an array"));
+    if (!j->is_array()) throw std::invalid_argument("reliefs must be an array");
     s->reliefs.clear();
     for (size_t i = 0; i < j->size(); ++i) {
       Reader o((*j)[i], "reliefs[" + std::to_string(i) + "]");
@@ -179,8 +178,7 @@ void ReadObjects(Reader& r, Scene* s) {
       o.Get("half_size", &rel.half_size);
       o.Get("base_height", &rel.base_height);
       if (const json* bumps = o.Child("bumps")) {
-        if (!bumps->is_array())
-          throw StatusError(Status::InvalidInput(o.where() + ".bumps must be an array"));
+        if (!bumps->is_array()) throw std::invalid_argument(o.where() + ".bumps must be an array");
         for (size_t k = 0; k < bumps->size(); ++k) {
           Reader br((*bumps)[k], o.where() + ".bumps[" + std::to_string(k) + "]");
           ReliefBump b;
@@ -299,8 +297,8 @@ Status SceneFromJson(const json& j, Scene* scene) {
     ReadObjects(r, &s);
     ReadRest(r, &s);
     r.Finish();
-  } catch (const StatusError& e) {
-    return e.status();
+  } catch (const std::invalid_argument& e) {  // the Reader's and the readers' bad values
+    return Status::InvalidInput(e.what());
   }
   std::string why;
   if (!s.Check(&why)) return Status::InvalidInput("scene: " + why);
