@@ -112,7 +112,7 @@ TEST(Chain, ASmallCaptureRelightsCloseToTheTruth) {
 // outline (the light's position was 42 % off in these frames without it: `pif bench pipeline`).
 TEST(Chain, TheRoomsLampBesideTheHighlightIsLeftOut) {
   constexpr double kMergedErrPx = 2.0;  // merged: 2.6-3.0 px off on the chrome sphere (measured)
-  constexpr double kMaskedErrPx = 0.6;  // masked, the median of the 4 frames (0.34-0.38, one 1.07)
+  constexpr double kMaskedErrPx = 0.6;  // masked, the median of the 4 frames (measured 0.03-0.32)
   constexpr double kTouchPx = 8;        // the precondition: the lamp's reflection is this near
   const SyntheticCapture capture(DefaultScene(), 120, 1);
   const Rig rig = TruthRigOf(capture);
