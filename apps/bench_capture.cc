@@ -242,7 +242,7 @@ class BenchCaptureCommand : public Command {
     LightHint hint = [&]() -> std::optional<Eigen::Vector3d> {
       if (!live) return std::nullopt;
       return cam_from_table.linear().transpose() *
-             CamDirOfHemisphere(rig, live->Progress().hint_dir);
+             CamDirOfHemisphere(rig, live->ProgressWhenCaughtUp().hint_dir);
     };
     LivePersonOptions person;
     person.follow_hints = follow;
@@ -287,7 +287,8 @@ class BenchCaptureCommand : public Command {
     const Eigen::Isometry3d table_from_cam = capture->scene().cam_from_table.inverse();
     LightHint hint = [&]() -> std::optional<Eigen::Vector3d> {
       if (!live) return std::nullopt;
-      return table_from_cam.linear() * CamDirOfHemisphere(rig, live->Progress().hint_dir);
+      const CaptureProgress screen = live->ProgressWhenCaughtUp();  // independent of the load
+      return table_from_cam.linear() * CamDirOfHemisphere(rig, screen.hint_dir);
     };
     LivePersonOptions person;
     person.speed_deg_per_s = kRenderedSpeedDegPerS;

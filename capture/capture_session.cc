@@ -154,6 +154,16 @@ CaptureProgress CaptureSession::Progress() const {
   return progress_;
 }
 
+CaptureProgress CaptureSession::ProgressWhenCaughtUp(double timeout_s) const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  const auto caught_up = [this] {
+    const int64_t dropped_at_grab = progress_.dropped - progress_.dropped_at_write;
+    return stop_ || progress_.tracked + dropped_at_grab >= progress_.grabbed;
+  };
+  tracked_.wait_for(lock, std::chrono::duration<double>(timeout_s), caught_up);
+  return progress_;
+}
+
 std::vector<Eigen::Vector3d> CaptureSession::HeldDirections() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return coverage_.samples();
@@ -170,6 +180,15 @@ Status CaptureSession::Run(FrameSource* source, CaptureReport* report) {
       return chain->Track(f, "frame " + std::to_string(f.index), t, e);
     };
   }
+  // A failure stops the session and wakes whoever waits for the tracker to catch up.
+  const auto fail = [&](const Status& s) {
+    impl.Fail(s);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    tracked_.notify_all();
+  };
   // The track thread: tracks in order, decides, hands the outcome to the writer.
   std::thread track_thread([&] {
     Grabbed g;
@@ -179,13 +198,11 @@ Status CaptureSession::Run(FrameSource* source, CaptureReport* report) {
       // A mosaic is demosaiced once: the tracker, the journal and the build see three planes.
       if (!g.frame.bayer.empty())
         if (Status s = DemosaicFrame(g.frame, &g.frame); !s.ok()) {
-          impl.Fail(s);
-          stop_ = true;
+          fail(s);
           continue;
         }
       if (Status s = track(g.frame, &o.track, &o.entry.light); !s.ok()) {
-        impl.Fail(s);
-        stop_ = true;
+        fail(s);
         continue;
       }
       o.entry.timestamp_s = g.frame.timestamp_s;
@@ -237,6 +254,7 @@ Status CaptureSession::Run(FrameSource* source, CaptureReport* report) {
       if (!accepted) ++progress_.rejected[reason];
       progress_.elapsed_s = std::chrono::duration<double>(Clock::now() - impl.start).count();
       progress_.fps = progress_.tracked / std::max(1e-9, progress_.elapsed_s);
+      tracked_.notify_all();  // under the lock: no waiter misses it
     }
     impl.outcomes.Close();
   });

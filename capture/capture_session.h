@@ -6,6 +6,7 @@
 // Tracker -> accepted frame + light sample -> Journal (SessionWriter).
 #include <Eigen/Core>
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -104,6 +105,10 @@ class CaptureSession {
   std::atomic<bool>* StopFlag() { return &stop_; }
   // A snapshot (thread-safe).
   CaptureProgress Progress() const;
+  // A snapshot once every frame grabbed so far is tracked (or dropped), the session stops or
+  // `timeout_s` passes: the screen of a person who waits for it to catch up. A replayed closed
+  // loop (drop_when_full false) that reads its hint here does not depend on the machine's load.
+  CaptureProgress ProgressWhenCaughtUp(double timeout_s = 60) const;
   // The held light directions, hemisphere frame (thread-safe copy).
   std::vector<Eigen::Vector3d> HeldDirections() const;
   // Replaces the tracker (call before Run()).
@@ -117,7 +122,8 @@ class CaptureSession {
   CaptureOptions options_;
   SessionWriter* writer_;
   std::atomic<bool> stop_{false};
-  mutable std::mutex mutex_;  // guards progress_ and coverage_
+  mutable std::mutex mutex_;                 // guards progress_ and coverage_
+  mutable std::condition_variable tracked_;  // notified after each tracked frame and on a failure
   CaptureProgress progress_;
   HemisphereCoverage coverage_;
   SessionFrameTracker tracker_;

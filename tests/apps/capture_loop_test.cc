@@ -35,8 +35,11 @@ TEST(CaptureSession, SyntheticPersonFollowsHintsToTheTargetGap) {
   options.drop_when_full = false;  // a replay: no frame may be lost to the machine's load
   CaptureSession session(rig, options, &writer);
   const Eigen::Isometry3d table_from_cam = capture->scene().cam_from_table.inverse();
+  // The person reads the screen once it shows every frame so far: the loop, and so the frames
+  // it needs, do not depend on how fast the machine tracks (a loaded CI machine lagged by tens).
   LightHint hint = [&]() -> std::optional<Eigen::Vector3d> {
-    return table_from_cam.linear() * CamDirOfHemisphere(rig, session.Progress().hint_dir);
+    const CaptureProgress screen = session.ProgressWhenCaughtUp();
+    return table_from_cam.linear() * CamDirOfHemisphere(rig, screen.hint_dir);
   };
   LivePersonOptions person;
   person.speed_deg_per_s = 120;  // a brisk person: fewer frames to render
