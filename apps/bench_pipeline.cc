@@ -362,7 +362,6 @@ class BenchPipelineCommand : public Command {
     (*j)["pixels_dark"] = s.build.fit.pixels_dark;
     (*j)["pixels_fallback"] = s.build.fit.pixels_fallback;
     (*j)["samples_clipped"] = s.build.fit.samples_clipped;
-    (*j)["stage_s"] = stages;
     (*j)["resampling"] = ShResamplingName(o.build.fit.resampling);
     std::ostringstream model;
     model << BuildLightModelName(s.build.model);
@@ -374,6 +373,64 @@ class BenchPipelineCommand : public Command {
     (*j)["near_light_model_reason"] = s.build.model_reason;
     (*j)["held_out_nearest_deg"] = s.held_out.nearest_deg;
     (*j)["relit_per_light_db"] = s.score.per_light_db;
+    t0 = std::chrono::steady_clock::now();
+    if (Status st = BuildMemoryRows(o, s, j); !st.ok()) return st;
+    stages["build_memory"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    (*j)["stage_s"] = stages;
+    return Status::Ok();
+  }
+
+  // A number as text that reads back to the same double.
+  static std::string FullPrecision(double v) {
+    std::ostringstream text;
+    text.precision(17);
+    text << v;
+    return text.str();
+  }
+
+  // `pif build SESSION` as its own process on the first N accepted frames, N up to all of them:
+  // its peak memory against the frame count (the build streams, so it should not grow).
+  Status BuildMemoryRows(const PipelineOptions& o, const PipelineSession& s, Json* j) {
+    const std::string exe = SelfExecutablePath();
+    if (exe.empty()) return Status::Internal("cannot find this executable (/proc/self/exe)");
+    const int all = s.lights.accepted();
+    Json rows = Json::array();
+    for (int n : {all / 4, all / 2, all}) {
+      if (n < 1) continue;
+      const std::string out = (fs::path(o.out_dir) / ("memory_" + std::to_string(n) + ".pif"));
+      const std::vector<std::string> argv = {exe,
+                                             "build",
+                                             o.out_dir,
+                                             "--out",
+                                             out,
+                                             "--max-frames",
+                                             std::to_string(n),
+                                             "--lmax",
+                                             std::to_string(o.build.fit.lmax),
+                                             "--lambda",
+                                             FullPrecision(o.build.fit.lambda),
+                                             "--quality",
+                                             FullPrecision(o.build.quality),
+                                             "--threads",
+                                             std::to_string(o.build.fit.threads),
+                                             "--resampling",
+                                             ShResamplingName(o.build.fit.resampling),
+                                             "--json"};
+      ChildRun run;
+      if (Status st = RunChildProcess(argv, &run); !st.ok()) return st;
+      std::error_code ec;
+      fs::remove(out, ec);
+      if (run.exit_code != 0)
+        return Status::Internal("pif build --max-frames " + std::to_string(n) + " exited with " +
+                                std::to_string(run.exit_code));
+      const Json built = Json::parse(run.stdout_text, nullptr, false);
+      rows.push_back({{"frames", built.value("frames_used", n)},
+                      {"peak_rss_mb", built.value("peak_rss_mb", 0.0)},  // its own VmHWM
+                      {"build_s", built.value("build_s", 0.0)},
+                      {"wall_s", run.wall_s}});
+    }
+    (*j)["build_peak_rss_by_frames"] = rows;
     return Status::Ok();
   }
 

@@ -15,9 +15,18 @@
 #include "pif/io/rti_build.h"
 #include "pif/sh.h"
 #include "pif/sh_order.h"
+#include "pif/util/process_stats.h"
 
 namespace pif {
 namespace {
+
+// Keeps the light log's first `n` accepted frames and the rejected ones among them.
+void KeepFirstAccepted(int n, LightLog* log) {
+  int kept = 0;
+  size_t end = 0;
+  while (end < log->frames.size() && kept < n) kept += log->frames[end++].accepted ? 1 : 0;
+  log->frames.resize(end);
+}
 
 // Options of `pif build`.
 struct BuildCommandOptions {
@@ -29,10 +38,14 @@ struct BuildCommandOptions {
   std::string resampling = "direct";  // a session's route: "direct" or "grid"
   RtiBuildOptions build;              // fit and codec settings
   NearLightBuildOptions near;         // --near-light: per-pixel 1/r^2 and cone normalisation
+  int max_frames = 0;                 // a session: the first N accepted frames only (0: all)
   bool json = false;                  // print the result as JSON
 
   bool Check(std::string* why) const {
     if (out_path.empty()) return *why = "give --out DATASET.pif", false;
+    if (max_frames < 0) return *why = "--max-frames must be >= 0 (0: every frame)", false;
+    if (max_frames > 0 && session.empty())
+      return *why = "--max-frames is for a SESSION folder", false;
     if (!session.empty()) {
       if (!images_dir.empty() || !lp_path.empty())
         return *why = "give a SESSION folder or --images and --lp, not both", false;
@@ -93,6 +106,9 @@ class BuildCommand : public Command {
     app->add_option("--cone-outer-deg", o_.near.cone_outer_deg,
                     "spot cone: zero intensity beyond this angle (degrees)");
     AddModelChoiceOptions(app, &o_.build, &order_);
+    app->add_option("--max-frames", o_.max_frames,
+                    "a session: build from its first N accepted frames only (0: all)")
+        ->capture_default_str();
     app->add_flag("--json", o_.json, "print the result as JSON");
   }
 
@@ -144,6 +160,7 @@ class BuildCommand : public Command {
     j["fit_s"] = r.fit_s;
     j["encode_s"] = r.encode_s;
     j["build_s"] = build_s;
+    j["peak_rss_mb"] = PeakRssMb();  // the whole process, startup included
     j["fit"] = r.fit.BriefReport();
     j["lambda"] = r.fit.lambda;
     j["lambda_rule"] = o_.build.auto_lambda ? "gcv" : "given";
@@ -168,6 +185,7 @@ class BuildCommand : public Command {
   Status RunSession(CommandContext& ctx) {
     SessionContents session;
     if (Status s = ReadSessionFolder(o_.session, &session); !s.ok()) return s;
+    if (o_.max_frames > 0) KeepFirstAccepted(o_.max_frames, &session.log);
     ChainBuildOptions options;
     options.fit.lmax = o_.build.lmax;
     options.fit.lambda = o_.build.lambda;
@@ -206,6 +224,7 @@ class BuildCommand : public Command {
     j["bytes"] = std::filesystem::file_size(o_.out_path);
     j["codec_psnr_db"] = r.codec.psnr_db;
     j["build_s"] = r.seconds;
+    j["peak_rss_mb"] = PeakRssMb();  // the whole process, startup included
     if (o_.json) {
       ctx.out << j.dump(2) << "\n";
     } else {

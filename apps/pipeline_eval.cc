@@ -1,9 +1,18 @@
 #include "apps/pipeline_eval.h"
 
+#include <spawn.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "apps/synth_camera.h"
 #include "capture/frame_radiometry.h"
@@ -13,6 +22,9 @@
 #include "pif/util/parallel_for.h"
 
 namespace pif {
+
+namespace fs = std::filesystem;
+
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
@@ -48,12 +60,6 @@ inline int Code(double v, double white) {
 double Psnr(double mse) { return mse > 0 ? 10 * std::log10(255.0 * 255.0 / mse) : 99.0; }
 
 }  // namespace
-
-double PeakRssMb() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_maxrss / 1024.0;  // kilobytes on Linux
-}
 
 Rig TruthRigOf(const SyntheticCapture& capture) {
   const SceneTruth t = ComputeSceneTruth(capture.renderer());
@@ -237,6 +243,45 @@ TrackerDirErrors TrackerDirErrorsOf(const SyntheticCapture& capture,
   r.median_deg = Quantile(r.deg, 0.5);
   r.p95_deg = Quantile(r.deg, 0.95);
   return r;
+}
+
+std::string SelfExecutablePath() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : p.string();
+}
+
+Status RunChildProcess(const std::vector<std::string>& argv, ChildRun* run) {
+  *run = ChildRun{};
+  char out_path[] = "/tmp/pif-child-XXXXXX";
+  const int out_fd = mkstemp(out_path);
+  if (out_fd < 0) return Status::IoError("cannot create a temporary file for a child's output");
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, out_fd, STDOUT_FILENO);
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const auto t0 = std::chrono::steady_clock::now();
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(out_fd);
+  if (rc != 0) {
+    unlink(out_path);
+    return Status::IoError("cannot start " + argv[0] + ": " + std::strerror(rc));
+  }
+  int status = 0;
+  rusage usage{};
+  while (wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {
+  }
+  run->wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run->peak_rss_mb = usage.ru_maxrss / 1024.0;  // kilobytes on Linux
+  run->exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(out_path);
+  run->stdout_text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  unlink(out_path);
+  return Status::Ok();
 }
 
 }  // namespace pif

@@ -13,15 +13,14 @@
 #include "capture/near_light_sh.h"
 #include "pif/image.h"
 #include "pif/util/angle.h"
+#include "pif/util/process_stats.h"
+#include "pif/util/status.h"
 #include "synth/synthetic_source.h"
 
 namespace pif {
 
 // The rig as the truth has it: camera, table, every sphere with its kind, the sensor's black level.
 Rig TruthRigOf(const SyntheticCapture& capture);
-
-// The process's peak resident memory so far, MiB (getrusage), for the benches' peak_rss_mb.
-double PeakRssMb();
 
 // The scene's centre: the table point seen at the image centre (truth), table frame.
 Eigen::Vector3d SceneCentreInTable(const SyntheticCapture& capture);
@@ -90,5 +89,20 @@ struct TrackerDirErrors {
 };
 TrackerDirErrors TrackerDirErrorsOf(const SyntheticCapture& capture,
                                     const Eigen::Vector3d& centre_in_table, const LightLog& log);
+
+// A child process's run: its exit code, wall time, peak resident memory and what it printed.
+struct ChildRun {
+  int exit_code = -1;      // -1: killed by a signal
+  double wall_s = 0;       // from spawn to exit
+  double peak_rss_mb = 0;  // wait4's rusage: after posix_spawn it includes the parent's peak
+  std::string stdout_text;
+};
+
+// Runs `argv` (argv[0] a path, no shell) with its stdout in a temporary file; IoError when it
+// cannot start. The exit code is the caller's to judge.
+Status RunChildProcess(const std::vector<std::string>& argv, ChildRun* run);
+
+// The path of this process's executable (/proc/self/exe), empty where unknown.
+std::string SelfExecutablePath();
 
 }  // namespace pif

@@ -16,6 +16,7 @@ pif_add_library(pif_core
     relight_local.cc
     height_field.cc
     util/huge_pages.cc
+    util/process_stats.cc
     util/progress.cc
     util/random.cc
     util/status.cc
