@@ -50,6 +50,14 @@ if(PIF_CORE_ONLY)
 endif()
 
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d photo aruco videoio highgui)
+# What the libraries and the pif command link. imgcodecs, videoio and highgui pull ~200 more
+# shared libraries (GDAL, FFmpeg, GStreamer, Qt: 0.25 s and 60 MB at every start): images go
+# through libpng/libjpeg-turbo/libtiff (pif/io/image_codec.h), video and the live window through
+# plugins loaded when used; tests may link imgcodecs as an independent reference decoder.
+set(PIF_OPENCV_LIBS opencv_core opencv_imgproc opencv_calib3d opencv_photo opencv_aruco)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
+find_package(TIFF REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
 find_package(OpenEXR 3.1 REQUIRED)
 find_package(zstd REQUIRED)

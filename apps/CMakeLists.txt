@@ -49,7 +49,7 @@ pif_add_library(pif_commands
     pipeline_showcase.cc
     run_report.cc
   DEPS pif_core pif_io pif_synth pif_calibration pif_tracker pif_capture pif_viewer
-    CLI11::CLI11 nlohmann_json::nlohmann_json Ceres::ceres ${OpenCV_LIBS} OpenEXR::OpenEXR zstd::libzstd_shared)
+    CLI11::CLI11 nlohmann_json::nlohmann_json Ceres::ceres ${PIF_OPENCV_LIBS} OpenEXR::OpenEXR zstd::libzstd_shared)
 # Only the version command sees the hash: a new commit then recompiles one file, not the library
 # (a target-wide definition also invalidates the precompiled header).
 set_source_files_properties(cmd_version.cc PROPERTIES COMPILE_DEFINITIONS
@@ -61,6 +61,13 @@ target_precompile_headers(pif_commands PRIVATE
 if(LIBCAMERA_FOUND)
   target_compile_definitions(pif_commands PRIVATE PIF_LIBCAMERA_VERSION="${LIBCAMERA_VERSION}")
 endif()
+
+# pif_view.so: the live window of pif capture through OpenCV highgui (Qt), loaded when opened.
+add_library(pif_view MODULE plugins/view_plugin.cc)
+target_include_directories(pif_view PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(pif_view PRIVATE opencv_core opencv_highgui)
+set_target_properties(pif_view PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_dependencies(pif_commands pif_view)
 
 add_executable(pif main.cc)
 target_link_libraries(pif PRIVATE pif_commands)

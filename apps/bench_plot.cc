@@ -4,10 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "pif/io/atomic_file.h"
+#include "pif/io/image_codec.h"
 
 namespace pif {
 namespace {
@@ -114,8 +114,9 @@ Status WriteLinePlot(const std::string& path, const PlotSpec& spec,
     cv::line(img, {kLeft + 12, ly - 4}, {kLeft + 36, ly - 4}, colour, 3);
     cv::putText(img, series[i].name, {kLeft + 42, ly}, font, 0.45, kInk, 1, cv::LINE_AA);
   }
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", img, png)) return Status::Internal("could not encode " + path);
+  std::vector<uint8_t> png;
+  if (Status s = EncodePng(img, kFigurePngLevel, &png); !s.ok())
+    return Status::Internal("could not encode " + path + ": " + s.message());
   return WriteFileAtomically(path, std::string(png.begin(), png.end()));
 }
 

@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <opencv2/highgui.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
+#include <utility>
 
 #include "capture/coverage.h"
+#include "capture/plugin.h"
 
 namespace pif {
 namespace {
@@ -63,11 +64,24 @@ bool CaptureWindow::DisplayAvailable() {
   return (d && *d) || (w && *w);
 }
 
-CaptureWindow::CaptureWindow() : name_("pif capture (q: stop)") {
-  cv::namedWindow(name_, cv::WINDOW_AUTOSIZE);
+CaptureWindow::CaptureWindow() : name_("pif capture (q: stop)") {}
+
+CaptureWindow::~CaptureWindow() {
+  if (close_) close_(name_.c_str());
 }
 
-CaptureWindow::~CaptureWindow() { cv::destroyWindow(name_); }
+Status CaptureWindow::Open() {
+  void* plugin = nullptr;
+  void *open = nullptr, *show = nullptr, *close = nullptr;
+  if (Status s = LoadPlugin("view", &plugin); !s.ok()) return s;
+  for (auto [name, address] : {std::pair{"pif_view_open", &open}, std::pair{"pif_view_show", &show},
+                               std::pair{"pif_view_close", &close}})
+    if (Status s = PluginSymbol(plugin, name, address); !s.ok()) return s;
+  show_ = reinterpret_cast<PifViewShowFn>(show);
+  close_ = reinterpret_cast<PifViewCloseFn>(close);
+  reinterpret_cast<PifViewOpenFn>(open)(name_.c_str());
+  return Status::Ok();
+}
 
 bool CaptureWindow::Show(const Frame& frame, const CaptureProgress& p,
                          const std::vector<Eigen::Vector3d>& held) {
@@ -92,9 +106,8 @@ bool CaptureWindow::Show(const Frame& frame, const CaptureProgress& p,
                  cv::Scalar(0, 0, 0));
   view.copyTo(canvas(cv::Rect(0, 0, view.cols, view.rows)));
   disk.copyTo(canvas(cv::Rect(view.cols, 0, disk.cols, disk.rows)));
-  cv::imshow(name_, canvas);
-  const int key = cv::waitKey(1);
-  return key != 'q' && key != 27 && cv::getWindowProperty(name_, cv::WND_PROP_VISIBLE) >= 1;
+  const int key = show_(name_.c_str(), &canvas);
+  return key != 'q' && key != 27 && key != -2;
 }
 
 }  // namespace pif

@@ -162,7 +162,7 @@ class CaptureCommand : public Command {
     o_.camera.exposure_s = o_.exposure_ms / 1000;
     o_.person.follow_hints = !o_.ignore_hints;
     // The live window needs the main thread; the session then runs on its own.
-    const bool window = !o_.headless && CaptureWindow::DisplayAvailable();
+    bool window = !o_.headless && CaptureWindow::DisplayAvailable();
     if (Status s = LoadRigOrTruth(spec); !s.ok()) return s;
     if (Status s = OpenSource(spec); !s.ok()) return s;
     Frame first;
@@ -213,7 +213,13 @@ class CaptureCommand : public Command {
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
     CaptureReport report;
-    const Status s = window ? RunWithWindow(&session, &peeked, &report)
+    CaptureWindow view;
+    if (window)
+      if (Status opened = view.Open(); !opened.ok()) {
+        ctx.err << "no live window (" << opened.message() << "); running headless\n";
+        window = false;
+      }
+    const Status s = window ? RunWithWindow(&session, &peeked, &view, &report)
                             : RunHeadless(ctx, &session, &peeked, &report);
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
@@ -281,7 +287,8 @@ class CaptureCommand : public Command {
   }
 
   // The session on a thread, the window on this one.
-  Status RunWithWindow(CaptureSession* session, FrameSource* source, CaptureReport* report) {
+  Status RunWithWindow(CaptureSession* session, FrameSource* source, CaptureWindow* view,
+                       CaptureReport* report) {
     std::mutex m;
     Frame last;
     session->on_frame = [&](const Frame& f, const CaptureProgress&) {
@@ -294,14 +301,13 @@ class CaptureCommand : public Command {
       status = session->Run(source, report);
       done = true;
     });
-    CaptureWindow view;
     while (!done) {
       Frame f;
       {
         std::lock_guard<std::mutex> lock(m);
         f = last;
       }
-      if (f.width > 0 && !view.Show(f, session->Progress(), session->HeldDirections()))
+      if (f.width > 0 && !view->Show(f, session->Progress(), session->HeldDirections()))
         session->Stop();
       std::this_thread::sleep_for(std::chrono::milliseconds(30));
     }

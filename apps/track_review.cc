@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "pif/io/atomic_file.h"
+#include "pif/io/image_codec.h"
 #include "pif/io/image_file.h"
 #include "pif/srgb.h"
 
@@ -77,8 +77,9 @@ Status WriteTrackReview(const std::string& path, const std::vector<float>& grey,
   cv::putText(page, caption, cv::Point(6, 19), cv::FONT_HERSHEY_SIMPLEX, 0.5,
               frame.accepted ? cv::Scalar(200, 255, 200) : cv::Scalar(150, 150, 255), 1,
               cv::LINE_AA);
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", page, png)) return Status::IoError("review: could not encode " + path);
+  std::vector<uint8_t> png;
+  if (Status s = EncodePng(page, kFigurePngLevel, &png); !s.ok())
+    return Status::IoError("review: could not encode " + path + ": " + s.message());
   return WriteFileAtomically(path, std::string(png.begin(), png.end()));
 }
 

@@ -17,4 +17,4 @@ pif_add_library(pif_calibration
     sphere_fit.cc
     sphere_geometry.cc
     table_plane.cc
-  DEPS pif_core pif_io Ceres::ceres ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+  DEPS pif_core pif_io Ceres::ceres ${PIF_OPENCV_LIBS} nlohmann_json::nlohmann_json)

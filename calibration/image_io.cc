@@ -2,17 +2,15 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "pif/io/atomic_file.h"
+#include "pif/io/image_codec.h"
 
 namespace pif {
 
 Status ReadRawImage(const std::string& path, cv::Mat* image) {
-  if (!std::filesystem::exists(path)) return Status::NotFound(path + ": no such image file");
-  *image = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  if (image->empty()) return Status::InvalidInput(path + ": not an image OpenCV can read");
+  if (Status s = DecodeImageFile(path, image); !s.ok()) return s;
   if (image->channels() == 4) cv::cvtColor(*image, *image, cv::COLOR_BGRA2BGR);
   return Status::Ok();
 }
@@ -78,7 +76,7 @@ cv::Mat FrameToGray(const Frame& frame, cv::Mat* clipped) {
 
 Status WritePng(const std::string& path, const cv::Mat& image) {
   std::vector<uint8_t> buf;
-  if (!cv::imencode(".png", image, buf)) return Status::Internal("PNG encoding failed");
+  if (Status s = EncodePng(image, kFigurePngLevel, &buf); !s.ok()) return s;
   return WriteFileAtomically(
       path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
 }

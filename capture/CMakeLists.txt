@@ -20,9 +20,10 @@ pif_add_library(pif_capture
     near_light_sh.cc
     near_light_sh_orders.cc
     photo_tracking.cc
+    plugin.cc
     v4l2_io.cc
     v4l2_source.cc
-  DEPS pif_tracker pif_calibration pif_io pif_core ${OpenCV_LIBS})
+  DEPS pif_tracker pif_calibration pif_io pif_core ${PIF_OPENCV_LIBS} ${CMAKE_DL_LIBS})
 # The optional libcamera source: options and pixel unpacking always, the device part with libcamera.
 target_sources(pif_capture PRIVATE libcamera_common.cc)
 if(LIBCAMERA_FOUND)
@@ -31,3 +32,12 @@ if(LIBCAMERA_FOUND)
 else()
   target_sources(pif_capture PRIVATE libcamera_source_stub.cc)
 endif()
+# Plugins sit beside the pif binary; the build tree is the fallback for the tests' executables.
+set_source_files_properties(plugin.cc PROPERTIES
+  COMPILE_DEFINITIONS PIF_PLUGIN_DIR="${CMAKE_BINARY_DIR}")
+# pif_video.so: video files through OpenCV videoio (FFmpeg, GStreamer), loaded when one is opened.
+add_library(pif_video MODULE plugins/video_plugin.cc)
+target_include_directories(pif_video PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(pif_video PRIVATE opencv_core opencv_videoio)
+set_target_properties(pif_video PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_dependencies(pif_capture pif_video)

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "capture/coverage.h"
 #include "pif/io/atomic_file.h"
+#include "pif/io/image_codec.h"
 
 namespace pif {
 namespace {
@@ -220,8 +220,8 @@ Status RenderCoveragePlot(const CoveragePlotInput& in, const std::string& png_pa
   DrawGaps(img, ly, in.gaps);
   for (size_t i = 0; i < lines.size(); ++i)
     Text(img, lines[i], {int(12 * ly.s), ly.text_top_px + ly.line_px * int(i)}, 0.5 * ly.s);
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", img, png)) return Status::Internal("PNG encoding failed");
+  std::vector<uint8_t> png;
+  if (Status s = EncodePng(img, kFigurePngLevel, &png); !s.ok()) return s;
   return WriteFileAtomically(
       png_path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }

@@ -1,10 +1,11 @@
 #include "capture/frame_radiometry.h"
 
+#include "pif/io/image_codec.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace pif {
@@ -231,9 +232,8 @@ Status DemosaicFrame(const Frame& m, Frame* rgb) {
 }
 
 Status ReadFrameFile(const std::string& path, Frame* frame) {
-  if (!std::filesystem::exists(path)) return Status::NotFound(path + ": no such file");
-  const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (m.empty()) return Status::InvalidInput(path + ": not a readable image");
+  cv::Mat m;
+  if (Status s = DecodeImageFile(path, &m); !s.ok()) return s;
   if (m.depth() != CV_8U && m.depth() != CV_16U)
     return Status::InvalidInput(path + ": want 8- or 16-bit integer pixels");
   if (m.channels() != 1 && m.channels() != 3)

@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <opencv2/videoio.hpp>
+#include <opencv2/core.hpp>
+#include <utility>
 
 #include "capture/frame_radiometry.h"
 #include "capture/libcamera_source.h"
+#include "capture/plugin.h"
 #include "capture/v4l2_source.h"
+#include "capture/video_plugin.h"
 
 namespace pif {
 namespace {
@@ -21,28 +24,41 @@ bool IsImageFile(const fs::path& p) {
   return false;
 }
 
-// A video file through OpenCV (8-bit frames; a lossy codec is no radiometric record, said in
-// Describe()).
+// A video file through OpenCV videoio in the video plugin (8-bit frames; a lossy codec is no
+// radiometric record, said in Describe()).
 class VideoFileSource : public FrameSource {
  public:
   explicit VideoFileSource(std::string path) : path_(std::move(path)) {}
+  ~VideoFileSource() override {
+    if (video_) close_(video_);
+  }
   Status Open() {
     if (!fs::exists(path_)) return Status::NotFound(path_ + ": no such video file");
-    if (!capture_.open(path_))
-      return Status::InvalidInput(path_ + ": OpenCV cannot decode this video");
-    fps_ = capture_.get(cv::CAP_PROP_FPS);
+    void* plugin = nullptr;
+    void *open = nullptr, *read = nullptr, *close = nullptr;
+    if (Status s = LoadPlugin("video", &plugin); !s.ok())
+      return Status::NotFound(path_ + ": video files need " + s.message());
+    for (auto [name, address] :
+         {std::pair{"pif_video_open", &open}, std::pair{"pif_video_read", &read},
+          std::pair{"pif_video_close", &close}})
+      if (Status s = PluginSymbol(plugin, name, address); !s.ok()) return s;
+    read_ = reinterpret_cast<PifVideoReadFn>(read);
+    close_ = reinterpret_cast<PifVideoCloseFn>(close);
+    video_ = reinterpret_cast<PifVideoOpenFn>(open)(path_.c_str(), &fps_);
+    if (!video_) return Status::InvalidInput(path_ + ": OpenCV cannot decode this video");
     return Status::Ok();
   }
   Status Next(Frame* frame, bool* end_of_stream) override {
     cv::Mat bgr;
-    if (!capture_.read(bgr) || bgr.empty()) return *end_of_stream = true, Status::Ok();
+    double position_ms = 0;
+    if (!read_(video_, &bgr, &position_ms)) return *end_of_stream = true, Status::Ok();
     if (bgr.depth() != CV_8U || (bgr.channels() != 3 && bgr.channels() != 1))
       return Status::InvalidInput(path_ + ": want 8-bit grey or colour video frames");
     frame->width = bgr.cols, frame->height = bgr.rows, frame->channels = bgr.channels();
     frame->bit_depth = 8;
     frame->bayer.clear();
     frame->index = index_++;
-    frame->timestamp_s = capture_.get(cv::CAP_PROP_POS_MSEC) / 1000;
+    frame->timestamp_s = position_ms / 1000;
     frame->exposure_s = 0;
     frame->pixels.resize(frame->plane_size() * frame->channels);
     for (int y = 0; y < bgr.rows; ++y) {
@@ -62,7 +78,9 @@ class VideoFileSource : public FrameSource {
 
  private:
   std::string path_;
-  cv::VideoCapture capture_;
+  void* video_ = nullptr;  // the plugin's decoder
+  PifVideoReadFn read_ = nullptr;
+  PifVideoCloseFn close_ = nullptr;
   double fps_ = 0;
   int64_t index_ = 0;
 };

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 # folder | project folders it may include | external libraries it may include (path prefixes)
 rules=(
   "pif|pif|"
-  "pif/io|pif pif/io|OpenEXR/ Imath/ zstd nlohmann/ opencv2/"
+  "pif/io|pif pif/io|OpenEXR/ Imath/ zstd nlohmann/ opencv2/ png.h jpeglib.h tiffio.h"
   "synth|pif pif/io synth|OpenEXR/ nlohmann/ opencv2/"
   "calibration|pif pif/io calibration|ceres/ nlohmann/ opencv2/"
   # tracker -> calibration (camera model, mirror geometry) stays until the geometry layer exists.
@@ -18,7 +18,7 @@ rules=(
 )
 # The external libraries the check knows; a header outside this list (the C++ and C standard
 # libraries, POSIX, Eigen) is allowed everywhere.
-known_external="opencv2/ ceres/ OpenEXR/ Imath/ Imf zstd libcamera/ linux/videodev2 nlohmann/ CLI/ httplib benchmark/ gtest/ gmock/"
+known_external="png.h jpeglib.h tiffio.h opencv2/ ceres/ OpenEXR/ Imath/ Imf zstd libcamera/ linux/videodev2 nlohmann/ CLI/ httplib benchmark/ gtest/ gmock/"
 
 bad=0
 for rule in "${rules[@]}"; do

@@ -7,7 +7,8 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev            # pif core: linear algebra
   libceres-dev             # calibration and tracker refinement
-  libopencv-dev            # image I/O, camera calibration, ChArUco, Debevec/Robertson (CMake config)
+  libopencv-dev            # camera calibration, ChArUco, Debevec/Robertson; video and the live window as plugins
+  libpng-dev libjpeg62-turbo-dev libtiff-dev   # image files, straight on the format libraries
   libopenexr-dev           # EXR export/import of SH maps and frames
   libzstd-dev              # entropy coding of quantised DCT coefficients
   libcli11-dev             # command-line parsing of the pif command

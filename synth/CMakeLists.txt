@@ -13,4 +13,4 @@ pif_add_library(pif_synth
     sensor.cc
     synthetic_source.cc
     truth.cc
-  DEPS pif_core pif_io nlohmann_json::nlohmann_json ${OpenCV_LIBS} OpenEXR::OpenEXR Threads::Threads)
+  DEPS pif_core pif_io nlohmann_json::nlohmann_json ${PIF_OPENCV_LIBS} OpenEXR::OpenEXR Threads::Threads)

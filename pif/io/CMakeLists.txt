@@ -5,6 +5,10 @@ pif_add_library(pif_io
     crc32.cc
     exr_maps.cc
     frame_file.cc
+    image_codec.cc
+    image_codec_jpeg.cc
+    image_codec_png.cc
+    image_codec_tiff.cc
     image_file.cc
     lp_file.cc
     pif_file.cc
@@ -15,4 +19,4 @@ pif_add_library(pif_io
     rti_relight.cc
     header_lines.cc rti_file.cc ptm_file.cc rti_refit.cc rti_import.cc staged_folder.cc relight_folder.cc lp_export.cc
   DEPS pif_core nlohmann_json::nlohmann_json zstd::libzstd_shared OpenEXR::OpenEXR
-    opencv_core opencv_imgcodecs)
+    opencv_core PNG::PNG JPEG::JPEG TIFF::TIFF)

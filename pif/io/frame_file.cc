@@ -1,9 +1,9 @@
 #include "pif/io/frame_file.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <vector>
 
 #include "pif/io/atomic_file.h"
+#include "pif/io/image_codec.h"
 
 namespace pif {
 
@@ -30,13 +30,14 @@ Status FrameMat(const Frame& frame, cv::Mat* mat) {
   return Status::Ok();
 }
 
-Status Encode(const Frame& frame, const char* ext, const std::vector<int>& params,
-              std::string* bytes) {
+Status Encode(const Frame& frame, ImageFormat format, std::string* bytes) {
   cv::Mat mat;
   if (Status s = FrameMat(frame, &mat); !s.ok()) return s;
-  std::vector<uchar> buffer;
-  if (!cv::imencode(ext, mat, buffer, params))
-    return Status::Internal(std::string("frame encoding as ") + ext + " failed");
+  std::vector<uint8_t> buffer;
+  constexpr int kFramePngLevel = 1;  // frames stream to disk: speed over size
+  const Status s = format == ImageFormat::kTiff ? EncodeTiff(mat, &buffer)
+                                                : EncodePng(mat, kFramePngLevel, &buffer);
+  if (!s.ok()) return Status::Internal("frame encoding failed: " + s.message());
   bytes->assign(buffer.begin(), buffer.end());
   return Status::Ok();
 }
@@ -44,17 +45,18 @@ Status Encode(const Frame& frame, const char* ext, const std::vector<int>& param
 }  // namespace
 
 Status EncodeFramePng(const Frame& frame, std::string* bytes) {
-  return Encode(frame, ".png", {cv::IMWRITE_PNG_COMPRESSION, 1}, bytes);
+  return Encode(frame, ImageFormat::kPng, bytes);
 }
 
 Status EncodeFrameTiff(const Frame& frame, std::string* bytes) {
-  return Encode(frame, ".tiff", {cv::IMWRITE_TIFF_COMPRESSION, 1}, bytes);  // 1: none
+  return Encode(frame, ImageFormat::kTiff, bytes);  // uncompressed
 }
 
 Status DecodeFramePng(const std::string& bytes, int bit_depth, Frame* frame) {
-  const std::vector<uchar> buffer(bytes.begin(), bytes.end());
-  const cv::Mat mat = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
-  if (mat.empty() || mat.depth() != CV_16U || (mat.channels() != 1 && mat.channels() != 3))
+  cv::Mat mat;
+  const Status decoded =
+      DecodeImageBytes(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), &mat);
+  if (!decoded.ok() || mat.depth() != CV_16U || (mat.channels() != 1 && mat.channels() != 3))
     return Status::InvalidInput("not a 16-bit grey or colour PNG");
   frame->width = mat.cols;
   frame->height = mat.rows;

@@ -11,10 +11,10 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <vector>
 
 #include "pif/io/atomic_file.h"
+#include "pif/io/image_codec.h"
 #include "pif/srgb.h"
 
 namespace pif {
@@ -95,14 +95,10 @@ const std::vector<float>& CodeTable(bool sixteen, bool to_linear) {
 
 Status ReadWithOpenCv(const std::string& path, LoadedImage* image, bool to_linear) {
   cv::Mat m;
-  try {
-    m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    m.release();
-  }
-  if (m.empty()) {
-    return Status::InvalidInput("image '" + path +
-                                "' cannot be decoded (not a PNG/JPEG/TIFF/EXR image, or damaged)");
+  if (Status s = DecodeImageFile(path, &m); !s.ok()) {
+    if (s.code() == StatusCode::kNotFound) return s;
+    return Status::InvalidInput("image '" + path + "' cannot be decoded (" + s.message() +
+                                "; give a PNG, JPEG, TIFF, PNM or EXR image)");
   }
   const int depth = m.depth();
   if (depth != CV_8U && depth != CV_16U) {
@@ -147,7 +143,7 @@ Status WritePng(const std::string& path, const PlanarImage& image, bool png16) {
     }
   }
   std::vector<uint8_t> bytes;
-  if (!cv::imencode(".png", m, bytes)) return Status::Internal("PNG encoding failed");
+  if (Status s = EncodePng(m, kFigurePngLevel, &bytes); !s.ok()) return s;
   return WriteFileAtomically(path,
                              std::string_view(reinterpret_cast<char*>(bytes.data()), bytes.size()));
 }

@@ -6,9 +6,9 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "pif/io/atomic_file.h"
+#include "pif/io/image_codec.h"
 #include "pif/io/image_file.h"
 #include "pif/io/staged_folder.h"
 
@@ -32,9 +32,7 @@ Status WritePlaneJpeg(const std::string& path, const RtiHshImage& image, int j,
     }
   }
   std::vector<uint8_t> bytes;
-  if (!cv::imencode(".jpg", m, bytes, {cv::IMWRITE_JPEG_QUALITY, quality})) {
-    return Status::Internal("JPEG encoding failed");
-  }
+  if (Status s = EncodeJpeg(m, quality, &bytes); !s.ok()) return s;
   return WriteFileAtomically(path,
                              std::string_view(reinterpret_cast<char*>(bytes.data()), bytes.size()));
 }

@@ -20,7 +20,7 @@ pif_add_test(calibration board SRCS board_test.cc DEPS pif_calibration_testing)
 pif_add_test(calibration rig SRCS rig_test.cc DEPS pif_calibration_testing)
 pif_add_test(calibration radiometry SRCS radiometry_test.cc DEPS pif_calibration_testing)
 pif_add_test(calibration limb_edge SRCS limb_edge_test.cc DEPS pif_calibration)
-pif_add_test(calibration image_io SRCS image_io_test.cc DEPS pif_calibration)
+pif_add_test(calibration image_io SRCS image_io_test.cc DEPS pif_calibration opencv_imgcodecs)
 pif_add_test(calibration hard_light_paths SRCS hard_light_paths_test.cc DEPS pif_calibration pif_synth LABELS slow)
 pif_add_test(calibration charuco SRCS charuco_test.cc DEPS pif_calibration pif_synth LABELS slow)
 pif_add_test(calibration sphere_covariance SRCS sphere_covariance_test.cc
