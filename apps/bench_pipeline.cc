@@ -427,6 +427,7 @@ class BenchPipelineCommand : public Command {
       const Json built = Json::parse(run.stdout_text, nullptr, false);
       rows.push_back({{"frames", built.value("frames_used", n)},
                       {"peak_rss_mb", built.value("peak_rss_mb", 0.0)},  // its own VmHWM
+                      {"accumulator_mb", built.value("accumulator_mb", 0.0)},
                       {"build_s", built.value("build_s", 0.0)},
                       {"wall_s", run.wall_s}});
     }

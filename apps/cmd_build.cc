@@ -224,7 +224,8 @@ class BuildCommand : public Command {
     j["bytes"] = std::filesystem::file_size(o_.out_path);
     j["codec_psnr_db"] = r.codec.psnr_db;
     j["build_s"] = r.seconds;
-    j["peak_rss_mb"] = PeakRssMb();  // the whole process, startup included
+    j["accumulator_mb"] = r.fit.bytes / 1e6;  // the per-pixel sums (clipped pixels' own blocks)
+    j["peak_rss_mb"] = PeakRssMb();           // the whole process, startup included
     if (o_.json) {
       ctx.out << j.dump(2) << "\n";
     } else {
