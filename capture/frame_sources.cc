@@ -45,7 +45,8 @@ class VideoFileSource : public FrameSource {
     read_ = reinterpret_cast<PifVideoReadFn>(read);
     close_ = reinterpret_cast<PifVideoCloseFn>(close);
     video_ = reinterpret_cast<PifVideoOpenFn>(open)(path_.c_str(), &fps_);
-    if (!video_) return Status::InvalidInput(path_ + ": OpenCV cannot decode this video");
+    if (!video_)
+      return Status::InvalidInput(path_ + ": OpenCV's FFmpeg backend cannot decode this video");
     return Status::Ok();
   }
   Status Next(Frame* frame, bool* end_of_stream) override {

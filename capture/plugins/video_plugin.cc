@@ -9,7 +9,9 @@ extern "C" {
 __attribute__((visibility("default"))) void* pif_video_open(const char* path, double* fps) {
   auto* capture = new cv::VideoCapture();
   try {
-    if (!capture->open(path)) {
+    // FFmpeg alone: it reads every common container, and probing the others (GStreamer, dc1394
+    // over libusb) for a file that is no video costs a second and leaks inside those libraries.
+    if (!capture->open(path, cv::CAP_FFMPEG)) {
       delete capture;
       return nullptr;
     }

@@ -17,7 +17,7 @@ Status DecodeTiff(const uint8_t* data, size_t size, cv::Mat* image);
 Status DecodePnm(const uint8_t* data, size_t size, cv::Mat* image);
 
 // Decoded images larger than this many pixels are refused (a corrupt header, not a photograph).
-constexpr int64_t kMaxDecodedPixels = int64_t{1} << 28;
+constexpr int64_t kMaxDecodedPixels = int64_t{1} << 26;  // 67 Mpx: every camera of today
 
 // BGR(A) <-> RGB(A) in place for 3 or 4 channels (1 channel untouched).
 void SwapRedBlue(cv::Mat* image);

@@ -103,8 +103,13 @@ Status DecodeTiff(const uint8_t* data, size_t size, cv::Mat* image) {
   TiffMemory mem;
   mem.data = data;
   mem.size = size;
-  TIFF* tif = TIFFClientOpen("memory", "rm", &mem, TiffRead, TiffWrite, TiffSeek, TiffClose,
-                             TiffSize, TiffMap, TiffUnmap);
+  // A corrupt header can ask libtiff for a terabyte: no single allocation beyond this.
+  constexpr tmsize_t kMaxTiffAllocBytes = tmsize_t{1} << 30;
+  TIFFOpenOptions* open_options = TIFFOpenOptionsAlloc();
+  TIFFOpenOptionsSetMaxSingleMemAlloc(open_options, kMaxTiffAllocBytes);
+  TIFF* tif = TIFFClientOpenExt("memory", "rm", &mem, TiffRead, TiffWrite, TiffSeek, TiffClose,
+                                TiffSize, TiffMap, TiffUnmap, open_options);
+  TIFFOpenOptionsFree(open_options);
   if (!tif) return Status::InvalidInput("TIFF: not a readable TIFF header");
   uint32_t w = 0, h = 0;
   uint16_t bits = 8, spp = 1, format = SAMPLEFORMAT_UINT, planar = PLANARCONFIG_CONTIG, photo = 0;
@@ -118,6 +123,12 @@ Status DecodeTiff(const uint8_t* data, size_t size, cv::Mat* image) {
   if (w == 0 || h == 0 || int64_t{w} * h > kMaxDecodedPixels) {
     TIFFClose(tif);
     return Status::InvalidInput("TIFF: a size of " + std::to_string(w) + "x" + std::to_string(h));
+  }
+  constexpr int kMaxSamplesPerPixel = 8;  // grey, RGB, RGBA and a few extra planes
+  if (spp < 1 || spp > kMaxSamplesPerPixel || bits < 1 || bits > 64) {
+    TIFFClose(tif);
+    return Status::InvalidInput("TIFF: " + std::to_string(spp) + " samples of " +
+                                std::to_string(bits) + " bits per pixel");
   }
   const bool plain_photo = photo == PHOTOMETRIC_MINISBLACK || photo == PHOTOMETRIC_RGB;
   const bool plain_samples = (format == SAMPLEFORMAT_UINT && (bits == 8 || bits == 16)) ||

@@ -19,8 +19,8 @@ TEST(VideoSource, FramesOfAnMjpegFileComeThroughThePlugin) {
       fs::temp_directory_path() / ("pif_video_" + std::to_string(::getpid()) + ".avi");
   constexpr int kFrames = 5;
   {
-    cv::VideoWriter writer(path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10,
-                           cv::Size(64, 48));
+    cv::VideoWriter writer(path.string(), cv::CAP_FFMPEG,
+                           cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(64, 48));
     if (!writer.isOpened()) GTEST_SKIP() << "this OpenCV cannot write MJPEG AVI";
     for (int i = 0; i < kFrames; ++i)
       writer.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(40 * i, 0, 0)));
