@@ -226,7 +226,6 @@ ShMaps DecodeShMapsReference(const QuantisedMaps& q, const PixelMask* mask, int 
     for (int p = 0; p < out.coeffs.planes(); ++p)
       for (size_t i = 0; i < out.coeffs.plane_size(); ++i)
         if (!(*mask)[i]) out.coeffs.plane(p)[i] = 0.0f;
-  out.block_lmax = SkippableBlockOrders(q);
   return out;
 }
 
@@ -242,17 +241,6 @@ void WhiteningMatrices(const Eigen::MatrixXd& gram, double floor, std::vector<fl
   for (int r = 0; r < k; ++r)
     for (int c = 0; c < k; ++c) d_float(r, c) = (*decode)[r * k + c] = static_cast<float>(d(r, c));
   *encode = d_float.inverse();
-}
-
-std::vector<uint8_t> SkippableBlockOrders(const QuantisedMaps& q) {
-  const size_t k = q.lmax >= 0 ? ShCount(q.lmax) : 0;
-  if (!q.coeff_matrix.empty()) {
-    if (q.coeff_matrix.size() != k * k) return {};
-    for (size_t r = 0; r < k; ++r)  // output r mixes inputs c < r: a dropped band could fill
-      for (size_t c = 0; c < r; ++c)
-        if (q.coeff_matrix[r * k + c] != 0.0f) return {};
-  }
-  return q.block_lmax;
 }
 
 void ApplyCoeffMatrix(const Eigen::MatrixXf& m, ShMaps* maps, int threads) {

@@ -120,11 +120,6 @@ struct QuantisedMaps : BlockMaps<int32_t> {
 // the block's order.
 bool CarriesMap(const QuantisedMaps& q, int block, int map);
 
-// The block orders a relighter may skip by (ShMaps::block_lmax) once `q` is decoded: q's own when
-// its coefficient matrix keeps the bands above an order at zero (none, or upper triangular as
-// TriangularWhiteningMatrices makes it), else empty.
-std::vector<uint8_t> SkippableBlockOrders(const QuantisedMaps& q);
-
 // Zeroes, in every block, the SH coefficients of bands above the block's order (block_lmax as in
 // CodecOptions; empty = nothing to do). Throws std::invalid_argument on a size or band mismatch.
 void TruncateBlockOrders(const std::vector<uint8_t>& block_lmax, ShMaps* maps);

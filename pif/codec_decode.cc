@@ -205,7 +205,6 @@ ShMaps DecodeShMaps(const QuantisedMaps& q, const PixelMask* mask, int threads) 
       decoder.Decode(bx, by, values.data(), values.size(), &out);
     }
   });
-  out.block_lmax = SkippableBlockOrders(q);  // the bands above a block's order decode to zero
   return out;
 }
 

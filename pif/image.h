@@ -59,9 +59,6 @@ struct ShMaps {
   int channels = 0;                      // colour channels (1 grey, 3 RGB)
   ShBasisKind basis = ShBasisKind::kSh;  // basis the coefficients are expressed in
   PlanarImage coeffs;                    // channels * ShCount(lmax) planes
-  // Per 8x8 block (raster order, ceil(width/8) per row), the highest band whose coefficients may
-  // be non-zero; the rest are zero, and relighting skips them. Empty: lmax everywhere.
-  std::vector<uint8_t> block_lmax;
 
   // Allocates zeroed maps; throws std::invalid_argument for a negative size or lmax.
   ShMaps(int width, int height, int channels_in, int lmax_in);

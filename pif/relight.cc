@@ -69,37 +69,6 @@ PIF_KERNEL_CLONES double SumRange(const float* src, size_t begin, size_t end) {
   return total;
 }
 
-// The maps' per-block orders as runs of pixels: from pixel p, the run up to the next change of
-// order in its row (at most kTilePx, not past `end`) and the coefficients it uses.
-class BlockOrders {
- public:
-  explicit BlockOrders(const ShMaps& maps)
-      : width_(static_cast<size_t>(maps.width())),
-        blocks_x_((maps.width() + 7) / 8),
-        orders_(maps.block_lmax.size() == static_cast<size_t>(blocks_x_) * ((maps.height() + 7) / 8)
-                    ? &maps.block_lmax
-                    : nullptr),
-        lmax_(maps.lmax) {}
-
-  size_t RunEnd(size_t p, size_t end, int* used) const {
-    const size_t limit = std::min(end, p + kTilePx);
-    if (!orders_) return *used = ShCount(lmax_), limit;
-    const size_t x = p % width_, row_start = p - x;
-    const uint8_t* row = orders_->data() + (p / width_ / 8) * blocks_x_;
-    const uint8_t order = row[x / 8];
-    size_t xe = (x / 8 + 1) * 8;
-    while (xe < width_ && row[xe / 8] == order) xe += 8;
-    *used = ShCount(std::min<int>(order, lmax_));
-    return std::min(limit, row_start + std::min(xe, width_));
-  }
-
- private:
-  size_t width_;
-  int blocks_x_;
-  const std::vector<uint8_t>* orders_;  // null: lmax everywhere
-  int lmax_;
-};
-
 void CheckShape(const ShMaps& maps, const Eigen::MatrixXf& y) {
   if (y.rows() != maps.channels || y.cols() != maps.coeff_count())
     throw std::invalid_argument(
@@ -173,19 +142,15 @@ void Relight(const ShMaps& maps, const Eigen::MatrixXf& light_vectors,
     }
   }
   const bool clamp = options.clamp_negative;
-  const BlockOrders orders(maps);
   ParallelRanges(n, options.threads, [&](int, size_t begin, size_t end) {
-    for (size_t p = begin; p < end;) {
-      int used = k;
-      const size_t run_end = orders.RunEnd(p, end, &used);
-      const int len = static_cast<int>(run_end - p);
+    for (size_t p = begin; p < end; p += kTilePx) {
+      const int len = static_cast<int>(std::min<size_t>(kTilePx, end - p));
       for (int c = 0; c < maps.channels; ++c) {
         float* dst = out->plane(c) + p;
-        DotPlanes(planes[c].data(), y[c].data(), used, p, len, dst);
+        DotPlanes(planes[c].data(), y[c].data(), k, p, len, dst);
         if (clamp)
           for (int i = 0; i < len; ++i) dst[i] = std::max(dst[i], 0.0f);
       }
-      p = run_end;
     }
   });
 }

@@ -371,7 +371,6 @@ Status ParseAndDecodePif(std::string_view bytes, const std::string& name, PifDat
     if (!r.ok()) return r;
   out.basis =
       ds.header.basis == PifBasis::kHemisphereSh ? ShBasisKind::kHemisphereSh : ShBasisKind::kSh;
-  out.block_lmax = SkippableBlockOrders(ds.maps);  // bands above a block's order decode to 0
   *head = std::move(ds);
   *maps = std::move(out);
   return Status::Ok();

@@ -6,7 +6,6 @@
 
 #include <cmath>
 
-#include "pif/codec.h"
 #include "pif/sh.h"
 #include "pif/sph_grid.h"
 #include "pif/util/random.h"
@@ -53,29 +52,6 @@ TEST(Relight, FastMatchesReference) {
       for (float v : ref.data()) scale = std::max(scale, double(std::abs(v)));
       EXPECT_LT(MaxDiff(fast, ref), kFloatKernelTol * std::max(1.0, scale));
     }
-  }
-}
-
-// Maps with per-block orders (bands above a block's order zero, as the codec decodes them): the
-// kernel skips those bands and matches the reference, on a frame whose width and height are not
-// multiples of 8, with blocks of one order side by side and on 1 and 3 threads.
-TEST(Relight, PerBlockOrdersSkipTheirZeroBandsAndMatchTheReference) {
-  ShMaps maps = RandomMaps(37, 13, 3, 6, ShBasisKind::kHemisphereSh, 43);
-  Rng rng(44);
-  std::vector<uint8_t> orders(5 * 2);
-  for (uint8_t& l : orders) l = static_cast<uint8_t>(rng.Uniform(0, 7));
-  orders[1] = orders[2];  // a run of two blocks of one order
-  TruncateBlockOrders(orders, &maps);
-  const std::vector<DirectionalLight> lights = RandomLights(5, 45);
-  const PlanarImage ref = RelightReference(maps, lights, RelightOptions{});
-  double scale = 0.0;
-  for (float v : ref.data()) scale = std::max(scale, double(std::abs(v)));
-  maps.block_lmax = orders;
-  for (int threads : {1, 3}) {
-    RelightOptions o;
-    o.threads = threads;
-    EXPECT_LT(MaxDiff(RelightDirectional(maps, lights, o), ref),
-              kFloatKernelTol * std::max(1.0, scale));
   }
 }
 

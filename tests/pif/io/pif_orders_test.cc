@@ -79,8 +79,6 @@ TEST(BlockOrders, DroppedBandsDecodeToZeroAndCostNothing) {
   const ShMaps slow = DecodeShMapsReference(ordered.maps, nullptr, 2);
   EXPECT_LT(MaxRelativeDifference(fast, slow), kFastRelTol);
   const std::vector<uint8_t> orders = Orders();
-  EXPECT_EQ(fast.block_lmax, orders);  // what relighting skips by
-  EXPECT_EQ(slow.block_lmax, orders);
   const int bx = (kW + 7) / 8;
   for (int c = 0; c < 3; ++c)
     for (int k = 0; k < fast.coeff_count(); ++k)
@@ -110,7 +108,6 @@ TEST(BlockOrders, EveryReaderAgreesWithTheReference) {
   ShMaps direct;
   ASSERT_TRUE(ParseAndDecodePif(bytes, "mem.pif", &head, &direct, 2).ok());
   EXPECT_EQ(direct.coeffs.data(), DecodeShMaps(ds.maps, nullptr, 2).coeffs.data());
-  EXPECT_EQ(direct.block_lmax, ds.maps.block_lmax);
   EXPECT_LT(MaxRelativeDifference(direct, DecodeShMapsReference(ds.maps, nullptr, 2)), kFastRelTol);
   // Random access: each tile holds 64 values per block that carries the map.
   for (const PifChunkInfo& c : chunks) {
