@@ -4,6 +4,8 @@
 #include <cstdio>
 // (after them)
 #include <jpeglib.h>
+// (after it)
+#include <jerror.h>
 
 #include <algorithm>
 #include <csetjmp>
@@ -17,11 +19,13 @@ namespace pif {
 namespace codec_internal {
 namespace {
 
-// libjpeg's error manager, extended with the jump back into our code and the message.
+// libjpeg's error manager, extended with the jump back into our code, the message, and whether
+// the data ended early (libjpeg only warns and fills the rest of the image with grey).
 struct JpegError {
   jpeg_error_mgr manager;
   jmp_buf jump;
   char message[JMSG_LENGTH_MAX] = "";
+  bool truncated = false;
 };
 
 void OnJpegError(j_common_ptr cinfo) {
@@ -30,7 +34,12 @@ void OnJpegError(j_common_ptr cinfo) {
   longjmp(e->jump, 1);
 }
 
-void OnJpegMessage(j_common_ptr, int) {}  // warnings (e.g. extraneous bytes) are not fatal
+// Warnings (e.g. extraneous bytes before a marker, common in camera files) are not fatal; the
+// premature end of the data is: a photograph half grey is no photograph.
+void OnJpegMessage(j_common_ptr cinfo, int level) {
+  if (level < 0 && cinfo->err->msg_code == JWRN_JPEG_EOF)
+    reinterpret_cast<JpegError*>(cinfo->err)->truncated = true;
+}
 
 }  // namespace
 
@@ -67,6 +76,8 @@ Status DecodeJpeg(const uint8_t* data, size_t size, cv::Mat* image) {
   }
   jpeg_finish_decompress(&cinfo);
   jpeg_destroy_decompress(&cinfo);
+  if (error.truncated)
+    return Status::InvalidInput("JPEG: the file ends inside its image data (truncated?)");
   *image = m;
   return Status::Ok();
 }

@@ -93,7 +93,7 @@ const std::vector<float>& CodeTable(bool sixteen, bool to_linear) {
   return tables[(sixteen ? 2 : 0) + (to_linear ? 1 : 0)];
 }
 
-Status ReadWithOpenCv(const std::string& path, LoadedImage* image, bool to_linear) {
+Status ReadWithCodecs(const std::string& path, LoadedImage* image, bool to_linear) {
   cv::Mat m;
   if (Status s = DecodeImageFile(path, &m); !s.ok()) {
     if (s.code() == StatusCode::kNotFound) return s;
@@ -184,7 +184,7 @@ Status ReadImage(const std::string& path, LoadedImage* image, bool to_linear) {
     return Status::NotFound("image '" + path + "' does not exist");
   }
   if (Extension(path) == ".exr") return ReadExr(path, image);
-  return ReadWithOpenCv(path, image, to_linear);
+  return ReadWithCodecs(path, image, to_linear);
 }
 
 Status ReadImageSize(const std::string& path, int* width, int* height, int* channels) {

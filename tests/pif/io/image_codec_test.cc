@@ -106,6 +106,17 @@ TEST(ImageCodec, BadBytesAreOneLine) {
   EXPECT_EQ(DecodeImageFile("/nonexistent/x.png", &out).code(), StatusCode::kNotFound);
 }
 
+// A JPEG cut inside its scan data: libjpeg only warns and greys the rest; we refuse it.
+TEST(ImageCodec, AJpegCutInsideItsImageDataIsRefused) {
+  const cv::Mat m = RandomImage(64, 64, CV_8UC3, 2);
+  std::vector<uint8_t> bytes = OpenCvEncode(".jpg", m);
+  bytes.resize(bytes.size() * 8 / 10);  // past the headers, inside the scan
+  cv::Mat out;
+  const Status s = DecodeImageBytes(bytes.data(), bytes.size(), &out);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidInput) << s.message();
+  EXPECT_NE(s.message().find("truncated"), std::string::npos) << s.message();
+}
+
 // Found by fuzz_image_codec: a TIFF header asking libtiff for a terabyte (65535 samples per
 // pixel). Refused with one line, nothing allocated.
 TEST(ImageCodec, FuzzFoundTiffOfAbsurdSamplesIsRefused) {
