@@ -7,7 +7,7 @@ endif()
 
 pif_add_library(pif_commands
   SRCS
-    run_pif.cc
+    dispatch.cc
     commands.cc
     bench_calibration.cc
     bench_relight.cc
@@ -23,7 +23,7 @@ pif_add_library(pif_commands
     track_review.cc
     cmd_bench.cc
     cmd_render.cc
-    cmd_bench_codec.cc
+    bench_codec.cc
     cmd_codec.cc
     cmd_info.cc
     cmd_coverage.cc
@@ -36,8 +36,8 @@ pif_add_library(pif_commands
     bench_rti.cc
     bench_adaptive.cc
     bench_all.cc
-    bench_plot.cc
-    bench_stability.cc
+    report_plot.cc
+    stability_cases.cc
     model_options.cc
     cmd_run.cc
     cmd_version.cc

@@ -12,9 +12,9 @@
 #include <sstream>
 #include <thread>
 
-#include "apps/bench_plot.h"
-#include "apps/bench_stability.h"
 #include "apps/command.h"
+#include "apps/report_plot.h"
+#include "apps/stability_cases.h"
 #include "pif/io/atomic_file.h"
 
 namespace pif {

@@ -1,5 +1,6 @@
 // The one table of pif subcommands. A new command: write apps/cmd_<name>.cc with a Make...Command()
-// factory, declare it here and add a row.
+// factory, declare it here and add a row. File names in apps/: cmd_<name>.cc is `pif <name>`,
+// bench_<name>.cc is `pif bench <name>`, every other file is named for what it holds.
 #include "apps/command.h"
 
 namespace pif {

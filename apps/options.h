@@ -1,7 +1,7 @@
 #pragma once
 // The subset of CLI11 the commands use to declare their options, behind a light header. CLI11 is
 // header-only and its inline code costs ~19 s of compile per file at -O2; confined to options.cc
-// and run_pif.cc it is compiled twice instead of in every command's file.
+// and dispatch.cc it is compiled twice instead of in every command's file.
 
 #include <memory>
 #include <string>
@@ -51,7 +51,7 @@ class OptionSet {
   OptionSet* add_subcommand(const std::string& name, const std::string& summary);
   // Whether this (sub)command was named on the command line, after parsing.
   bool parsed() const;
-  // The CLI11 app behind this set (for run_pif.cc, the one other file that includes CLI11).
+  // The CLI11 app behind this set (for dispatch.cc, the one other file that includes CLI11).
   CLI::App* app() const { return app_; }
 
  private:

@@ -1,4 +1,4 @@
-#include "apps/bench_stability.h"
+#include "apps/stability_cases.h"
 
 #include <Eigen/Dense>
 #include <cmath>

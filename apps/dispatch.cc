@@ -1,3 +1,5 @@
+// RunPif: the pif command line parsed once (CLI11) and dispatched to its command in the table
+// (apps/commands.cc). The binary's main and the tests call it alike.
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
