@@ -85,6 +85,7 @@ Status CaptureWindow::Open() {
 
 bool CaptureWindow::Show(const Frame& frame, const CaptureProgress& p,
                          const std::vector<Eigen::Vector3d>& held) {
+  if (!show_) return false;  // never opened: nothing to show on
   cv::Mat disk(kDiskPx, kDiskPx, CV_8UC3, cv::Scalar(30, 30, 30));
   const cv::Point c(kDiskPx / 2, kDiskPx / 2);
   cv::circle(disk, c, kDiskPx / 2 - 10, cv::Scalar(120, 120, 120), 1, cv::LINE_AA);
