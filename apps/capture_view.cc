@@ -71,12 +71,11 @@ CaptureWindow::~CaptureWindow() {
 }
 
 Status CaptureWindow::Open() {
-  void* plugin = nullptr;
   void *open = nullptr, *show = nullptr, *close = nullptr;
-  if (Status s = LoadPlugin("view", &plugin); !s.ok()) return s;
-  for (auto [name, address] : {std::pair{"pif_view_open", &open}, std::pair{"pif_view_show", &show},
-                               std::pair{"pif_view_close", &close}})
-    if (Status s = PluginSymbol(plugin, name, address); !s.ok()) return s;
+  if (Status s = LoadPluginSymbols(
+          "view", {{"pif_view_open", &open}, {"pif_view_show", &show}, {"pif_view_close", &close}});
+      !s.ok())
+    return s;
   show_ = reinterpret_cast<PifViewShowFn>(show);
   close_ = reinterpret_cast<PifViewCloseFn>(close);
   reinterpret_cast<PifViewOpenFn>(open)(name_.c_str());

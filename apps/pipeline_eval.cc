@@ -1,7 +1,6 @@
 #include "apps/pipeline_eval.h"
 
 #include <spawn.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -272,11 +271,9 @@ Status RunChildProcess(const std::vector<std::string>& argv, ChildRun* run) {
     return Status::IoError("cannot start " + argv[0] + ": " + std::strerror(rc));
   }
   int status = 0;
-  rusage usage{};
-  while (wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   run->wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  run->peak_rss_mb = usage.ru_maxrss / 1024.0;  // kilobytes on Linux
   run->exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   std::ifstream in(out_path);
   run->stdout_text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());

@@ -92,9 +92,8 @@ TrackerDirErrors TrackerDirErrorsOf(const SyntheticCapture& capture,
 
 // A child process's run: its exit code, wall time, peak resident memory and what it printed.
 struct ChildRun {
-  int exit_code = -1;      // -1: killed by a signal
-  double wall_s = 0;       // from spawn to exit
-  double peak_rss_mb = 0;  // wait4's rusage: after posix_spawn it includes the parent's peak
+  int exit_code = -1;  // -1: killed by a signal
+  double wall_s = 0;   // from spawn to exit (its memory: ask it, see PeakRssMb)
   std::string stdout_text;
 };
 

@@ -34,14 +34,12 @@ class VideoFileSource : public FrameSource {
   }
   Status Open() {
     if (!fs::exists(path_)) return Status::NotFound(path_ + ": no such video file");
-    void* plugin = nullptr;
     void *open = nullptr, *read = nullptr, *close = nullptr;
-    if (Status s = LoadPlugin("video", &plugin); !s.ok())
-      return Status::NotFound(path_ + ": video files need " + s.message());
-    for (auto [name, address] :
-         {std::pair{"pif_video_open", &open}, std::pair{"pif_video_read", &read},
-          std::pair{"pif_video_close", &close}})
-      if (Status s = PluginSymbol(plugin, name, address); !s.ok()) return s;
+    if (Status s = LoadPluginSymbols(
+            "video",
+            {{"pif_video_open", &open}, {"pif_video_read", &read}, {"pif_video_close", &close}});
+        !s.ok())
+      return Status(s.code(), path_ + ": video files need " + s.message());
     read_ = reinterpret_cast<PifVideoReadFn>(read);
     close_ = reinterpret_cast<PifVideoCloseFn>(close);
     video_ = reinterpret_cast<PifVideoOpenFn>(open)(path_.c_str(), &fps_);

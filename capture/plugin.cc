@@ -55,4 +55,13 @@ Status PluginSymbol(void* handle, const char* symbol, void** address) {
   return Status::Ok();
 }
 
+Status LoadPluginSymbols(const std::string& name,
+                         std::initializer_list<std::pair<const char*, void**>> symbols) {
+  void* handle = nullptr;
+  if (Status s = LoadPlugin(name, &handle); !s.ok()) return s;
+  for (const auto& [symbol, address] : symbols)
+    if (Status s = PluginSymbol(handle, symbol, address); !s.ok()) return s;
+  return Status::Ok();
+}
+
 }  // namespace pif

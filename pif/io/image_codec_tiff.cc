@@ -66,7 +66,7 @@ void SilenceTiff() {
 }
 
 // The stored samples of a contiguous 8/16/32-bit grey/RGB/RGBA image, strips or tiles.
-bool ReadAsStored(TIFF* tif, int w, int h, int channels, int type, cv::Mat* m) {
+bool ReadAsStored(TIFF* tif, int w, int h, int type, cv::Mat* m) {
   m->create(h, w, type);
   const size_t pixel_bytes = m->elemSize();
   if (TIFFIsTiled(tif)) {
@@ -92,7 +92,6 @@ bool ReadAsStored(TIFF* tif, int w, int h, int channels, int type, cv::Mat* m) {
     if (TIFFReadScanline(tif, line.data(), y, 0) < 0) return false;
     std::memcpy(m->ptr(y), line.data(), w * pixel_bytes);
   }
-  (void)channels;
   return true;
 }
 
@@ -139,8 +138,7 @@ Status DecodeTiff(const uint8_t* data, size_t size, cv::Mat* image) {
   bool ok = false;
   if (plain_photo && plain_samples && plain_layout) {
     const int depth = bits == 8 ? CV_8U : bits == 16 ? CV_16U : CV_32F;
-    ok = ReadAsStored(tif, static_cast<int>(w), static_cast<int>(h), spp, CV_MAKETYPE(depth, spp),
-                      &m);
+    ok = ReadAsStored(tif, static_cast<int>(w), static_cast<int>(h), CV_MAKETYPE(depth, spp), &m);
     if (ok) SwapRedBlue(&m);
   } else {
     cv::Mat rgba(static_cast<int>(h), static_cast<int>(w), CV_8UC4);
