@@ -11,7 +11,6 @@
 #include <ostream>
 
 #include "apps/command.h"
-#include "apps/synth_camera.h"
 #include "calibration/board.h"
 #include "calibration/image_io.h"
 #include "calibration/mirror_reflection.h"
@@ -73,7 +72,7 @@ cv::Mat BoardImage(const PlanarImage& radiance, double white, double noise, Rng*
 std::optional<Plane> PlaneFromBoardOnTable(const Camera& cam, const SceneTruth& truth, double noise,
                                            Rng* rng) {
   const Chessboard chess;
-  const BoardSpec spec = BoardSpecOfChessboard(chess);
+  const BoardSpec spec = BoardSpec(chess.grid);
   // Board frame: x along the table's x, z into the board (down into the table).
   Eigen::Isometry3d table_from_board = Eigen::Isometry3d::Identity();
   table_from_board.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
@@ -84,7 +83,7 @@ std::optional<Plane> PlaneFromBoardOnTable(const Camera& cam, const SceneTruth& 
   const cv::Mat img = BoardImage(bv.radiance, chess.white, noise, rng);
   const std::optional<std::vector<Eigen::Vector2d>> corners = DetectChessboard(img, spec);
   if (!corners) return std::nullopt;
-  return PlaneFromBoardPose(BoardPose(cam, spec, *corners), 0.0);
+  return PlaneFromBoardPose(EstimateBoardPose(cam, spec, *corners), 0.0);
 }
 
 // A random board pose 0.4-0.7 m in front of the camera, tilted up to ~40 degrees, fully in view.
@@ -201,7 +200,7 @@ Json CharucoCalibration(const SceneTruth& truth, const Camera& true_cam, int vie
     if (!view) continue;
     for (size_t i = 0; i < view->ids.size(); ++i) {
       const double e =
-          (view->corners_px[i] - truth.camera.Project(pose * object[view->ids[i]])).norm();
+          (view->corners_px[i] - ProjectToPixel(truth.camera, pose * object[view->ids[i]])).norm();
       sum += e, worst = std::max(worst, e), ++corners;
     }
     partial += view->ids.size() < object.size();
@@ -239,19 +238,6 @@ int NearestTruth(const SceneTruth& truth, const Ellipse& outline) {
   return best;
 }
 
-RigSphereKind KindOf(SphereKind k) {
-  switch (k) {
-    case SphereKind::kMirror:
-      return RigSphereKind::kMirror;
-    case SphereKind::kGlossyBlack:
-      return RigSphereKind::kGlossyBlack;
-    case SphereKind::kMatteWhite:
-      return RigSphereKind::kMatteWhite;
-    default:
-      return RigSphereKind::kUnknown;
-  }
-}
-
 class BenchCalibrationCommand : public Command {
  public:
   void AddOptions(OptionSet* app) override {
@@ -280,13 +266,13 @@ class BenchCalibrationCommand : public Command {
     std::string why;
     if (!options_.Check(&why)) return Status::InvalidInput(why);
     Scene scene = DefaultScene();
-    CameraModel& m = scene.camera;
+    Camera& m = scene.camera;
     const int s = options_.scale;
-    m.width *= s, m.height *= s, m.fx *= s, m.fy *= s;
-    m.cx = (m.cx + 0.5) * s - 0.5, m.cy = (m.cy + 0.5) * s - 0.5;
+    m.width_px *= s, m.height_px *= s, m.fx_px *= s, m.fy_px *= s;
+    m.cx_px = (m.cx_px + 0.5) * s - 0.5, m.cy_px = (m.cy_px + 0.5) * s - 0.5;
     Json j;
-    j["data"] = "synth DefaultScene (all nuisances on) at " + std::to_string(m.width) + "x" +
-                std::to_string(m.height) +
+    j["data"] = "synth DefaultScene (all nuisances on) at " + std::to_string(m.width_px) + "x" +
+                std::to_string(m.height_px) +
                 "; board views: synth RenderBoard (same distorted camera, 4x4 "
                 "supersampled) with 1 % noise, 8-bit";
     auto t0 = std::chrono::steady_clock::now();
@@ -310,7 +296,7 @@ class BenchCalibrationCommand : public Command {
                                    ? SphereKindName(scene.spheres[ft.hand_sphere].kind)
                                    : "");
     }
-    const Camera true_cam = CameraFromSynth(truth.camera);
+    const Camera true_cam = truth.camera;
 
     // Detection and sphere calibration with the true camera.
     t0 = std::chrono::steady_clock::now();
@@ -335,7 +321,7 @@ class BenchCalibrationCommand : public Command {
       g.outline_px = d.outline_px;
       g.kind = d.kind;
       const SphereKind k = truth.spheres[i].kind;
-      kinds_right += KindOf(k) == d.kind || (k == SphereKind::kDiffuse);
+      kinds_right += RigKindOf(k) == d.kind || (k == SphereKind::kDiffuse);
       if (k != SphereKind::kMatteWhite) g.radius = truth.spheres[i].radius;  // matte: solved
       guesses.push_back(g);
     }
@@ -414,7 +400,7 @@ class BenchCalibrationCommand : public Command {
       };
       j["spheres"].push_back(
           {{"truth", t.name},
-           {"kind", RigSphereKindName(rs.kind)},
+           {"kind", SphereKindName(rs.kind)},
            {"center_px_err", px_err(cal)},
            {"center_mm_err", mm_err(cal)},
            {"center_depth_mm_signed",  // distance from the camera, fitted - true (+: too far)
@@ -456,7 +442,7 @@ class BenchCalibrationCommand : public Command {
     // Camera from board views, then the spheres again with the calibrated camera.
     t0 = std::chrono::steady_clock::now();
     Chessboard chess;  // synth's board: 9 x 7 squares of 25 mm
-    const BoardSpec board = BoardSpecOfChessboard(chess);
+    const BoardSpec board = BoardSpec(chess.grid);
     Rng rng(options_.seed * 7919 + 1);
     std::vector<BoardObservation> views;
     double corner_err = 0;

@@ -101,11 +101,11 @@ Status RunSession(const Rig& rig, const CaptureOptions& options, FrameSource* so
 // The 1080p rig of the default scene: the same view, 2.25x the pixels on each axis.
 Scene Scene1080p() {
   Scene scene = DefaultScene();
-  CameraModel& c = scene.camera;
-  const double k = 1080.0 / c.height;
-  c.fx *= k, c.fy *= k;
-  c.width = 1920, c.height = 1080;
-  c.cx = 959.5, c.cy = 539.5;
+  Camera& c = scene.camera;
+  const double k = 1080.0 / c.height_px;
+  c.fx_px *= k, c.fy_px *= k;
+  c.width_px = 1920, c.height_px = 1080;
+  c.cx_px = 959.5, c.cy_px = 539.5;
   return scene;
 }
 

@@ -19,7 +19,6 @@
 #include "apps/model_options.h"
 #include "apps/pipeline.h"
 #include "apps/pipeline_eval.h"
-#include "apps/synth_camera.h"
 #include "capture/chain_track.h"
 #include "capture/frame_radiometry.h"
 #include "pif/io/pif_file.h"

@@ -43,11 +43,11 @@ class BenchRenderCommand : public Command {
     if (!o_.Check(&why)) return Status::InvalidInput(why);
     Scene scene = DefaultScene();
     const double k = o_.width / 640.0;
-    scene.camera.width = o_.width;
-    scene.camera.height = o_.height;
-    scene.camera.fx = scene.camera.fy = 560.0 * k;
-    scene.camera.cx = (o_.width - 1) / 2.0;
-    scene.camera.cy = (o_.height - 1) / 2.0;
+    scene.camera.width_px = o_.width;
+    scene.camera.height_px = o_.height;
+    scene.camera.fx_px = scene.camera.fy_px = 560.0 * k;
+    scene.camera.cx_px = (o_.width - 1) / 2.0;
+    scene.camera.cy_px = (o_.height - 1) / 2.0;
     using Clock = std::chrono::steady_clock;
     auto ms = [](Clock::time_point a, Clock::time_point b) {
       return std::chrono::duration<double, std::milli>(b - a).count();

@@ -48,10 +48,10 @@ struct BenchTrackerOptions {
 // The bench scene: the default tabletop at the requested size with `n` highlight spheres.
 Scene BenchScene(const BenchTrackerOptions& o) {
   Scene s = DefaultScene();
-  const double k = static_cast<double>(o.width) / s.camera.width;
-  s.camera.width = o.width, s.camera.height = o.height;
-  s.camera.fx *= k, s.camera.fy *= k;
-  s.camera.cx = (o.width - 1) / 2.0, s.camera.cy = (o.height - 1) / 2.0;
+  const double k = static_cast<double>(o.width) / s.camera.width_px;
+  s.camera.width_px = o.width, s.camera.height_px = o.height;
+  s.camera.fx_px *= k, s.camera.fy_px *= k;
+  s.camera.cx_px = (o.width - 1) / 2.0, s.camera.cy_px = (o.height - 1) / 2.0;
   SphereKind kind = SphereKind::kGlossyBlack;
   ParseSphereKind(o.kind, &kind);
   const Eigen::Vector3d at[4] = {
@@ -76,10 +76,7 @@ Scene BenchScene(const BenchTrackerOptions& o) {
 // The rig the bench hands to the tracker: the scene's truth (a perfect calibration).
 TrackerBenchRig RigOf(const Scene& scene, const SceneTruth& truth, int spheres) {
   TrackerBenchRig r;
-  const CameraModel& m = truth.camera;
-  r.width = m.width, r.height = m.height;
-  r.fx = m.fx, r.fy = m.fy, r.cx = m.cx, r.cy = m.cy;
-  r.distortion = {m.k1, m.k2, m.p1, m.p2, m.k3};
+  r.camera = truth.camera;
   for (const SphereTruth& s : truth.spheres) {
     if (s.kind != SphereKind::kGlossyBlack && s.kind != SphereKind::kMirror) continue;
     if (static_cast<int>(r.names.size()) >= spheres) break;

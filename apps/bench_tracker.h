@@ -1,7 +1,7 @@
 #pragma once
 // The tracker benchmark in two translation units: bench_tracker.cc renders the synthetic capture
-// (synth headers) and tracker_eval.cc runs the tracker variants (calibration/tracker headers); this
-// header uses neither, so the two sides stay independent.
+// (synth headers) and tracker_eval.cc runs the tracker variants (tracker headers); this header
+// shares only the geometry layer's camera, so the two sides stay independent.
 
 #include <Eigen/Core>
 #include <array>
@@ -10,15 +10,14 @@
 #include <string>
 #include <vector>
 
+#include "geometry/camera.h"
 #include "pif/io/frame_source.h"
 
 namespace pif {
 
 // The rig as the bench hands it to the tracker (the synthetic truth, or estimated).
 struct TrackerBenchRig {
-  int width = 0, height = 0;                    // pixels
-  double fx = 0, fy = 0, cx = 0, cy = 0;        // pixels
-  std::array<double, 5> distortion{};           // k1 k2 p1 p2 k3
+  Camera camera;                                // intrinsics and distortion
   std::vector<std::string> names;               // highlight spheres, at most 4 used
   std::vector<Eigen::Vector3d> centers_in_cam;  // metres
   std::vector<double> radii;                    // metres

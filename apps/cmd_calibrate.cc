@@ -222,7 +222,7 @@ class CalibrateCameraCommand : public Command {
                                   "; lay the whole board flat in view");
     }
     const Eigen::Isometry3d cam_from_board =
-        BoardPose(rig->camera, board, view->corners_px, view->ids);
+        EstimateBoardPose(rig->camera, board, view->corners_px, view->ids);
     RigTable t;
     t.plane = PlaneFromBoardPose(cam_from_board, options_.board_thickness_mm * 1e-3);
     t.cam_from_table = CamFromTable(t.plane, cam_from_board.translation());
@@ -371,7 +371,7 @@ class CalibrateSpheresCommand : public Command {
       const RigSphere& s = rig.spheres[i];
       const auto& reflection = cal.reflection.at(i);
       j["spheres"].push_back(
-          {{"kind", RigSphereKindName(s.kind)},
+          {{"kind", SphereKindName(s.kind)},
            {"outline_from", reflection ? "reflection" : "silhouette"},
            {"reflectance", reflection ? reflection->reflectance : 0.0},
            {"center_in_cam_m", {s.center_in_cam.x(), s.center_in_cam.y(), s.center_in_cam.z()}},
@@ -397,7 +397,7 @@ class CalibrateSpheresCommand : public Command {
     ctx.out << rig.spheres.size() << " spheres (" << cal.summary.BriefReport() << ")\n";
     for (size_t i = 0; i < rig.spheres.size(); ++i) {
       const RigSphere& s = rig.spheres[i];
-      ctx.out << "  " << i + 1 << " " << RigSphereKindName(s.kind) << ": centre ("
+      ctx.out << "  " << i + 1 << " " << SphereKindName(s.kind) << ": centre ("
               << s.center_in_cam.x() * 1e3 << ", " << s.center_in_cam.y() * 1e3 << ", "
               << s.center_in_cam.z() * 1e3 << ") mm +- " << std::sqrt(s.center_cov.trace()) * 1e3
               << " mm, radius " << s.radius * 1e3 << " mm" << (s.radius_known ? "" : " (solved)")

@@ -76,9 +76,9 @@ class RenderCommand : public Command {
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    ctx.out << "rendered " << frames << " frames of '" << scene.name << "' (" << scene.camera.width
-            << "x" << scene.camera.height << ") to " << options_.out_dir << " in " << seconds
-            << " s\n";
+    ctx.out << "rendered " << frames << " frames of '" << scene.name << "' ("
+            << scene.camera.width_px << "x" << scene.camera.height_px << ") to " << options_.out_dir
+            << " in " << seconds << " s\n";
     return Status::Ok();
   }
 

@@ -8,7 +8,6 @@
 #include <sstream>
 #include <tuple>
 
-#include "apps/synth_camera.h"
 #include "calibration/image_io.h"
 #include "capture/chain_calibrate.h"
 #include "capture/chain_track.h"
@@ -68,7 +67,7 @@ Status WriteSessionRig(const PipelineOptions& o, const Rig& rig, std::string* ou
 
 // Typed step: the camera from the rendered chessboard views (capture/chain_calibrate.h).
 Status CalibrateCameraStage(const PipelineOptions& o, PipelineSession* s, std::string* out) {
-  const BoardSpec board = BoardSpecOfChessboard(Chessboard{});  // the board WriteBoardViews draws
+  const BoardSpec board = BoardSpec(Chessboard{}.grid);  // the board WriteBoardViews draws
   CameraCalibrationResult result;
   BoardViewsReport views;
   if (Status st =
@@ -278,15 +277,12 @@ bool PipelineOptions::Check(std::string* why) const {
 }
 
 std::vector<std::pair<double, std::string>> SphereRadiiAndKinds(const Scene& scene) {
-  const CameraModel camera = scene.EffectiveCamera();
+  const Camera camera = scene.EffectiveCamera();
   std::vector<std::tuple<double, double, std::string>> spheres;  // image x, radius m, kind
   for (const auto& s : scene.spheres) {
     const Eigen::Vector3d c = scene.cam_from_table * s.center_in_table;
-    const char* kind = s.kind == SphereKind::kMirror        ? "mirror"
-                       : s.kind == SphereKind::kGlossyBlack ? "glossy_black"
-                       : s.kind == SphereKind::kMatteWhite  ? "matte_white"
-                                                            : "unknown";
-    spheres.emplace_back(camera.Project(c).x(), s.radius, kind);
+    const char* kind = SphereKindName(RigKindOf(s.kind));
+    spheres.emplace_back(ProjectToPixel(camera, c).x(), s.radius, kind);
   }
   std::sort(spheres.begin(), spheres.end());
   std::vector<std::pair<double, std::string>> out;

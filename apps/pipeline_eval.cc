@@ -13,7 +13,6 @@
 #include <fstream>
 #include <iterator>
 
-#include "apps/synth_camera.h"
 #include "capture/frame_radiometry.h"
 #include "pif/relight.h"
 #include "pif/srgb.h"
@@ -64,7 +63,7 @@ Rig TruthRigOf(const SyntheticCapture& capture) {
   const SceneTruth t = ComputeSceneTruth(capture.renderer());
   const Scene& scene = capture.scene();
   Rig rig;
-  rig.camera = CameraFromSynth(t.camera);
+  rig.camera = t.camera;
   RigTable table;
   table.plane.normal_in_cam = t.table_normal_in_cam;
   table.plane.distance = t.table_d_in_cam;
@@ -74,10 +73,7 @@ Rig TruthRigOf(const SyntheticCapture& capture) {
   for (const SphereTruth& s : t.spheres) {
     RigSphere r;
     r.center_in_cam = s.center_in_cam, r.radius = s.radius;
-    r.kind = s.kind == SphereKind::kMirror        ? RigSphereKind::kMirror
-             : s.kind == SphereKind::kGlossyBlack ? RigSphereKind::kGlossyBlack
-             : s.kind == SphereKind::kMatteWhite  ? RigSphereKind::kMatteWhite
-                                                  : RigSphereKind::kUnknown;
+    r.kind = RigKindOf(s.kind);
     rig.spheres.push_back(r);
   }
   const double max_code = (1 << scene.sensor.bit_depth) - 1;
@@ -87,7 +83,7 @@ Rig TruthRigOf(const SyntheticCapture& capture) {
 }
 
 Eigen::Vector3d SceneCentreInTable(const SyntheticCapture& capture) {
-  const Camera camera = CameraFromSynth(capture.renderer().camera());
+  const Camera camera = capture.renderer().camera();
   const ViewRay r = PixelToRay(camera, {0.5 * (camera.width_px - 1), 0.5 * (camera.height_px - 1)});
   const Eigen::Isometry3d table_from_cam = capture.scene().cam_from_table.inverse();
   const Eigen::Vector3d o = table_from_cam * r.origin_in_cam;

@@ -8,7 +8,6 @@
 #include <limits>
 
 #include "apps/pipeline.h"
-#include "apps/synth_camera.h"
 #include "calibration/image_io.h"
 #include "capture/chain_calibrate.h"
 #include "pif/io/atomic_file.h"
@@ -40,7 +39,7 @@ Status CalibrateCamera(const SyntheticCapture& capture, int views, const fs::pat
   if (Status st = WriteBoardViews(capture.renderer().camera(), views, capture.seed(), dir, true);
       !st.ok())
     return st;
-  const BoardSpec board = BoardSpecOfChessboard(Chessboard{});
+  const BoardSpec board = BoardSpec(Chessboard{}.grid);
   std::vector<std::string> files;
   for (int v = 0; v < views; ++v) {
     char name[64];
@@ -94,13 +93,10 @@ Status CalibrateSpheres(const SyntheticCapture& capture, int threads, Rig* rig) 
 // The tracker bench's view of a calibrated rig: its camera, its first `spheres` highlight spheres.
 TrackerBenchRig BenchRigOf(const Rig& rig, int spheres) {
   TrackerBenchRig r;
-  const Camera& c = rig.camera;
-  r.width = c.width_px, r.height = c.height_px;
-  r.fx = c.fx_px, r.fy = c.fy_px, r.cx = c.cx_px, r.cy = c.cy_px;
-  r.distortion = c.distortion;
+  r.camera = rig.camera;
   for (size_t i = 0; i < rig.spheres.size(); ++i) {
     const RigSphere& s = rig.spheres[i];
-    if (s.kind != RigSphereKind::kGlossyBlack && s.kind != RigSphereKind::kMirror) continue;
+    if (s.kind != SphereKind::kGlossyBlack && s.kind != SphereKind::kMirror) continue;
     if (static_cast<int>(r.names.size()) >= spheres) break;
     r.names.push_back("sphere" + std::to_string(i));
     r.centers_in_cam.push_back(s.center_in_cam);
@@ -126,7 +122,7 @@ Status EstimateTrackerBenchRig(const SyntheticCapture& capture, int board_views,
   *bench_rig = BenchRigOf(rig, spheres);
   if (bench_rig->names.empty()) return Status::Internal("calibration found no highlight sphere");
   const SceneTruth truth = capture.Truth();
-  report->fx_rel_err = std::abs(rig.camera.fx_px - truth.camera.fx) / truth.camera.fx;
+  report->fx_rel_err = std::abs(rig.camera.fx_px - truth.camera.fx_px) / truth.camera.fx_px;
   for (const Eigen::Vector3d& c : bench_rig->centers_in_cam) {
     double nearest = std::numeric_limits<double>::infinity();
     for (const SphereTruth& t : truth.spheres)

@@ -9,7 +9,7 @@
 #include <map>
 
 #include "apps/bench_tracker.h"
-#include "tracker/mirror_geometry.h"
+#include "geometry/mirror_sphere.h"
 #include "tracker/tracker.h"
 
 namespace pif {
@@ -131,10 +131,7 @@ TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& truth_rig,
     v.name = std::move(name);
     v.spheres = spheres, v.method = m, v.refine = refine, v.orthographic = ortho, v.mode = mode;
     TrackerSetup setup;
-    setup.camera.width_px = rig.width, setup.camera.height_px = rig.height;
-    setup.camera.fx_px = rig.fx, setup.camera.fy_px = rig.fy;
-    setup.camera.cx_px = rig.cx, setup.camera.cy_px = rig.cy;
-    setup.camera.distortion = rig.distortion;
+    setup.camera = rig.camera;
     for (size_t i = 0; i < rig.names.size() && static_cast<int>(i) < spheres; ++i)
       setup.spheres.push_back({rig.names[i], {rig.centers_in_cam[i], rig.radii[i]}});
     TrackerOptions to;

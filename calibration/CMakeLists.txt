@@ -2,7 +2,6 @@
 pif_add_library(pif_calibration
   SRCS
     board.cc
-    camera.cc
     image_io.cc
     limb_edge.cc
     mirror_rim.cc
@@ -15,6 +14,5 @@ pif_add_library(pif_calibration
     sphere_calibration.cc
     sphere_detect.cc
     sphere_fit.cc
-    sphere_geometry.cc
     table_plane.cc
-  DEPS pif_core pif_io Ceres::ceres ${PIF_OPENCV_LIBS} nlohmann_json::nlohmann_json)
+  DEPS pif_geometry pif_core pif_io Ceres::ceres ${PIF_OPENCV_LIBS} nlohmann_json::nlohmann_json)

@@ -89,10 +89,7 @@ std::vector<Eigen::Vector3d> BoardSpec::ObjectPoints() const {
     for (const cv::Point3f& p : board->chessboardCorners) pts.emplace_back(p.x, p.y, p.z);
     return pts;
   }
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) pts.emplace_back(c * square_m, r * square_m, 0.0);
-  }
-  return pts;
+  return InnerCorners();
 }
 
 std::optional<BoardObservation> DetectCharuco(const cv::Mat& gray8, const BoardSpec& board,
@@ -264,9 +261,9 @@ Status CalibrateCameraFromBoard(const std::vector<BoardObservation>& views, cons
   return Status::Ok();
 }
 
-Eigen::Isometry3d BoardPose(const Camera& camera, const BoardSpec& board,
-                            const std::vector<Eigen::Vector2d>& corners_px,
-                            const std::vector<int>& ids) {
+Eigen::Isometry3d EstimateBoardPose(const Camera& camera, const BoardSpec& board,
+                                    const std::vector<Eigen::Vector2d>& corners_px,
+                                    const std::vector<int>& ids) {
   const std::vector<Eigen::Vector3d> all = board.ObjectPoints();
   std::vector<cv::Point3d> obj;
   std::vector<cv::Point2d> img;

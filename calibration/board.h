@@ -10,7 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "calibration/camera.h"
+#include "geometry/board_grid.h"
+#include "geometry/camera.h"
 #include "pif/util/status.h"
 
 namespace pif {
@@ -21,13 +22,14 @@ enum class BoardType {
   kCharuco,     // OpenCV ChArUco: squares with ArUco markers in the white ones
 };
 
-// A calibration board: inner corners cols x rows (squares: cols + 1 by rows + 1), square side in
-// metres; for ChArUco also the marker side and the ArUco dictionary.
-struct BoardSpec {
+// A calibration board: its grid (inner corners cols x rows, square side in metres), and for
+// ChArUco also the marker side and the ArUco dictionary.
+struct BoardSpec : BoardGrid {
+  BoardSpec() = default;
+  // A plain chessboard of this grid (e.g. the one the synthetic camera draws).
+  explicit BoardSpec(const BoardGrid& grid) : BoardGrid(grid) {}
+
   BoardType type = BoardType::kChessboard;
-  int cols = 9;                             // inner corners along a row
-  int rows = 6;                             // inner corners along a column
-  double square_m = 0.025;                  // square side, metres
   double marker_m = 0.018;                  // ChArUco marker side, metres (< square_m)
   std::string dictionary = "DICT_5X5_100";  // ChArUco marker dictionary (OpenCV's name)
 
@@ -95,8 +97,8 @@ Status CalibrateCameraFromBoard(const std::vector<BoardObservation>& views, cons
                                 CameraCalibrationResult* result);
 
 // The pose of the board in one view for a known camera (OpenCV solvePnP, iterative).
-Eigen::Isometry3d BoardPose(const Camera& camera, const BoardSpec& board,
-                            const std::vector<Eigen::Vector2d>& corners_px,
-                            const std::vector<int>& ids = {});
+Eigen::Isometry3d EstimateBoardPose(const Camera& camera, const BoardSpec& board,
+                                    const std::vector<Eigen::Vector2d>& corners_px,
+                                    const std::vector<int>& ids = {});
 
 }  // namespace pif

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "calibration/sphere_geometry.h"
+#include "geometry/sphere_image.h"
 
 namespace pif {
 

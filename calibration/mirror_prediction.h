@@ -10,28 +10,17 @@
 #include <optional>
 #include <vector>
 
-#include "calibration/camera.h"
 #include "calibration/mirror_reflection.h"
 #include "calibration/sphere_fit.h"
-#include "calibration/sphere_geometry.h"
+#include "geometry/camera.h"
+#include "geometry/mirror_sphere.h"
+#include "geometry/sphere_image.h"
 
 namespace pif::mirror_detail {
 
 constexpr double kHingeRadPerUnit = 1.0 * M_PI / 180;  // a hinged table's turn per unit of p[2]
 
-// The first distance t in (0, t_max) at which the ray o + t u (u unit) enters a sphere; false if
-// it does not.
-inline bool RayHitsSphere(const Eigen::Vector3d& o, const Eigen::Vector3d& u,
-                          const Eigen::Vector3d& c, double r, double t_max, double* t = nullptr) {
-  const Eigen::Vector3d oc = c - o;
-  const double b = u.dot(oc);
-  const double disc = b * b - oc.squaredNorm() + r * r;
-  if (disc < 0) return false;
-  const double t0 = b - std::sqrt(disc);
-  if (!(t0 > 1e-9 && t0 < t_max)) return false;
-  if (t) *t = t0;
-  return true;
-}
+constexpr double kRayStartM = 1e-9;  // metres: rays from a surface start this far along
 
 // A hypothesised sphere from pixel-scaled parameters: the image centre moved by (p0, p1) pixels
 // and the apparent radius grown by p2 pixels, around the guess.
@@ -159,11 +148,10 @@ class Predictor {
   Sees Trace(const Subsample& s, const Eigen::Vector3d& c, const Plane& table, Tap* tap,
              Eigen::Vector3d* reflected = nullptr) const {
     const Eigen::Vector3d o = Eigen::Vector3d::Zero();
-    double t;
-    if (!RayHitsSphere(o, s.ray_in_cam, c, frame_.r, 1e9, &t)) {
-      return MakeTap(s.px, tap) ? Sees::kTable : Sees::kUnknown;
-    }
-    const Eigen::Vector3d p = t * s.ray_in_cam;
+    const std::optional<double> t =
+        RaySphereDistance(o, s.ray_in_cam, c, frame_.r, kRayStartM, 1e9);
+    if (!t) return MakeTap(s.px, tap) ? Sees::kTable : Sees::kUnknown;
+    const Eigen::Vector3d p = *t * s.ray_in_cam;
     const Eigen::Vector3d n = (p - c) / frame_.r;
     const Eigen::Vector3d v = s.ray_in_cam - 2 * s.ray_in_cam.dot(n) * n;
     if (reflected) *reflected = v;
@@ -173,13 +161,16 @@ class Predictor {
     if (!(dist > 0)) return Sees::kRoom;
     const Eigen::Vector3d q = p + dist * v;
     for (const OccludingSphere& other : others_) {
-      if (RayHitsSphere(p, v, other.center_in_cam, other.radius, dist)) return Sees::kUnknown;
+      if (RaySphereDistance(p, v, other.center_in_cam, other.radius, kRayStartM, dist))
+        return Sees::kUnknown;
     }
     const double qn = q.norm();
     const Eigen::Vector3d to_q = q / qn;
-    if (q.z() <= 0 || RayHitsSphere(o, to_q, c, frame_.r, qn * (1 - 1e-9))) return Sees::kUnknown;
+    if (q.z() <= 0 || RaySphereDistance(o, to_q, c, frame_.r, kRayStartM, qn * (1 - 1e-9)))
+      return Sees::kUnknown;
     for (const OccludingSphere& other : others_) {
-      if (RayHitsSphere(o, to_q, other.center_in_cam, other.radius, qn)) return Sees::kUnknown;
+      if (RaySphereDistance(o, to_q, other.center_in_cam, other.radius, kRayStartM, qn))
+        return Sees::kUnknown;
     }
     return MakeTap(ProjectToPixel(camera_, q), tap) ? Sees::kReflectedTable : Sees::kUnknown;
   }

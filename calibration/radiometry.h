@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "calibration/camera.h"
+#include "geometry/camera.h"
 #include "pif/util/status.h"
 
 namespace pif {

@@ -9,28 +9,6 @@ namespace pif {
 
 using Json = nlohmann::ordered_json;
 
-const char* RigSphereKindName(RigSphereKind k) {
-  switch (k) {
-    case RigSphereKind::kMirror:
-      return "mirror";
-    case RigSphereKind::kGlossyBlack:
-      return "glossy_black";
-    case RigSphereKind::kMatteWhite:
-      return "matte_white";
-    case RigSphereKind::kUnknown:
-      return "unknown";
-  }
-  return "unknown";
-}
-
-bool ParseRigSphereKind(const std::string& name, RigSphereKind* k) {
-  for (RigSphereKind c : {RigSphereKind::kMirror, RigSphereKind::kGlossyBlack,
-                          RigSphereKind::kMatteWhite, RigSphereKind::kUnknown}) {
-    if (name == RigSphereKindName(c)) return *k = c, true;
-  }
-  return false;
-}
-
 namespace {
 
 template <typename V>
@@ -142,7 +120,7 @@ Camera ParseCamera(const Json& j) {
 
 Json SphereJson(const RigSphere& s) {
   Json j;
-  j["kind"] = RigSphereKindName(s.kind);
+  j["kind"] = SphereKindName(s.kind);
   j["center_in_cam_m"] = Array(s.center_in_cam);
   j["radius_m"] = s.radius;
   j["radius_known"] = s.radius_known;
@@ -158,7 +136,7 @@ Json SphereJson(const RigSphere& s) {
 
 RigSphere ParseSphere(const Json& j, const std::string& w) {
   RigSphere s;
-  if (!ParseRigSphereKind(Text(j, "kind", w), &s.kind)) {
+  if (!ParseSphereKind(Text(j, "kind", w), &s.kind) || s.kind == SphereKind::kDiffuse) {
     throw BadField{w + ".kind must be mirror, glossy_black, matte_white or unknown"};
   }
   const auto c = Numbers(j, "center_in_cam_m", w, 3);

@@ -8,21 +8,17 @@
 #include <string_view>
 #include <vector>
 
-#include "calibration/camera.h"
 #include "calibration/radiometry.h"
-#include "calibration/sphere_geometry.h"
+#include "geometry/camera.h"
+#include "geometry/sphere_image.h"
+#include "geometry/sphere_kind.h"
 #include "pif/util/status.h"
 
 namespace pif {
 
-// What a calibration sphere is made of (what the tracker may read off it).
-enum class RigSphereKind { kMirror, kGlossyBlack, kMatteWhite, kUnknown };
-const char* RigSphereKindName(RigSphereKind k);
-bool ParseRigSphereKind(const std::string& name, RigSphereKind* k);
-
 // One calibration sphere.
 struct RigSphere {
-  RigSphereKind kind = RigSphereKind::kUnknown;
+  SphereKind kind = SphereKind::kUnknown;                   // never kDiffuse
   Eigen::Vector3d center_in_cam = Eigen::Vector3d::Zero();  // metres (orthographic: z = 0)
   double radius = 0;                                        // metres
   bool radius_known = true;                                 // given by the user, not solved for

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "calibration/camera.h"
 #include "calibration/sphere_fit.h"
+#include "geometry/camera.h"
 
 namespace pif {
 

@@ -136,23 +136,22 @@ std::vector<Eigen::Vector2d> MirrorRimEdges(const std::vector<cv::Mat>& frames,
 
 std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& frames,
                                                 const SphereCalibrationOptions& options,
-                                                Ellipse* guess, RigSphereKind kind,
+                                                Ellipse* guess, SphereKind kind,
                                                 const Camera* camera,
                                                 const std::vector<cv::Mat>* clipped,
                                                 int* clipped_beyond_points) {
   EdgeOptions edge = options.edge;
-  if (kind == RigSphereKind::kMirror) {
+  if (kind == SphereKind::kMirror) {
     edge.search_px = std::max(edge.search_px, options.mirror_search_rel * guess->semi_major_px);
   }
   std::vector<Eigen::Vector2d> points;
   for (int round = 0; round < options.outline_iterations; ++round) {
     const std::vector<EdgeCandidate> candidates =
         FindEdgeCandidates(frames, *guess, edge, options.candidate_relative_peak,
-                           kind == RigSphereKind::kMirror ? 1e9 : options.candidate_max_width_px);
+                           kind == SphereKind::kMirror ? 1e9 : options.candidate_max_width_px);
     if (round == 0) {
       RobustOutlineOptions robust = options.robust;
-      if (kind == RigSphereKind::kMirror)
-        robust.prefer_outer_support = options.mirror_outer_support;
+      if (kind == SphereKind::kMirror) robust.prefer_outer_support = options.mirror_outer_support;
       const std::optional<RobustOutlineResult> r = RobustOutline(candidates, *guess, robust);
       if (!r) return {};
       points = r->points_px;
@@ -176,9 +175,9 @@ std::vector<Eigen::Vector2d> CollectSphereEdges(const std::vector<cv::Mat>& fram
     edge.search_px = std::min(edge.search_px, options.final_search_px);
     edge.step_px = std::min(edge.step_px, edge.search_px);
   }
-  if (kind == RigSphereKind::kMirror && options.mirror_rim)
+  if (kind == SphereKind::kMirror && options.mirror_rim)
     return MirrorRimEdges(frames, options, guess);
-  if (options.limb_model && kind != RigSphereKind::kMirror) {
+  if (options.limb_model && kind != SphereKind::kMirror) {
     points.clear();
     for (const LimbEdgePoint& p : FindLimbEdges(frames, *guess, options.limb, clipped)) {
       points.push_back(p.point_px);
@@ -247,7 +246,7 @@ bool OutlineMirrorsByReflection(
     std::vector<std::vector<Eigen::Vector2d>>* edges, SphereCalibration* out) {
   bool changed = false;
   for (size_t i = 0; i < guesses.size(); ++i) {
-    if (guesses[i].kind != RigSphereKind::kMirror) continue;
+    if (guesses[i].kind != SphereKind::kMirror) continue;
     std::vector<OccludingSphere> others;
     for (size_t j = 0; j < states.size(); ++j) {
       if (j != i) others.push_back({states[j].center_in_cam, states[j].radius});
@@ -294,7 +293,7 @@ std::optional<TableHinge> Hinge(const std::vector<SphereGuess>& guesses,
                                 const std::vector<SphereState>& states, const Plane& plane) {
   std::vector<Eigen::Vector3d> feet;
   for (size_t i = 0; i < guesses.size(); ++i) {
-    if (!guesses[i].radius || !guesses[i].on_plane || guesses[i].kind == RigSphereKind::kMirror)
+    if (!guesses[i].radius || !guesses[i].on_plane || guesses[i].kind == SphereKind::kMirror)
       continue;
     const Eigen::Vector3d& c = states[i].center_in_cam;
     feet.push_back(c - (plane.normal_in_cam.dot(c) + plane.distance) * plane.normal_in_cam);
@@ -411,7 +410,7 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     if (!s) return Status::InvalidInput(Name(i) + ": the outline is not the image of a sphere");
     states[i] = *s;
     states[i].on_plane = guesses[i].on_plane;
-    if (guesses[i].on_plane && guesses[i].kind != RigSphereKind::kMirror) {
+    if (guesses[i].on_plane && guesses[i].kind != SphereKind::kMirror) {
       known_centres.push_back(s->center_in_cam);
       known_radii.push_back(s->radius);
     }
@@ -421,7 +420,7 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
   const bool plane_without_mirrors = known_plane || known_centres.size() >= 3;
   for (size_t i = 0; i < guesses.size(); ++i) {
     if (!guesses[i].radius || !guesses[i].on_plane) continue;
-    if (guesses[i].kind != RigSphereKind::kMirror) continue;
+    if (guesses[i].kind != SphereKind::kMirror) continue;
     states[i].erosion_free = plane_without_mirrors && options.solve_mirror_erosion;
     if (!plane_without_mirrors) {  // the plane needs the mirror too
       known_centres.push_back(states[i].center_in_cam);
@@ -451,7 +450,7 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
   std::vector<bool> trim;
   for (size_t i = 0; i < guesses.size(); ++i) {
     centers_px.push_back(outlines[i].center_px);
-    trim.push_back(guesses[i].kind != RigSphereKind::kMirror);  // a mirror's edges are replaced
+    trim.push_back(guesses[i].kind != SphereKind::kMirror);  // a mirror's edges are replaced
   }
   const std::vector<int> min_points(guesses.size(), min_edge_points);
   std::vector<int> dropped;
@@ -500,7 +499,7 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
     for (double r : SilhouetteResiduals(camera, states[i], edges[i])) sum2 += r * r;
     s.fit_rms_px = std::sqrt(sum2 / edges[i].size());
     if (s.fit_rms_px > options.poor_fit_rms_px) {
-      const bool mirror = s.kind == RigSphereKind::kMirror;
+      const bool mirror = s.kind == SphereKind::kMirror;
       out->notes.push_back(
           Name(i) + ": its outline fits poorly (rms " + FormatFixed(s.fit_rms_px, 2) +
           " px), so its position is unsure: " +

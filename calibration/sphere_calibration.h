@@ -22,7 +22,7 @@ namespace pif {
 struct SphereGuess {
   Ellipse outline_px;            // within a few pixels of the silhouette
   std::optional<double> radius;  // metres; nullopt: solve for it from the table plane
-  RigSphereKind kind = RigSphereKind::kUnknown;
+  SphereKind kind = SphereKind::kUnknown;
   bool on_plane = true;  // the sphere rests on the table
 };
 
@@ -118,7 +118,7 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
 // limb points seen only in frames whose table clips just beyond the rim (LimbEdgePoint).
 std::vector<Eigen::Vector2d> CollectSphereEdges(
     const std::vector<cv::Mat>& frames, const SphereCalibrationOptions& options, Ellipse* guess,
-    RigSphereKind kind = RigSphereKind::kUnknown, const Camera* camera = nullptr,
+    SphereKind kind = SphereKind::kUnknown, const Camera* camera = nullptr,
     const std::vector<cv::Mat>* clipped = nullptr, int* clipped_beyond_points = nullptr);
 
 }  // namespace pif

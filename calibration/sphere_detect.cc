@@ -110,7 +110,7 @@ double DiscQuantile(const cv::Mat& img, const Eigen::Vector2d& c, double r, doub
 // The kind a sphere's appearance in the median image suggests: a matte white sphere is brighter
 // than the table around it and smooth, a glossy black one dark and smooth, a mirror textured;
 // anything else (a coloured diffuse ball) is unknown.
-RigSphereKind Classify(const cv::Mat& median, const Ellipse& e) {
+SphereKind Classify(const cv::Mat& median, const Ellipse& e) {
   const double r = 0.5 * (e.semi_major_px + e.semi_minor_px);
   const auto [in_mean, in_std] = RingStats(median, e.center_px, 0, 0.85 * r);
   const double ring_mean = RingStats(median, e.center_px, 1.15 * r, 1.5 * r).first;
@@ -127,11 +127,11 @@ RigSphereKind Classify(const cv::Mat& median, const Ellipse& e) {
   // percentile 0.88. (A mean and std over the disc failed when the median kept a highlight.)
   if (DiscQuantile(median, e.center_px, 0.85 * r, 0.9) < 0.45 * ring_mean &&
       lap_mean < 0.4 * ring_mean) {
-    return RigSphereKind::kGlossyBlack;
+    return SphereKind::kGlossyBlack;
   }
-  if (lap_mean > 0.8 * in_mean) return RigSphereKind::kMirror;
-  if (in_mean > 1.2 * ring_mean && in_std < 0.6 * in_mean) return RigSphereKind::kMatteWhite;
-  return RigSphereKind::kUnknown;
+  if (lap_mean > 0.8 * in_mean) return SphereKind::kMirror;
+  if (in_mean > 1.2 * ring_mean && in_std < 0.6 * in_mean) return SphereKind::kMatteWhite;
+  return SphereKind::kUnknown;
 }
 
 // Verifies a circle candidate on `images`: the best outline found by CollectSphereEdges.
@@ -323,7 +323,7 @@ cv::Mat DrawSphereReview(const cv::Mat& gray, const Camera& camera,
              cv::LINE_AA, kShift);
     const cv::Point label(int(centre.x() - s.ellipse.semi_major_px),
                           int(centre.y() - s.ellipse.semi_major_px - 6));
-    cv::putText(bgr, std::to_string(i + 1) + " " + RigSphereKindName(s.kind), label,
+    cv::putText(bgr, std::to_string(i + 1) + " " + SphereKindName(s.kind), label,
                 cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 255, 255), 1, cv::LINE_AA);
   }
   return bgr;

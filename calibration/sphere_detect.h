@@ -29,7 +29,7 @@ struct SphereDetectOptions {
 // A detected sphere: its outline (distorted pixels) and the kind its appearance suggests.
 struct DetectedSphere {
   Ellipse outline_px;
-  RigSphereKind kind = RigSphereKind::kUnknown;
+  SphereKind kind = SphereKind::kUnknown;
   double edge_fraction = 0;  // of the verification search lines that found the edge
   double fit_rms_px = 0;     // RMS distance of the edge points to the outline
 };

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "calibration/camera.h"
-#include "calibration/sphere_geometry.h"
+#include "geometry/camera.h"
+#include "geometry/sphere_image.h"
 
 namespace pif {
 

@@ -6,7 +6,7 @@
 #include <optional>
 #include <vector>
 
-#include "calibration/sphere_geometry.h"
+#include "geometry/sphere_image.h"
 
 namespace pif {
 

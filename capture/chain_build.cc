@@ -9,8 +9,8 @@
 #include <opencv2/core.hpp>
 #include <sstream>
 
-#include "calibration/camera.h"
 #include "capture/dataset_geometry.h"
+#include "geometry/camera.h"
 #include "pif/sh.h"
 #include "pif/sh_order.h"
 #include "pif/util/angle.h"
@@ -124,7 +124,7 @@ BuildFrameLight FrameLight(const LightLogEntry& e) {
 // The rig's matte white sphere, or -1.
 int MatteSphere(const Rig& rig) {
   for (size_t i = 0; i < rig.spheres.size(); ++i)
-    if (rig.spheres[i].kind == RigSphereKind::kMatteWhite) return static_cast<int>(i);
+    if (rig.spheres[i].kind == SphereKind::kMatteWhite) return static_cast<int>(i);
   return -1;
 }
 

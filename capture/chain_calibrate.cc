@@ -33,7 +33,7 @@ Status MakeGuesses(const std::vector<DetectedSphere>& found, const RigSpheresOpt
     SphereGuess g;
     g.outline_px = found[i].outline_px;
     g.kind = found[i].kind;
-    if (!o.kinds.empty() && !ParseRigSphereKind(o.kinds[i], &g.kind)) {
+    if (!o.kinds.empty() && !ParseSphereKind(o.kinds[i], &g.kind)) {
       return Status::InvalidInput("--kinds: '" + o.kinds[i] +
                                   "' is not mirror, glossy_black, matte_white or unknown");
     }

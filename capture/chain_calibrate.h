@@ -49,7 +49,7 @@ Status CalibrateBlackLevelFromFiles(const std::vector<std::string>& dark_paths, 
 // Options of the sphere stage.
 struct RigSpheresOptions {
   std::vector<double> radius_m;    // one for all, or one per sphere left to right; 0: unknown
-  std::vector<std::string> kinds;  // kinds left to right (RigSphereKindName); empty: detected
+  std::vector<std::string> kinds;  // kinds left to right (SphereKindName); empty: detected
   int spheres = 0;                 // spheres the scene holds; 0: from radius_m/kinds if > 1
   cv::Mat mask;                    // CV_8U, non-zero around each sphere; empty: the whole frame
   bool keep_table = false;         // hold the rig's table plane fixed

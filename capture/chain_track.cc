@@ -14,7 +14,7 @@ Status ChainFrameTracker::Make(const Rig& rig, const ChainTrackOptions& options,
   if (Status s = RigSetup(rig, rig.camera.width_px, rig.camera.height_px, &t->setup_); !s.ok())
     return s;
   for (size_t i = 0; i < rig.spheres.size(); ++i)
-    if (rig.spheres[i].kind == RigSphereKind::kMatteWhite) t->matte_ = static_cast<int>(i);
+    if (rig.spheres[i].kind == SphereKind::kMatteWhite) t->matte_ = static_cast<int>(i);
   *out = std::move(t);
   return Status::Ok();
 }

@@ -17,9 +17,9 @@
 #include <string>
 #include <vector>
 
-#include "calibration/camera.h"
 #include "calibration/rig.h"
 #include "capture/frame_radiometry.h"
+#include "geometry/camera.h"
 #include "pif/image.h"
 
 namespace pif {

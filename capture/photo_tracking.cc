@@ -104,7 +104,7 @@ Status RigSetup(const Rig& rig, int w, int h, TrackerSetup* setup) {
   setup->spheres.clear();
   for (size_t i = 0; i < rig.spheres.size(); ++i) {
     const RigSphere& rs = rig.spheres[i];
-    if (rs.kind != RigSphereKind::kMirror && rs.kind != RigSphereKind::kGlossyBlack) continue;
+    if (rs.kind != SphereKind::kMirror && rs.kind != SphereKind::kGlossyBlack) continue;
     setup->spheres.push_back({"sphere" + std::to_string(i), {rs.center_in_cam, rs.radius}});
   }
   if (setup->spheres.empty())

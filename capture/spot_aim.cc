@@ -8,7 +8,7 @@
 #include <cmath>
 #include <limits>
 
-#include "calibration/camera.h"
+#include "geometry/camera.h"
 #include "pif/util/parallel_for.h"
 
 namespace pif {

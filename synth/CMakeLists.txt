@@ -2,7 +2,6 @@
 pif_add_library(pif_synth
   SRCS
     board.cc
-    camera_model.cc
     geometry.cc
     light_path.cc
     live_person.cc
@@ -13,4 +12,4 @@ pif_add_library(pif_synth
     sensor.cc
     synthetic_source.cc
     truth.cc
-  DEPS pif_core pif_io nlohmann_json::nlohmann_json ${PIF_OPENCV_LIBS} OpenEXR::OpenEXR Threads::Threads)
+  DEPS pif_geometry pif_core pif_io nlohmann_json::nlohmann_json ${PIF_OPENCV_LIBS} OpenEXR::OpenEXR Threads::Threads)

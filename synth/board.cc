@@ -10,19 +10,19 @@ namespace {
 // each `albedo(p)` at its hit point p on the board plane (z = 0) in front of the camera (albedo
 // returns the background off the board), else `background`.
 template <typename Albedo>
-PlanarImage RenderPlane(const CameraModel& camera, const Eigen::Isometry3d& cam_from_board,
+PlanarImage RenderPlane(const Camera& camera, const Eigen::Isometry3d& cam_from_board,
                         int supersample, double background, const Albedo& albedo) {
-  PlanarImage out(camera.width, camera.height, 1);
+  PlanarImage out(camera.width_px, camera.height_px, 1);
   const Eigen::Isometry3d board_from_cam = cam_from_board.inverse();
   const Eigen::Vector3d eye = board_from_cam.translation();
   const int n = std::max(1, supersample);
-  for (int y = 0; y < camera.height; ++y) {
-    for (int x = 0; x < camera.width; ++x) {
+  for (int y = 0; y < camera.height_px; ++y) {
+    for (int x = 0; x < camera.width_px; ++x) {
       double sum = 0.0;
       for (int sy = 0; sy < n; ++sy) {
         for (int sx = 0; sx < n; ++sx) {
           const Eigen::Vector2d px(x + (sx + 0.5) / n - 0.5, y + (sy + 0.5) / n - 0.5);
-          const Eigen::Vector3d d = board_from_cam.linear() * camera.PixelRay(px);
+          const Eigen::Vector3d d = board_from_cam.linear() * PixelToRay(camera, px).dir_in_cam;
           double value = background;
           if (d.z() != 0.0) {
             const double t = -eye.z() / d.z();
@@ -39,30 +39,28 @@ PlanarImage RenderPlane(const CameraModel& camera, const Eigen::Isometry3d& cam_
 
 }  // namespace
 
-RenderedBoard RenderBoard(const CameraModel& camera, const Chessboard& board,
+RenderedBoard RenderBoard(const Camera& camera, const Chessboard& board,
                           const Eigen::Isometry3d& cam_from_board) {
   RenderedBoard view;
-  const double s = board.square_m;
-  const double x0 = -s - board.margin_m, x1 = (board.squares_x - 1) * s + board.margin_m;
-  const double y0 = -s - board.margin_m, y1 = (board.squares_y - 1) * s + board.margin_m;
-  view.radiance = RenderPlane(
-      camera, cam_from_board, board.supersample, board.background, [&](const Eigen::Vector3d& p) {
-        if (p.x() < x0 || p.x() > x1 || p.y() < y0 || p.y() > y1) {
-          return board.background;
-        }
-        // Squares: column i covers [(i-1) s, i s), row j likewise; (0,0) black.
-        const int i = static_cast<int>(std::floor(p.x() / s)) + 1;
-        const int j = static_cast<int>(std::floor(p.y() / s)) + 1;
-        const bool inside = i >= 0 && i < board.squares_x && j >= 0 && j < board.squares_y;
-        return inside && ((i + j) % 2 == 0) ? board.black : board.white;
-      });
-  for (int j = 0; j < board.squares_y - 1; ++j) {
-    for (int i = 0; i < board.squares_x - 1; ++i) {
-      const Eigen::Vector3d corner(i * s, j * s, 0.0);
-      view.corners_in_board.push_back(corner);
-      view.corners_px.push_back(camera.Project(cam_from_board * corner));
-    }
-  }
+  const BoardGrid& g = board.grid;
+  const double s = g.square_m;
+  const double x0 = -s - board.margin_m, x1 = g.cols * s + board.margin_m;
+  const double y0 = -s - board.margin_m, y1 = g.rows * s + board.margin_m;
+  view.radiance = RenderPlane(camera, cam_from_board, board.supersample, board.background,
+                              [&](const Eigen::Vector3d& p) {
+                                if (p.x() < x0 || p.x() > x1 || p.y() < y0 || p.y() > y1) {
+                                  return board.background;
+                                }
+                                // Squares: column i covers [(i-1) s, i s), row j likewise; (0,0)
+                                // black.
+                                const int i = static_cast<int>(std::floor(p.x() / s)) + 1;
+                                const int j = static_cast<int>(std::floor(p.y() / s)) + 1;
+                                const bool inside = i >= 0 && i <= g.cols && j >= 0 && j <= g.rows;
+                                return inside && ((i + j) % 2 == 0) ? board.black : board.white;
+                              });
+  view.corners_in_board = g.InnerCorners();
+  for (const Eigen::Vector3d& corner : view.corners_in_board)
+    view.corners_px.push_back(ProjectToPixel(camera, cam_from_board * corner));
   return view;
 }
 
@@ -80,7 +78,7 @@ TexturedBoard TexturedBoardFromPrint(const cv::Mat& print8, double texels_per_m,
   return t;
 }
 
-PlanarImage RenderTexturedBoard(const CameraModel& camera, const TexturedBoard& board,
+PlanarImage RenderTexturedBoard(const Camera& camera, const TexturedBoard& board,
                                 const Eigen::Isometry3d& cam_from_board) {
   const double w = board.albedo.width() / board.texels_per_m;
   const double h = board.albedo.height() / board.texels_per_m;
@@ -99,10 +97,9 @@ PlanarImage RenderTexturedBoard(const CameraModel& camera, const TexturedBoard& 
       });
 }
 
-Eigen::Isometry3d BoardPose(const Chessboard& board, double distance_m, double tilt_x_rad,
-                            double tilt_y_rad, double dx_m, double dy_m) {
-  const Eigen::Vector3d center_in_board(0.5 * (board.squares_x - 2) * board.square_m,
-                                        0.5 * (board.squares_y - 2) * board.square_m, 0.0);
+Eigen::Isometry3d PlaceBoard(const Chessboard& board, double distance_m, double tilt_x_rad,
+                             double tilt_y_rad, double dx_m, double dy_m) {
+  const Eigen::Vector3d center_in_board = board.grid.Centre();
   Eigen::Isometry3d cam_from_board = Eigen::Isometry3d::Identity();
   cam_from_board.linear() = (Eigen::AngleAxisd(tilt_y_rad, Eigen::Vector3d::UnitY()) *
                              Eigen::AngleAxisd(tilt_x_rad, Eigen::Vector3d::UnitX()))

@@ -8,21 +8,20 @@
 #include <opencv2/core/mat.hpp>
 #include <vector>
 
+#include "geometry/board_grid.h"
+#include "geometry/camera.h"
 #include "pif/image.h"
-#include "synth/camera_model.h"
 
 namespace pif {
 
-// A chessboard of squares_x x squares_y squares; (squares_x-1) x (squares_y-1) inner corners.
+// A chessboard as the synthetic camera draws it: its grid and how it looks.
 struct Chessboard {
-  int squares_x = 9;        // squares along x
-  int squares_y = 7;        // squares along y
-  double square_m = 0.025;  // square side, metres
-  double margin_m = 0.02;   // white border around the squares, metres
-  double black = 0.05;      // albedo of black squares
-  double white = 0.85;      // albedo of white squares and border
-  double background = 0.3;  // radiance where the board is not
-  int supersample = 4;      // samples per pixel side (anti-aliasing)
+  BoardGrid grid{8, 6, 0.025};  // inner corners (9 x 7 squares of 25 mm)
+  double margin_m = 0.02;       // white border around the squares, metres
+  double black = 0.05;          // albedo of black squares
+  double white = 0.85;          // albedo of white squares and border
+  double background = 0.3;      // radiance where the board is not
+  int supersample = 4;          // samples per pixel side (anti-aliasing)
 };
 
 // A rendered board view.
@@ -35,7 +34,7 @@ struct RenderedBoard {
 };
 
 // Renders `board` seen by `camera` at pose cam_from_board.
-RenderedBoard RenderBoard(const CameraModel& camera, const Chessboard& board,
+RenderedBoard RenderBoard(const Camera& camera, const Chessboard& board,
                           const Eigen::Isometry3d& cam_from_board);
 
 // A planar target whose albedo is an image, e.g. a ChArUco board drawn by OpenCV. Texel (i, j)
@@ -58,12 +57,13 @@ TexturedBoard TexturedBoardFromPrint(const cv::Mat& print8, double texels_per_m,
 
 // Renders a textured board seen by `camera` at pose cam_from_board: 1 plane of radiance (albedo
 // under unit light).
-PlanarImage RenderTexturedBoard(const CameraModel& camera, const TexturedBoard& board,
+PlanarImage RenderTexturedBoard(const Camera& camera, const TexturedBoard& board,
                                 const Eigen::Isometry3d& cam_from_board);
 
-// A pose of the board centre at `distance_m` in front of the camera, tilted by (tilt_x_rad,
-// tilt_y_rad) and offset laterally by (dx_m, dy_m): a helper to sweep many calibration views.
-Eigen::Isometry3d BoardPose(const Chessboard& board, double distance_m, double tilt_x_rad,
-                            double tilt_y_rad, double dx_m, double dy_m);
+// Places the board (returns cam_from_board) with the centre of its inner corners at `distance_m`
+// in front of the camera, tilted by (tilt_x_rad, tilt_y_rad) and offset laterally by (dx_m, dy_m):
+// a helper to sweep many calibration views.
+Eigen::Isometry3d PlaceBoard(const Chessboard& board, double distance_m, double tilt_x_rad,
+                             double tilt_y_rad, double dx_m, double dy_m);
 
 }  // namespace pif

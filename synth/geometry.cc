@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+
+#include "geometry/mirror_sphere.h"
 
 namespace pif {
 namespace {
@@ -12,17 +15,10 @@ constexpr double kBumpCutoff = 12.5;
 
 bool IntersectSphere(const Ray& ray, const Eigen::Vector3d& c, double r, double t_min, double t_max,
                      PrimHit* hit) {
-  const Eigen::Vector3d oc = ray.o - c;
-  const double b = oc.dot(ray.d);
-  const double q = oc.squaredNorm() - r * r;
-  const double disc = b * b - q;
-  if (disc < 0) return false;
-  const double s = std::sqrt(disc);
-  double t = -b - s;
-  if (t <= t_min) t = -b + s;
-  if (t <= t_min || t >= t_max) return false;
-  hit->t = t;
-  hit->n = (oc + t * ray.d) / r;
+  const std::optional<double> t = RaySphereDistance(ray.o, ray.d, c, r, t_min, t_max);
+  if (!t) return false;
+  hit->t = *t;
+  hit->n = (ray.o - c + *t * ray.d) / r;
   return true;
 }
 
@@ -189,28 +185,6 @@ bool IntersectTable(const Ray& ray, const Table& table, double t_min, double t_m
   hit->t = t;
   hit->n = Eigen::Vector3d(0.0, 0.0, ray.o.z() > 0 ? 1.0 : -1.0);
   return true;
-}
-
-Eigen::Vector3d MirrorPoint(const Eigen::Vector3d& c, double r, const Eigen::Vector3d& eye,
-                            const Eigen::Vector3d& light) {
-  const Eigen::Vector3d u = (eye - c).normalized();
-  const Eigen::Vector3d to_light = light - c;
-  Eigen::Vector3d w = to_light - to_light.dot(u) * u;
-  if (w.norm() < 1e-15) return c + r * u;  // light behind the eye: the point facing the eye
-  w.normalize();
-  const double theta_light = std::atan2(to_light.dot(w), to_light.dot(u));
-  auto normal = [&](double th) { return Eigen::Vector3d(std::cos(th) * u + std::sin(th) * w); };
-  auto angle = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    return std::atan2(a.cross(b).norm(), a.dot(b));
-  };
-  double lo = 0.0, hi = theta_light;  // g(lo) < 0 < g(hi)
-  for (int i = 0; i < 200 && hi - lo > 1e-16; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    const Eigen::Vector3d n = normal(mid), p = c + r * n;
-    const double g = angle(n, eye - p) - angle(n, light - p);
-    (g < 0.0 ? lo : hi) = mid;
-  }
-  return c + r * normal(0.5 * (lo + hi));
 }
 
 Bound BoundOf(const SphereObject& s) { return {s.center_in_table, s.radius}; }

@@ -31,11 +31,6 @@ bool IntersectCapsule(const Ray& ray, const Eigen::Vector3d& a, const Eigen::Vec
                       double radius, double t_min, double t_max, PrimHit* hit);
 bool IntersectTable(const Ray& ray, const Table& table, double t_min, double t_max, PrimHit* hit);
 
-// The point on a sphere where a ray from `eye` reflects to `light` (the reflection law), by
-// bisection in the plane of eye, centre and light. All in one frame, metres.
-Eigen::Vector3d MirrorPoint(const Eigen::Vector3d& center, double radius,
-                            const Eigen::Vector3d& eye, const Eigen::Vector3d& light);
-
 // Height of a relief above the table at table position xy (base + bumps; outside: 0).
 double ReliefHeight(const ReliefObject& relief, const Eigen::Vector2d& xy_in_table);
 // Highest point of a relief above the table.

@@ -105,9 +105,9 @@ Status SyntheticLiveSource::Next(Frame* frame, bool* end_of_stream) {
 }
 
 std::string SyntheticLiveSource::Describe() const {
-  const CameraModel& c = capture_->renderer().camera();
-  return "synthetic: " + capture_->scene().name + ", " + std::to_string(c.width) + "x" +
-         std::to_string(c.height) + ", a person who " +
+  const Camera& c = capture_->renderer().camera();
+  return "synthetic: " + capture_->scene().name + ", " + std::to_string(c.width_px) + "x" +
+         std::to_string(c.height_px) + ", a person who " +
          (options_.follow_hints ? "follows the coverage hints" : "ignores the hints") + ", up to " +
          std::to_string(capture_->frames()) + " frames";
 }

@@ -90,8 +90,8 @@ Status WriteMaps(const Renderer& renderer, const std::string& dir) {
 
 }  // namespace
 
-Status WriteBoardViews(const CameraModel& camera, int views, uint64_t seed,
-                       const std::string& out_dir, bool quiet) {
+Status WriteBoardViews(const Camera& camera, int views, uint64_t seed, const std::string& out_dir,
+                       bool quiet) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) return Status::IoError("cannot create folder " + out_dir + ": " + ec.message());
@@ -99,29 +99,29 @@ Status WriteBoardViews(const CameraModel& camera, int views, uint64_t seed,
   Rng rng(seed ^ 0xB0A4Dull);
   nlohmann::json j;
   j["format"] = "pif-synth-board/1";
-  j["camera"] = {{"width", camera.width},
-                 {"height", camera.height},
-                 {"fx", camera.fx},
-                 {"fy", camera.fy},
-                 {"cx", camera.cx},
-                 {"cy", camera.cy},
-                 {"distortion", {camera.k1, camera.k2, camera.p1, camera.p2, camera.k3}}};
-  j["board"] = {{"squares_x", board.squares_x},
-                {"squares_y", board.squares_y},
-                {"square_m", board.square_m},
-                {"inner_corners_x", board.squares_x - 1},
-                {"inner_corners_y", board.squares_y - 1}};
+  j["camera"] = {{"width", camera.width_px},
+                 {"height", camera.height_px},
+                 {"fx", camera.fx_px},
+                 {"fy", camera.fy_px},
+                 {"cx", camera.cx_px},
+                 {"cy", camera.cy_px},
+                 {"distortion", camera.distortion}};
+  j["board"] = {{"squares_x", board.grid.cols + 1},
+                {"squares_y", board.grid.rows + 1},
+                {"square_m", board.grid.square_m},
+                {"inner_corners_x", board.grid.cols},
+                {"inner_corners_y", board.grid.rows}};
   j["views"] = nlohmann::json::array();
   ProgressReporter progress("board", views, quiet);
   for (int v = 0; v < views; ++v) {
     const double distance = rng.Uniform(0.3, 0.6);
     const Eigen::Isometry3d pose =
-        BoardPose(board, distance, rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5),
-                  rng.Uniform(-0.08, 0.08) * distance, rng.Uniform(-0.06, 0.06) * distance);
+        PlaceBoard(board, distance, rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5),
+                   rng.Uniform(-0.08, 0.08) * distance, rng.Uniform(-0.06, 0.06) * distance);
     const RenderedBoard view = RenderBoard(camera, board, pose);
     Frame f;
-    f.width = camera.width;
-    f.height = camera.height;
+    f.width = camera.width_px;
+    f.height = camera.height_px;
     f.channels = 1;
     f.bit_depth = 16;
     for (float value : view.radiance.data())

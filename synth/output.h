@@ -37,8 +37,8 @@ struct CaptureWriteOptions {
 // Renders `views` chessboard views at poses drawn from `seed` (distance 0.3-0.6 m, tilts up to
 // 0.5 rad, centred within the image) through `camera`, writes board_NNNN.png (16-bit, radiance x
 // 65535) and board.json {camera, board, views[] {file, cam_from_board, corners_px}} into out_dir.
-Status WriteBoardViews(const CameraModel& camera, int views, uint64_t seed,
-                       const std::string& out_dir, bool quiet);
+Status WriteBoardViews(const Camera& camera, int views, uint64_t seed, const std::string& out_dir,
+                       bool quiet);
 
 // Renders every frame of the capture and writes frame_NNNN.png|exr, four dark frames
 // calibration/dark_NNNN (lens capped) and four ambient frames calibration/ambient_NNNN (the

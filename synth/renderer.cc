@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
+
+#include "geometry/mirror_sphere.h"
 
 namespace pif {
 namespace {
@@ -57,7 +60,7 @@ Renderer::Renderer(const Scene& scene) : scene_(scene) {
 }
 
 Ray Renderer::PixelRay(const Eigen::Vector2d& pixel) const {
-  return {eye_, table_from_cam_.linear() * camera_.PixelRay(pixel)};
+  return {eye_, table_from_cam_.linear() * PixelToRay(camera_, pixel).dir_in_cam};
 }
 
 SurfaceHit Renderer::Intersect(const Ray& ray, double t_min, double t_max,
@@ -272,7 +275,7 @@ Eigen::Vector3d Renderer::ShadeMirror(const SurfaceHit& hit, const Ray& ray,
 }
 
 void Renderer::TraceStaticScene() {
-  const int w = camera_.width, h = camera_.height;
+  const int w = camera_.width_px, h = camera_.height_px;
   const size_t n = static_cast<size_t>(w) * h;
   ray_dirs_.resize(n);
   primary_.resize(n);
@@ -338,11 +341,11 @@ Eigen::Vector2d Renderer::EdgeSampleOffset(int k) {
 }
 
 bool Renderer::IsEdgePixel(int x, int y) const {
-  return edge_of_pixel_[static_cast<size_t>(y) * camera_.width + x] >= 0;
+  return edge_of_pixel_[static_cast<size_t>(y) * camera_.width_px + x] >= 0;
 }
 
 void Renderer::TraceEdgePixels() {
-  const int w = camera_.width, h = camera_.height;
+  const int w = camera_.width_px, h = camera_.height_px;
   const HandState none;
   auto object = [&](int x, int y) {
     const SurfaceHit& hit = primary_[static_cast<size_t>(y) * w + x];
@@ -412,7 +415,7 @@ void Renderer::TileMasks(const Lighting& lighting, int tile, std::vector<uint64_
 }
 
 PlanarImage Renderer::Render(const Lighting& lighting) const {
-  const int w = camera_.width, h = camera_.height;
+  const int w = camera_.width_px, h = camera_.height_px;
   PlanarImage image(w, h, 3);
   std::vector<uint64_t> masks;
   for (int ty = 0; ty < tiles_y_; ++ty) {
@@ -456,14 +459,17 @@ void Renderer::AddEmitterReflections(const Lighting& lighting, PlanarImage* imag
       if (mirror <= 0.0) continue;
       const Eigen::Vector3d c = scene_.spheres[i].center_in_table;
       const double r = scene_.spheres[i].radius;
-      const Eigen::Vector3d p = MirrorPoint(c, r, eye_, light);
+      const std::optional<Eigen::Vector3d> mirror_point = MirrorPoint(c, r, eye_, light);
+      if (!mirror_point) continue;
+      const Eigen::Vector3d p = *mirror_point;
       const Eigen::Vector3d n = (p - c) / r;
       if (n.dot(eye_ - p) <= 0.0 || n.dot(light - p) <= 0.0) continue;
       const Eigen::Vector3d origin = p + kOffset * n;
       if (Blocked(origin, eye_, lighting.hand)) continue;
       if (scene_.nuisances.shadows && Blocked(origin, light, lighting.hand)) continue;
       auto pixel_of = [&](const Eigen::Vector3d& q) {
-        return camera_.Project(scene_.cam_from_table * MirrorPoint(c, r, eye_, q));
+        return ProjectToPixel(camera_,
+                              scene_.cam_from_table * MirrorPoint(c, r, eye_, q).value_or(p));
       };
       const Eigen::Vector3d axis = (light - p).normalized();
       const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
@@ -474,11 +480,12 @@ void Renderer::AddEmitterReflections(const Lighting& lighting, PlanarImage* imag
       const double area_px =
           std::abs(jac.determinant()) * M_PI * l.emitter_radius_m * l.emitter_radius_m;
       const Eigen::Vector3d energy = (mirror * mean_radiance * area_px * weight) * colour;
-      const Eigen::Vector2d h = camera_.Project(scene_.cam_from_table * p);
+      const Eigen::Vector2d h = ProjectToPixel(camera_, scene_.cam_from_table * p);
       const double norm = 1.0 / (2 * M_PI * kPsfSigmaPx * kPsfSigmaPx);
       const int hx = static_cast<int>(std::round(h.x())), hy = static_cast<int>(std::round(h.y()));
-      for (int y = std::max(0, hy - reach); y <= std::min(camera_.height - 1, hy + reach); ++y) {
-        for (int x = std::max(0, hx - reach); x <= std::min(camera_.width - 1, hx + reach); ++x) {
+      for (int y = std::max(0, hy - reach); y <= std::min(camera_.height_px - 1, hy + reach); ++y) {
+        for (int x = std::max(0, hx - reach); x <= std::min(camera_.width_px - 1, hx + reach);
+             ++x) {
           const double d2 = (Eigen::Vector2d(x, y) - h).squaredNorm();
           const double g = norm * std::exp(-d2 / (2 * kPsfSigmaPx * kPsfSigmaPx));
           for (int ch = 0; ch < 3; ++ch) image->at(x, y, ch) += static_cast<float>(energy[ch] * g);

@@ -19,8 +19,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "geometry/camera.h"
 #include "pif/image.h"
-#include "synth/camera_model.h"
 #include "synth/geometry.h"
 #include "synth/light_path.h"
 #include "synth/scene.h"
@@ -56,7 +56,7 @@ class Renderer {
 
   const Scene& scene() const { return scene_; }
   // The camera as rendered (distortion zeroed when that nuisance is off).
-  const CameraModel& camera() const { return camera_; }
+  const Camera& camera() const { return camera_; }
   // The camera centre in the table frame.
   const Eigen::Vector3d& eye_in_table() const { return eye_; }
 
@@ -123,7 +123,7 @@ class Renderer {
   void TileMasks(const Lighting& lighting, int tile, std::vector<uint64_t>* masks) const;
 
   Scene scene_;
-  CameraModel camera_;
+  Camera camera_;
   Eigen::Isometry3d table_from_cam_;
   Eigen::Vector3d eye_;
   std::vector<Material> materials_;     // 0 table, then spheres, boxes, reliefs, then the hand

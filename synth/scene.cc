@@ -5,31 +5,6 @@
 
 namespace pif {
 
-const char* SphereKindName(SphereKind kind) {
-  switch (kind) {
-    case SphereKind::kMirror:
-      return "mirror";
-    case SphereKind::kGlossyBlack:
-      return "glossy_black";
-    case SphereKind::kMatteWhite:
-      return "matte_white";
-    case SphereKind::kDiffuse:
-      return "diffuse";
-  }
-  return "diffuse";
-}
-
-bool ParseSphereKind(const std::string& name, SphereKind* kind) {
-  for (SphereKind k : {SphereKind::kMirror, SphereKind::kGlossyBlack, SphereKind::kMatteWhite,
-                       SphereKind::kDiffuse}) {
-    if (name == SphereKindName(k)) {
-      *kind = k;
-      return true;
-    }
-  }
-  return false;
-}
-
 Material MaterialOfKind(SphereKind kind) {
   Material m;
   switch (kind) {
@@ -47,6 +22,7 @@ Material MaterialOfKind(SphereKind kind) {
       m.albedo.setConstant(0.85);
       break;
     case SphereKind::kDiffuse:
+    case SphereKind::kUnknown:
       break;
   }
   return m;
@@ -59,6 +35,20 @@ bool Fail(std::string* why, const std::string& message) {
   return false;
 }
 
+// The camera's rules for a scene (the JSON names the fields camera.width, camera.fx, ...).
+bool CheckCamera(const Camera& c, std::string* why) {
+  if (c.width_px < 8 || c.height_px < 8 || c.width_px > 8192 || c.height_px > 8192)
+    return Fail(why, "camera.width and camera.height must be in [8, 8192] pixels");
+  if (c.projection != Projection::kPerspective)
+    return Fail(why, "camera: the synthetic camera is perspective");
+  if (!(c.fx_px > 0) || !(c.fy_px > 0))
+    return Fail(why, "camera.fx and camera.fy must be positive (pixels)");
+  bool finite = std::isfinite(c.cx_px) && std::isfinite(c.cy_px);
+  for (double k : c.distortion) finite = finite && std::isfinite(k);
+  if (!finite) return Fail(why, "camera.cx, cy and distortion coefficients must be finite");
+  return true;
+}
+
 bool MaterialOk(const Material& m) {
   return (m.albedo.array() >= 0).all() && (m.albedo.array() <= 1).all() && m.specular >= 0 &&
          m.specular <= 1 && m.shininess >= 1 && m.mirror >= 0 && m.mirror <= 1;
@@ -67,7 +57,7 @@ bool MaterialOk(const Material& m) {
 }  // namespace
 
 bool Scene::Check(std::string* why) const {
-  if (!camera.Check(why)) return false;
+  if (!CheckCamera(camera, why)) return false;
   std::set<std::string> names;
   for (const SphereObject& s : spheres) {
     if (!(s.radius > 0)) return Fail(why, "spheres[].radius must be positive (metres): " + s.name);
@@ -125,9 +115,9 @@ bool Scene::Check(std::string* why) const {
   return true;
 }
 
-CameraModel Scene::EffectiveCamera() const {
-  CameraModel c = camera;
-  if (!nuisances.distortion) c.k1 = c.k2 = c.p1 = c.p2 = c.k3 = 0.0;
+Camera Scene::EffectiveCamera() const {
+  Camera c = camera;
+  if (!nuisances.distortion) c.distortion = {};
   return c;
 }
 
@@ -149,10 +139,7 @@ Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& targ
 
 Scene DefaultScene() {
   Scene s;
-  s.camera.k1 = -0.12;
-  s.camera.k2 = 0.05;
-  s.camera.p1 = 0.0005;
-  s.camera.p2 = -0.0003;
+  s.camera.distortion = {-0.12, 0.05, 0.0005, -0.0003, 0.0};  // k1 k2 p1 p2 k3
   s.cam_from_table = LookAt({0.0, -0.35, 0.5}, {0.0, 0.02, 0.0});
   auto sphere = [&](const char* name, SphereKind kind, Eigen::Vector3d c, double r) {
     SphereObject o;

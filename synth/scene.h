@@ -9,7 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "synth/camera_model.h"
+#include "geometry/camera.h"
+#include "geometry/sphere_kind.h"
 
 namespace pif {
 
@@ -21,13 +22,8 @@ struct Material {
   double mirror = 0.0;                    // perfect-mirror reflectance, [0, 1]
 };
 
-// Kind of a sphere; the three calibration kinds have fixed materials (synth/scene.cc).
-enum class SphereKind { kMirror, kGlossyBlack, kMatteWhite, kDiffuse };
-// "mirror", "glossy_black", "matte_white", "diffuse".
-const char* SphereKindName(SphereKind kind);
-// Parses a kind name; false if unknown.
-bool ParseSphereKind(const std::string& name, SphereKind* kind);
-// The material a calibration kind stands for (kDiffuse: grey albedo 0.5).
+// The material a sphere kind stands for: the three calibration kinds have fixed materials
+// (synth/scene.cc); kDiffuse and kUnknown a grey albedo 0.5.
 Material MaterialOfKind(SphereKind kind);
 
 // A sphere resting on (or floating over) the table.
@@ -144,7 +140,7 @@ struct Nuisances {
 // The whole scene.
 struct Scene {
   std::string name = "tabletop";
-  CameraModel camera;
+  Camera camera = PinholeCamera(640, 480, 560.0);  // as built; Check() bounds it
   Eigen::Isometry3d cam_from_table = Eigen::Isometry3d::Identity();
   Table table;
   std::vector<SphereObject> spheres;
@@ -159,7 +155,7 @@ struct Scene {
   // Names the violated rule in `why`.
   bool Check(std::string* why) const;
   // The camera as rendered: distortion zeroed when nuisances.distortion is off.
-  CameraModel EffectiveCamera() const;
+  Camera EffectiveCamera() const;
 };
 
 // A camera pose looking at `target_in_table` from `eye_in_table`, image "up" towards +y of the

@@ -1,5 +1,6 @@
 #include "synth/scene_json.h"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
@@ -80,21 +81,21 @@ json V(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 json V(const Eigen::Vector2d& v) { return {v.x(), v.y()}; }
 
 void ReadCamera(Reader& r, Scene* s) {
-  CameraModel& c = s->camera;
+  Camera& c = s->camera;
   if (const json* j = r.Child("camera")) {
     Reader cr(*j, "camera");
-    cr.Get("width", &c.width);
-    cr.Get("height", &c.height);
-    cr.Get("fx", &c.fx);
-    cr.Get("fy", &c.fy);
-    cr.Get("cx", &c.cx);
-    cr.Get("cy", &c.cy);
+    cr.Get("width", &c.width_px);
+    cr.Get("height", &c.height_px);
+    cr.Get("fx", &c.fx_px);
+    cr.Get("fy", &c.fy_px);
+    cr.Get("cx", &c.cx_px);
+    cr.Get("cy", &c.cy_px);
     std::vector<double> dist;
     cr.Get("distortion", &dist);
     if (j->contains("distortion")) {
       if (dist.size() != 5)
         throw std::invalid_argument("camera.distortion must be [k1, k2, p1, p2, k3]");
-      c.k1 = dist[0], c.k2 = dist[1], c.p1 = dist[2], c.p2 = dist[3], c.k3 = dist[4];
+      std::copy(dist.begin(), dist.end(), c.distortion.begin());
     }
     cr.Finish();
   }
@@ -326,14 +327,14 @@ json SceneToJson(const Scene& s) {
   j["format"] = "pif-synth-scene/1";
   j["name"] = s.name;
   j["frames"] = s.frames;
-  const CameraModel& c = s.camera;
-  j["camera"] = {{"width", c.width},
-                 {"height", c.height},
-                 {"fx", c.fx},
-                 {"fy", c.fy},
-                 {"cx", c.cx},
-                 {"cy", c.cy},
-                 {"distortion", {c.k1, c.k2, c.p1, c.p2, c.k3}}};
+  const Camera& c = s.camera;
+  j["camera"] = {{"width", c.width_px},
+                 {"height", c.height_px},
+                 {"fx", c.fx_px},
+                 {"fy", c.fy_px},
+                 {"cx", c.cx_px},
+                 {"cy", c.cy_px},
+                 {"distortion", c.distortion}};
   json m = json::array();
   for (int r = 0; r < 4; ++r) {
     const auto& mm = s.cam_from_table.matrix();

@@ -35,8 +35,8 @@ Frame SyntheticCapture::RenderFrame(int frame) const {
 
 Frame SyntheticCapture::RenderDarkFrame(int i) const {
   Frame f;
-  const CameraModel& camera = renderer_.camera();
-  ApplySensor(PlanarImage(camera.width, camera.height, 3), scene().sensor, scene().nuisances,
+  const Camera& camera = renderer_.camera();
+  ApplySensor(PlanarImage(camera.width_px, camera.height_px, 3), scene().sensor, scene().nuisances,
               MixSeed(seed_, static_cast<uint64_t>(i), 0xDA4Cu), &f);
   f.index = i;
   f.exposure_s = scene().sensor.exposure_s;
@@ -74,10 +74,10 @@ Status SyntheticSource::Next(Frame* frame, bool* end_of_stream) {
 }
 
 std::string SyntheticSource::Describe() const {
-  const CameraModel& c = capture_->renderer().camera();
-  return "synthetic: " + capture_->scene().name + ", " + std::to_string(c.width) + "x" +
-         std::to_string(c.height) + ", " + std::to_string(capture_->frames()) + " frames, seed " +
-         std::to_string(capture_->seed());
+  const Camera& c = capture_->renderer().camera();
+  return "synthetic: " + capture_->scene().name + ", " + std::to_string(c.width_px) + "x" +
+         std::to_string(c.height_px) + ", " + std::to_string(capture_->frames()) +
+         " frames, seed " + std::to_string(capture_->seed());
 }
 
 }  // namespace pif

@@ -2,6 +2,11 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+
+#include "geometry/mirror_sphere.h"
+#include "geometry/sphere_image.h"
 
 namespace pif {
 
@@ -64,11 +69,16 @@ SceneTruth ComputeSceneTruth(const Renderer& renderer) {
     st.center_in_table = s.center_in_table;
     st.center_in_cam = scene.cam_from_table * s.center_in_table;
     st.radius = s.radius;
-    st.ellipse = SphereImageEllipse(t.camera, st.center_in_cam, s.radius);
-    st.center_px = t.camera.Project(st.center_in_cam);
+    const std::optional<Ellipse> ellipse =
+        SphereImageEllipse(t.camera.K(), st.center_in_cam, s.radius);
+    if (!ellipse || !(st.center_in_cam.z() > s.radius))
+      throw std::invalid_argument("sphere '" + s.name +
+                                  "' must lie entirely in front of the camera");
+    st.ellipse = *ellipse;
+    st.center_px = ProjectToPixel(t.camera, st.center_in_cam);
     for (const Eigen::Vector3d& p :
          SilhouetteCircle(s.center_in_table, s.radius, renderer.eye_in_table(), 72)) {
-      st.silhouette_px.push_back(t.camera.Project(scene.cam_from_table * p));
+      st.silhouette_px.push_back(ProjectToPixel(t.camera, scene.cam_from_table * p));
     }
     t.spheres.push_back(st);
   }
@@ -96,13 +106,16 @@ FrameTruth ComputeFrameTruth(const Renderer& renderer, const LightPath& path, in
     st.light_dir_in_table = (f.light_in_table - s.center_in_table).normalized();
     st.light_dir_in_cam = scene.cam_from_table.linear() * st.light_dir_in_table;
     st.has_highlight = s.kind == SphereKind::kMirror || s.kind == SphereKind::kGlossyBlack;
-    if (st.has_highlight) {
-      const Eigen::Vector3d p = MirrorPoint(s.center_in_table, s.radius, eye, f.light_in_table);
+    const std::optional<Eigen::Vector3d> mirror_point =
+        st.has_highlight ? MirrorPoint(s.center_in_table, s.radius, eye, f.light_in_table)
+                         : std::nullopt;
+    if (mirror_point) {  // none: the light inside the sphere or straight behind it
+      const Eigen::Vector3d p = *mirror_point;
       const Eigen::Vector3d n = (p - s.center_in_table).normalized();
       const Eigen::Vector3d p_off = p + 1e-6 * n;
       st.highlight_in_table = p;
-      st.highlight_px = renderer.camera().Project(scene.cam_from_table * p);
-      st.highlight_pinhole_px = renderer.camera().ProjectPinhole(scene.cam_from_table * p);
+      st.highlight_px = ProjectToPixel(renderer.camera(), scene.cam_from_table * p);
+      st.highlight_pinhole_px = ProjectPinhole(renderer.camera(), scene.cam_from_table * p);
       st.highlight_visible = n.dot(eye - p) > 0.0 && n.dot(f.light_in_table - p) > 0.0 &&
                              !renderer.Blocked(p_off, eye, lighting.hand) &&
                              !renderer.Blocked(p_off, f.light_in_table, lighting.hand);
@@ -131,14 +144,14 @@ nlohmann::json Matrix4(const Eigen::Isometry3d& m) {
 nlohmann::json TruthToJson(const SceneTruth& t) {
   nlohmann::json j;
   j["format"] = "pif-synth-truth/1";
-  const CameraModel& c = t.camera;
-  j["camera"] = {{"width", c.width},
-                 {"height", c.height},
-                 {"fx", c.fx},
-                 {"fy", c.fy},
-                 {"cx", c.cx},
-                 {"cy", c.cy},
-                 {"distortion", {c.k1, c.k2, c.p1, c.p2, c.k3}}};
+  const Camera& c = t.camera;
+  j["camera"] = {{"width", c.width_px},
+                 {"height", c.height_px},
+                 {"fx", c.fx_px},
+                 {"fy", c.fy_px},
+                 {"cx", c.cx_px},
+                 {"cy", c.cy_px},
+                 {"distortion", c.distortion}};
   j["cam_from_table"] = Matrix4(t.cam_from_table);
   j["table_plane_in_cam"] = {{"normal", Vec(t.table_normal_in_cam)}, {"d", t.table_d_in_cam}};
   for (const SphereTruth& s : t.spheres) {

@@ -10,7 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "synth/camera_model.h"
+#include "geometry/camera.h"
+#include "geometry/sphere_image.h"
 #include "synth/light_path.h"
 #include "synth/renderer.h"
 #include "synth/scene.h"
@@ -24,7 +25,7 @@ struct SphereTruth {
   Eigen::Vector3d center_in_table = Eigen::Vector3d::Zero();  // metres
   Eigen::Vector3d center_in_cam = Eigen::Vector3d::Zero();    // metres
   double radius = 0.0;                                        // metres
-  ImageEllipse ellipse;  // exact silhouette under the undistorted pinhole
+  Ellipse ellipse;  // exact silhouette under the undistorted pinhole (long axis in [0, pi))
   Eigen::Vector2d center_px = Eigen::Vector2d::Zero();  // projection of the centre, distorted
   std::vector<Eigen::Vector2d> silhouette_px;  // 72 points of the exact distorted silhouette
 };
@@ -57,7 +58,7 @@ struct FrameTruth {
 
 // The static truth of a scene.
 struct SceneTruth {
-  CameraModel camera;  // as rendered (distortion zeroed when that nuisance is off)
+  Camera camera;  // as rendered (distortion zeroed when that nuisance is off)
   Eigen::Isometry3d cam_from_table = Eigen::Isometry3d::Identity();
   Eigen::Vector3d table_normal_in_cam = Eigen::Vector3d::Zero();  // table plane: n.x + d = 0
   double table_d_in_cam = 0.0;                                    // metres

@@ -5,10 +5,9 @@ pif_add_library(pif_tracker
     highlight_cap.cc
     highlight_core.cc
     light_solver.cc
-    mirror_geometry.cc
     near_light.cc
     room_mask.cc
     track_report.cc
     tracker.cc
     triangulate.cc
-  DEPS pif_calibration pif_core pif_io Ceres::ceres nlohmann_json::nlohmann_json)
+  DEPS pif_geometry pif_core pif_io Ceres::ceres nlohmann_json::nlohmann_json)

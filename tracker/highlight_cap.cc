@@ -20,9 +20,12 @@ std::optional<HighlightCap> FitHighlightCap(const Camera& camera, const MirrorSp
     // Orthographic rays start in the plane z = 0, through the sphere: start them in front of it.
     if (camera.projection == Projection::kOrthographic)
       ray.origin_in_cam.z() = sphere.center_in_cam.z() - 10 * sphere.radius;
-    const std::optional<Eigen::Vector3d> p =
-        IntersectRaySphere(ray.origin_in_cam, ray.dir_in_cam, sphere);
-    if (p) normals.push_back((*p - sphere.center_in_cam) / sphere.radius);
+    const std::optional<double> t =
+        RaySphereDistance(ray.origin_in_cam, ray.dir_in_cam, sphere.center_in_cam, sphere.radius);
+    if (t) {
+      const Eigen::Vector3d p = ray.origin_in_cam + *t * ray.dir_in_cam;
+      normals.push_back((p - sphere.center_in_cam) / sphere.radius);
+    }
   }
   if (static_cast<int>(normals.size()) < options.min_points) return std::nullopt;
   // The rim of a cap lies in the plane n . a = c: the plane through the normals' mean whose normal

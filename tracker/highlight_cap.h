@@ -10,8 +10,8 @@
 #include <optional>
 #include <vector>
 
-#include "calibration/camera.h"
-#include "tracker/mirror_geometry.h"
+#include "geometry/camera.h"
+#include "geometry/mirror_sphere.h"
 
 namespace pif {
 

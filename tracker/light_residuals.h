@@ -8,8 +8,8 @@
 
 #include <Eigen/Core>
 
-#include "tracker/mirror_geometry.h"
-#include "tracker/mirror_point.h"
+#include "geometry/mirror_point.h"
+#include "geometry/mirror_sphere.h"
 
 namespace pif {
 

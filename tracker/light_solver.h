@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "geometry/mirror_sphere.h"
 #include "tracker/light_residuals.h"
-#include "tracker/mirror_geometry.h"
 
 namespace pif {
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "calibration/camera.h"
+#include "geometry/camera.h"
 #include "pif/io/frame_source.h"
 #include "tracker/highlight.h"
 #include "tracker/light_solver.h"

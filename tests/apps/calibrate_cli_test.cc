@@ -118,7 +118,7 @@ TEST(CalibrateCli, CharucoViewsCalibrateTheCamera) {
   spec.type = BoardType::kCharuco;
   spec.square_m = 0.025, spec.marker_m = 0.01875;  // the CLI's default marker: 0.75 square
   const TexturedBoard printed = TexturedBoardFromPrint(DrawCharuco(spec, 8000), 8000);
-  const CameraModel camera = DefaultScene().camera;
+  const Camera camera = DefaultScene().camera;
   Rng rng(41);
   std::vector<std::string> args = {"calibrate",    "camera",  "--rig",  dir + "/rig.json",
                                    "--board-type", "charuco", "--json", "--board-images"};
@@ -131,9 +131,9 @@ TEST(CalibrateCli, CharucoViewsCalibrateTheCamera) {
     pose.translation() = Eigen::Vector3d(dx, rng.Uniform(-0.1, 0.1) * z, z) -
                          pose.linear() * Eigen::Vector3d(0.125, 0.0875, 0);
     const PlanarImage radiance = RenderTexturedBoard(camera, printed, pose);
-    cv::Mat img(camera.height, camera.width, CV_8UC1);
-    for (int y = 0; y < camera.height; ++y) {
-      for (int x = 0; x < camera.width; ++x) {
+    cv::Mat img(camera.height_px, camera.width_px, CV_8UC1);
+    for (int y = 0; y < camera.height_px; ++y) {
+      for (int x = 0; x < camera.width_px; ++x) {
         const double value = radiance.at(x, y, 0) + rng.Normal(0, 0.01);
         img.at<uint8_t>(y, x) =
             static_cast<uint8_t>(std::clamp(std::lround(value * 255), 0L, 255L));
@@ -148,8 +148,8 @@ TEST(CalibrateCli, CharucoViewsCalibrateTheCamera) {
   EXPECT_EQ(report["board_type"], "charuco");
   EXPECT_EQ(report["views_used"].size(), 15u) << r.out;
   EXPECT_LT(report["views_used"][0]["corners"].get<int>(), 54);  // the partial view is used
-  EXPECT_NEAR(report["fx_px"].get<double>() / camera.fx, 1.0, kFocalRelTol);
-  EXPECT_NEAR(report["fy_px"].get<double>() / camera.fy, 1.0, kFocalRelTol);
+  EXPECT_NEAR(report["fx_px"].get<double>() / camera.fx_px, 1.0, kFocalRelTol);
+  EXPECT_NEAR(report["fy_px"].get<double>() / camera.fy_px, 1.0, kFocalRelTol);
 }
 
 TEST(CalibrateCli, SpheresEndToEnd) {
@@ -170,8 +170,8 @@ TEST(CalibrateCli, SpheresEndToEnd) {
   EXPECT_LT((back.spheres[0].center_in_cam - Eigen::Vector3d(-0.12, 0.0, 0.6)).norm(), kCentreTolM);
   EXPECT_LT((back.spheres[2].center_in_cam - Eigen::Vector3d(0.12, -0.02, 0.58)).norm(),
             kCentreTolM);
-  EXPECT_EQ(back.spheres[1].kind, RigSphereKind::kGlossyBlack);
-  EXPECT_EQ(back.spheres[0].kind, RigSphereKind::kMatteWhite);
+  EXPECT_EQ(back.spheres[1].kind, SphereKind::kGlossyBlack);
+  EXPECT_EQ(back.spheres[0].kind, SphereKind::kMatteWhite);
   ASSERT_TRUE(back.table);  // three known radii: the plane under them is estimated
   EXPECT_TRUE(std::filesystem::exists(dir + "/review.png"));
 }

@@ -118,7 +118,7 @@ TEST(Chain, TheRoomsLampBesideTheHighlightIsLeftOut) {
   const Rig rig = TruthRigOf(capture);
   int chrome = -1;
   for (size_t i = 0; i < rig.spheres.size(); ++i)
-    if (rig.spheres[i].kind == RigSphereKind::kMirror) chrome = static_cast<int>(i);
+    if (rig.spheres[i].kind == SphereKind::kMirror) chrome = static_cast<int>(i);
   ASSERT_GE(chrome, 0);
   std::vector<Frame> off;
   for (int i = 0; i < kCalibrationFrames; ++i) off.push_back(capture.RenderAmbientFrame(i));

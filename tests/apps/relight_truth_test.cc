@@ -33,9 +33,10 @@ constexpr double kGainTol = 0.05;
 
 Scene SmallScene(bool spot_cone) {
   Scene s = DefaultScene();
-  s.camera.width = 160, s.camera.height = 120;
-  s.camera.fx /= 4, s.camera.fy /= 4;
-  s.camera.cx = (s.camera.cx + 0.5) / 4 - 0.5, s.camera.cy = (s.camera.cy + 0.5) / 4 - 0.5;
+  s.camera.width_px = 160, s.camera.height_px = 120;
+  s.camera.fx_px /= 4, s.camera.fy_px /= 4;
+  s.camera.cx_px = (s.camera.cx_px + 0.5) / 4 - 0.5,
+  s.camera.cy_px = (s.camera.cy_px + 0.5) / 4 - 0.5;
   s.nuisances.ambient = s.nuisances.environment = s.nuisances.emitter_visible = false;
   s.nuisances.motion_blur = s.nuisances.hand = false;
   s.nuisances.spot_cone = spot_cone;

@@ -3,8 +3,6 @@ target_link_libraries(pif_calibration_testing PUBLIC pif_calibration)
 target_include_directories(pif_calibration_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 pif_uninstrumented(pif_calibration_testing)  # test code (cmake/PifHelpers.cmake)
 
-pif_add_test(calibration camera SRCS camera_test.cc DEPS pif_calibration_testing)
-pif_add_test(calibration sphere_geometry SRCS sphere_geometry_test.cc DEPS pif_calibration)
 pif_add_test(calibration sphere_residuals SRCS sphere_residuals_test.cc DEPS pif_calibration)
 pif_add_test(calibration sphere_calibration SRCS sphere_calibration_test.cc
   DEPS pif_calibration_testing)

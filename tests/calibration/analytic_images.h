@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
-#include "calibration/camera.h"
+#include "geometry/camera.h"
 #include "pif/util/random.h"
 
 namespace pif::testing {

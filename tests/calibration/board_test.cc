@@ -118,7 +118,7 @@ TEST(Board, DetectsARenderedBoardAndItsPose) {
     worst = std::max(worst, ((*corners)[i] - ProjectToPixel(cam, pose * obj[i])).norm());
   }
   EXPECT_LT(worst, kCornerPxTol);
-  const Eigen::Isometry3d got = BoardPose(cam, board, *corners);
+  const Eigen::Isometry3d got = EstimateBoardPose(cam, board, *corners);
   EXPECT_LT((got.translation() - pose.translation()).norm(), 1e-3);
   Plane a = PlaneFromBoardPose(got, 0), b = PlaneFromBoardPose(pose, 0);
   EXPECT_LT(PlaneNormalAngleDeg(a, b), 0.2);

@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <opencv2/core.hpp>
 
-#include "apps/synth_camera.h"
 #include "calibration/board.h"
 #include "pif/util/random.h"
 #include "synth/board.h"
@@ -31,7 +30,7 @@ BoardSpec Charuco() {
 }
 
 // The synth camera of the default tabletop (640 x 480, distorted).
-CameraModel SynthCamera() { return DefaultScene().camera; }
+Camera SynthCamera() { return DefaultScene().camera; }
 
 TexturedBoard PrintedBoard(const BoardSpec& spec) {
   return TexturedBoardFromPrint(DrawCharuco(spec, kTexelsPerM), kTexelsPerM);
@@ -66,8 +65,8 @@ TEST(Charuco, DetectsCornersWithIdsAndCalibratesTheCamera) {
   const BoardSpec spec = Charuco();
   std::string why;
   ASSERT_TRUE(spec.Check(&why)) << why;
-  const CameraModel model = SynthCamera();
-  const Camera truth = CameraFromSynth(model);
+  const Camera model = SynthCamera();
+  const Camera truth = model;
   const TexturedBoard printed = PrintedBoard(spec);
   const std::vector<Eigen::Vector3d> object = spec.ObjectPoints();
   ASSERT_EQ(object.size(), static_cast<size_t>(spec.cols * spec.rows));
@@ -82,9 +81,10 @@ TEST(Charuco, DetectsCornersWithIdsAndCalibratesTheCamera) {
     std::optional<BoardObservation> seen = DetectCharuco(img, spec);
     if (!seen) continue;
     for (size_t i = 0; i < seen->ids.size(); ++i) {
-      const double e = (seen->corners_px[i] - model.Project(pose * object[seen->ids[i]])).norm();
+      const double e =
+          (seen->corners_px[i] - ProjectToPixel(model, pose * object[seen->ids[i]])).norm();
       sum += e, worst = std::max(worst, e), ++corners;
-      mean_d += seen->corners_px[i] - model.Project(pose * object[seen->ids[i]]);
+      mean_d += seen->corners_px[i] - ProjectToPixel(model, pose * object[seen->ids[i]]);
     }
     seen->frame = v;
     views.push_back(*seen);
@@ -97,7 +97,7 @@ TEST(Charuco, DetectsCornersWithIdsAndCalibratesTheCamera) {
   EXPECT_LT(sum / corners, kCornerMeanTol);
   EXPECT_LT(worst, kCornerMaxTol);
   CameraCalibrationResult r;
-  ASSERT_TRUE(CalibrateCameraFromBoard(views, spec, model.width, model.height, {}, &r).ok());
+  ASSERT_TRUE(CalibrateCameraFromBoard(views, spec, model.width_px, model.height_px, {}, &r).ok());
   EXPECT_NEAR(r.camera.fx_px / truth.fx_px, 1.0, kFocalRelTol);
   EXPECT_NEAR(r.camera.fy_px / truth.fy_px, 1.0, kFocalRelTol);
 }
@@ -105,7 +105,7 @@ TEST(Charuco, DetectsCornersWithIdsAndCalibratesTheCamera) {
 TEST(Charuco, APartlyVisibleBoardStillGivesItsCorners) {
   // Half the board outside the image: a chessboard detector needs it whole, ChArUco does not.
   const BoardSpec spec = Charuco();
-  const CameraModel model = SynthCamera();
+  const Camera model = SynthCamera();
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translation() = Eigen::Vector3d(0.02, -0.08, 0.4);  // the board's left half in view
   Rng rng(32);
@@ -121,7 +121,7 @@ TEST(Charuco, APartlyVisibleBoardStillGivesItsCorners) {
   EXPECT_LT(seen->ids.size(), static_cast<size_t>(spec.cols * spec.rows));
   const std::vector<Eigen::Vector3d> object = spec.ObjectPoints();
   for (size_t i = 0; i < seen->ids.size(); ++i) {
-    EXPECT_LT((seen->corners_px[i] - model.Project(pose * object[seen->ids[i]])).norm(),
+    EXPECT_LT((seen->corners_px[i] - ProjectToPixel(model, pose * object[seen->ids[i]])).norm(),
               kCornerMaxTol);
   }
 }

@@ -10,7 +10,6 @@
 #include <string>
 #include <vector>
 
-#include "apps/synth_camera.h"
 #include "calibration/image_io.h"
 #include "calibration/sphere_calibration.h"
 #include "calibration/sphere_detect.h"
@@ -53,7 +52,7 @@ HardCapture Capture(uint64_t path_seed, int frames = kFrames) {
   for (int i = 0; i < frames; ++i)
     c.frames.push_back(FrameToGray(capture.RenderFrame(i * kStride)));
   c.truth = ComputeSceneTruth(capture.renderer());
-  c.camera = CameraFromSynth(c.truth.camera);
+  c.camera = c.truth.camera;
   c.table = PlaneFromBoardPose(scene.cam_from_table, 0);  // the table frame's z = 0
   SphereDetectOptions detect;
   detect.max_spheres = static_cast<int>(c.truth.spheres.size());

@@ -8,7 +8,6 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "apps/synth_camera.h"
 #include "calibration/image_io.h"
 #include "calibration/mirror_prediction.h"
 #include "calibration/sphere_fit.h"
@@ -53,7 +52,7 @@ MirrorCapture RenderMirrorCapture(double table_specular) {
   for (int i = 0; i < kFrames; ++i)
     out.frames.push_back(FrameToGray(capture.RenderFrame(i * kStride)));
   out.truth = ComputeSceneTruth(capture.renderer());
-  out.camera = CameraFromSynth(out.truth.camera);
+  out.camera = out.truth.camera;
   out.plane = PlaneFromBoardPose(scene.cam_from_table, 0);  // the table frame's z = 0
   out.mirror = out.truth.spheres.at(0);
   return out;

@@ -129,7 +129,7 @@ TEST(MirrorRim, CollectSphereEdgesUsesTheRim) {
   options.rim.reflectance = scene.reflectance;
   Ellipse e = scene.Guess();
   const std::vector<Eigen::Vector2d> pts =
-      CollectSphereEdges(scene.Render(4, &rng), options, &e, RigSphereKind::kMirror);
+      CollectSphereEdges(scene.Render(4, &rng), options, &e, SphereKind::kMirror);
   EXPECT_GT(pts.size(), 250u);
   EXPECT_LT((e.center_px - scene.centre).norm(), kCentreTol);
   EXPECT_NEAR(0.5 * (e.semi_major_px + e.semi_minor_px), scene.radius, kRadiusTol);

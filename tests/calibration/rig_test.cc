@@ -16,13 +16,13 @@ Rig SampleRig() {
   rig.camera = testing::TestCamera();
   rig.camera.intrinsics_std = {0.5, 0.5, 0.3, 0.3};
   RigSphere s;
-  s.kind = RigSphereKind::kMirror;
+  s.kind = SphereKind::kMirror;
   s.center_in_cam = {0.05, -0.02, 0.6};
   s.radius = 0.025;
   s.ellipse = *SphereImageEllipse(rig.camera.K(), s.center_in_cam, s.radius);
   s.center_cov = Eigen::Matrix3d::Identity() * 1e-10;
   rig.spheres.push_back(s);
-  s.kind = RigSphereKind::kMatteWhite;
+  s.kind = SphereKind::kMatteWhite;
   s.radius_known = false;
   s.radius_std = 1e-5;
   s.center_in_cam.x() = -0.05;
@@ -47,7 +47,7 @@ TEST(Rig, JsonRoundTrip) {
   const Status st = ParseRigJson(RigToJson(rig), &back);
   ASSERT_TRUE(st.ok()) << st.message();
   EXPECT_EQ(RigToJson(back), RigToJson(rig));
-  EXPECT_EQ(back.spheres[1].kind, RigSphereKind::kMatteWhite);
+  EXPECT_EQ(back.spheres[1].kind, SphereKind::kMatteWhite);
   EXPECT_FALSE(back.spheres[1].radius_known);
   EXPECT_EQ(back.camera.distortion, rig.camera.distortion);
   EXPECT_TRUE(back.table->cam_from_table.isApprox(rig.table->cam_from_table));

@@ -35,8 +35,8 @@ TEST(SphereDetect, GlossyBlackWithAStillHighlightIsNotAMirror) {
   std::vector<DetectedSphere> found;
   ASSERT_TRUE(DetectSpheres(Frames(camera, 5), cv::Mat(), SphereDetectOptions(), &found).ok());
   ASSERT_EQ(found.size(), 2u);  // sorted by x: the matte one first
-  EXPECT_EQ(found[0].kind, RigSphereKind::kMatteWhite);
-  EXPECT_EQ(found[1].kind, RigSphereKind::kGlossyBlack);
+  EXPECT_EQ(found[0].kind, SphereKind::kMatteWhite);
+  EXPECT_EQ(found[1].kind, SphereKind::kGlossyBlack);
 }
 
 // At most max_spheres are returned, the best ones, and the caller learns how many were left out.

@@ -15,11 +15,11 @@ constexpr double kFloatRel = 1e-6;      // radiance is stored as float
 // The default scene at 160x120 (intrinsics scaled) so tests stay fast under sanitizers.
 Scene SmallScene() {
   Scene s = DefaultScene();
-  s.camera.width = 160;
-  s.camera.height = 120;
-  s.camera.fx = s.camera.fy = 140.0;
-  s.camera.cx = 79.5;
-  s.camera.cy = 59.5;
+  s.camera.width_px = 160;
+  s.camera.height_px = 120;
+  s.camera.fx_px = s.camera.fy_px = 140.0;
+  s.camera.cx_px = 79.5;
+  s.camera.cy_px = 59.5;
   return s;
 }
 
@@ -223,8 +223,8 @@ TEST(Render, SilhouettePixelsAreAreaCoverage) {
   const PlanarImage image = renderer.Render(ambient_only);
   const double full = sphere.material.albedo.x() * scene.environment.ambient.x();
   const Eigen::Vector3d c_cam = scene.cam_from_table * sphere.center_in_table;
-  const Eigen::Vector2d c_px = renderer.camera().Project(c_cam);
-  const int reach = static_cast<int>(renderer.camera().fx * sphere.radius / c_cam.z()) + 3;
+  const Eigen::Vector2d c_px = ProjectToPixel(renderer.camera(), c_cam);
+  const int reach = static_cast<int>(renderer.camera().fx_px * sphere.radius / c_cam.z()) + 3;
   double sum_err = 0, aliased_err = 0;
   int edges = 0;
   for (int y = int(c_px.y()) - reach; y <= int(c_px.y()) + reach; ++y) {
@@ -314,7 +314,7 @@ TEST(Truth, TableAndSpheresAreConsistent) {
                 s.center_in_table.z(), 1e-12);
   }
   // Depth of a table pixel agrees with the plane.
-  const Eigen::Vector3d ray = renderer.camera().PixelRay(Eigen::Vector2d(80, 110));
+  const Eigen::Vector3d ray = PixelToRay(renderer.camera(), Eigen::Vector2d(80, 110)).dir_in_cam;
   const double z = renderer.depth().at(80, 110, 0);
   const Eigen::Vector3d p = ray / ray.z() * z;
   EXPECT_NEAR(t.table_normal_in_cam.dot(p) + t.table_d_in_cam, 0.0, 1e-6);

@@ -48,11 +48,11 @@ TEST(SceneJson, RejectsUnknownKeysAndBadValues) {
 
 TEST(SyntheticSource, DeliversFramesThenEnds) {
   Scene scene = DefaultScene();
-  scene.camera.width = 64;
-  scene.camera.height = 48;
-  scene.camera.fx = scene.camera.fy = 56;
-  scene.camera.cx = 31.5;
-  scene.camera.cy = 23.5;
+  scene.camera.width_px = 64;
+  scene.camera.height_px = 48;
+  scene.camera.fx_px = scene.camera.fy_px = 56;
+  scene.camera.cx_px = 31.5;
+  scene.camera.cy_px = 23.5;
   SyntheticSource source(std::make_shared<SyntheticCapture>(scene, 2, 1));
   Frame f;
   bool end = false;
@@ -83,21 +83,21 @@ TEST(Output, PngRoundTripsValues) {
 }
 
 TEST(Board, CornersMatchOpenCvDetection) {
-  CameraModel cam = DefaultScene().camera;
-  cam.width = 320;
-  cam.height = 240;
-  cam.fx = cam.fy = 280;
-  cam.cx = 159.5;
-  cam.cy = 119.5;
+  Camera cam = DefaultScene().camera;
+  cam.width_px = 320;
+  cam.height_px = 240;
+  cam.fx_px = cam.fy_px = 280;
+  cam.cx_px = 159.5;
+  cam.cy_px = 119.5;
   Chessboard board;
-  const RenderedBoard view = RenderBoard(cam, board, BoardPose(board, 0.35, 0.3, -0.2, 0.01, 0.0));
-  cv::Mat image(cam.height, cam.width, CV_8UC1);
-  for (int y = 0; y < cam.height; ++y)
-    for (int x = 0; x < cam.width; ++x)
+  const RenderedBoard view = RenderBoard(cam, board, PlaceBoard(board, 0.35, 0.3, -0.2, 0.01, 0.0));
+  cv::Mat image(cam.height_px, cam.width_px, CV_8UC1);
+  for (int y = 0; y < cam.height_px; ++y)
+    for (int x = 0; x < cam.width_px; ++x)
       image.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(255.0 * view.radiance.at(x, y, 0));
   std::vector<cv::Point2f> found;
-  ASSERT_TRUE(cv::findChessboardCorners(image, {board.squares_x - 1, board.squares_y - 1}, found));
-  cv::Mat fine(cam.height, cam.width, CV_32FC1, const_cast<float*>(view.radiance.plane(0)));
+  ASSERT_TRUE(cv::findChessboardCorners(image, {board.grid.cols, board.grid.rows}, found));
+  cv::Mat fine(cam.height_px, cam.width_px, CV_32FC1, const_cast<float*>(view.radiance.plane(0)));
   cv::cornerSubPix(fine, found, {5, 5}, {-1, -1},
                    {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4});
   ASSERT_EQ(found.size(), view.corners_px.size());

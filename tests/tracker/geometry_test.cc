@@ -5,9 +5,9 @@
 
 #include <cmath>
 
+#include "geometry/mirror_sphere.h"
 #include "pif/util/random.h"
 #include "tracker/light_solver.h"
-#include "tracker/mirror_geometry.h"
 #include "tracker/triangulate.h"
 
 namespace pif {

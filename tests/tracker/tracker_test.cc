@@ -5,7 +5,6 @@
 #include <cmath>
 #include <optional>
 
-#include "apps/synth_camera.h"
 #include "synth/synthetic_source.h"
 #include "tracker/light_solver.h"
 #include "tracker/tracker.h"
@@ -22,9 +21,9 @@ double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 // A 480x360 tabletop with three glossy black spheres (the default's objects otherwise).
 Scene TestScene() {
   Scene s = DefaultScene();
-  const double k = 480.0 / s.camera.width;
-  s.camera.width = 480, s.camera.height = 360;
-  s.camera.fx *= k, s.camera.fy *= k, s.camera.cx = 239.5, s.camera.cy = 179.5;
+  const double k = 480.0 / s.camera.width_px;
+  s.camera.width_px = 480, s.camera.height_px = 360;
+  s.camera.fx_px *= k, s.camera.fy_px *= k, s.camera.cx_px = 239.5, s.camera.cy_px = 179.5;
   std::vector<SphereObject> keep;
   const Eigen::Vector3d at[3] = {{-0.16, 0.08, 0.03}, {0.16, 0.08, 0.03}, {0.0, -0.12, 0.03}};
   for (int i = 0; i < 3; ++i) {
@@ -44,7 +43,7 @@ Scene TestScene() {
 
 TrackerSetup SetupOf(const SceneTruth& t) {
   TrackerSetup s;
-  s.camera = CameraFromSynth(t.camera);
+  s.camera = t.camera;
   for (const SphereTruth& st : t.spheres)
     s.spheres.push_back({st.name, {st.center_in_cam, st.radius}});
   return s;

@@ -1,38 +1,37 @@
-#include "tracker/mirror_geometry.h"
+#include "geometry/mirror_sphere.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 
-#include "tracker/mirror_point.h"
+#include "geometry/mirror_point.h"
 
 namespace pif {
 
-std::optional<Eigen::Vector3d> IntersectRaySphere(const Eigen::Vector3d& origin,
-                                                  const Eigen::Vector3d& dir,
-                                                  const MirrorSphere& sphere) {
-  const Eigen::Vector3d u = dir.normalized();
-  const Eigen::Vector3d oc = origin - sphere.center_in_cam;
-  const double b = oc.dot(u);
-  const double c = oc.squaredNorm() - sphere.radius * sphere.radius;
-  const double disc = b * b - c;
+std::optional<double> RaySphereDistance(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                        const Eigen::Vector3d& center, double radius, double t_min,
+                                        double t_max) {
+  const Eigen::Vector3d oc = origin - center;
+  const double b = oc.dot(dir);
+  const double q = oc.squaredNorm() - radius * radius;
+  const double disc = b * b - q;
   if (disc < 0) return std::nullopt;
-  const double sq = std::sqrt(disc);
-  double t = -b - sq;
-  if (t < 0) t = -b + sq;
-  if (t < 0) return std::nullopt;
-  return origin + t * u;
+  const double s = std::sqrt(disc);
+  double t = -b - s;
+  if (t <= t_min) t = -b + s;
+  if (t <= t_min || t >= t_max) return std::nullopt;
+  return t;
 }
 
 std::optional<MirrorReflection> ReflectViewRay(const Eigen::Vector3d& origin,
                                                const Eigen::Vector3d& dir,
                                                const MirrorSphere& sphere) {
-  const std::optional<Eigen::Vector3d> hit = IntersectRaySphere(origin, dir, sphere);
-  if (!hit) return std::nullopt;
-  MirrorReflection r;
   const Eigen::Vector3d v = dir.normalized();
-  r.point_in_cam = *hit;
-  r.normal_in_cam = (*hit - sphere.center_in_cam).normalized();
+  const std::optional<double> t = RaySphereDistance(origin, v, sphere.center_in_cam, sphere.radius);
+  if (!t) return std::nullopt;
+  MirrorReflection r;
+  r.point_in_cam = origin + *t * v;
+  r.normal_in_cam = (r.point_in_cam - sphere.center_in_cam).normalized();
   r.light_dir_in_cam = (v - 2 * v.dot(r.normal_in_cam) * r.normal_in_cam).normalized();
   r.cos_incidence = -v.dot(r.normal_in_cam);
   return r;
@@ -81,6 +80,15 @@ MirrorPointSolution SolveMirrorPoint(const MirrorSphere& sphere, const RayEnd& e
     s.status = MirrorPointStatus::kOk;
   }
   return s;
+}
+
+std::optional<Eigen::Vector3d> MirrorPoint(const Eigen::Vector3d& center, double radius,
+                                           const Eigen::Vector3d& eye,
+                                           const Eigen::Vector3d& light) {
+  const MirrorPointSolution s =
+      SolveMirrorPoint({center, radius}, RayEnd::Point(eye), RayEnd::Point(light));
+  if (s.status == MirrorPointStatus::kNoHighlight) return std::nullopt;
+  return s.point_in_cam;
 }
 
 }  // namespace pif

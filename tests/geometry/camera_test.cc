@@ -1,4 +1,4 @@
-#include "calibration/camera.h"
+#include "geometry/camera.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,6 @@
 #pragma once
-// The camera model of a rig: pinhole intrinsics with OpenCV's radial-tangential distortion (k1, k2,
+// The one camera model of the project (the synthetic camera renders with it, calibration and the
+// tracker estimate with it): pinhole intrinsics with OpenCV's radial-tangential distortion (k1, k2,
 // p1, p2, k3), or an orthographic model for old image sets without any calibration. Camera frame =
 // OpenCV (x right, y down, z forward); pixel centres are at integer coordinates.
 
@@ -58,7 +59,12 @@ Eigen::Vector2d PixelToNormalized(const Camera& camera, const Eigen::Vector2d& p
 ViewRay PixelToRay(const Camera& camera, const Eigen::Vector2d& pixel);
 // The pixel a distortion-free camera with the same K would see: K * undistorted normalised point.
 Eigen::Vector2d UndistortPixel(const Camera& camera, const Eigen::Vector2d& pixel);
+// The undistorted pixel K x / z of a perspective point in camera coordinates (z must be > 0).
+Eigen::Vector2d ProjectPinhole(const Camera& camera, const Eigen::Vector3d& x_in_cam);
 
+// A distortion-free perspective camera of width x height pixels with square pixels of focal
+// length `focal_px` and the principal point at the image centre.
+Camera PinholeCamera(int width_px, int height_px, double focal_px);
 // A camera from a lens focal length and the sensor size (the sensor spans the full image), with the
 // principal point at the image centre and no distortion. Throws std::invalid_argument on sizes <=
 // 0.

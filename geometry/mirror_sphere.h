@@ -1,11 +1,14 @@
 #pragma once
-// Mirror-sphere geometry of the tracker, on plain Eigen inputs in the camera frame (OpenCV: x
-// right, y down, z forward; metres). The inverse model (highlight pixel -> view ray -> sphere point
+// Ray-sphere and mirror-sphere geometry, on plain Eigen inputs: the one copy the synthetic camera
+// renders with, calibration predicts with and the tracker inverts. Camera frame (OpenCV: x right, y
+// down, z forward; metres) where the names say so; the math holds in any one frame. The inverse
+// model (highlight pixel -> view ray -> sphere point
 // -> normal -> reflected ray = direction to the light) and the forward model (light -> the sphere
 // point where the reflection law holds, Alhazen's problem, solved in the plane of eye, centre and
 // light).
 
 #include <Eigen/Core>
+#include <limits>
 #include <optional>
 
 namespace pif {
@@ -24,11 +27,12 @@ struct MirrorReflection {
   double cos_incidence = 0;  // cosine between the normal and the direction back to the eye
 };
 
-// The nearest intersection in front of `origin` of the ray origin + t dir (dir need not be unit)
-// with the sphere; nullopt if the ray misses.
-std::optional<Eigen::Vector3d> IntersectRaySphere(const Eigen::Vector3d& origin,
-                                                  const Eigen::Vector3d& dir,
-                                                  const MirrorSphere& sphere);
+// The nearest distance t in (t_min, t_max) at which the ray origin + t dir (dir unit) meets the
+// sphere (centre, radius), all in one frame: the entry, or from inside the exit; nullopt if none.
+std::optional<double> RaySphereDistance(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                        const Eigen::Vector3d& center, double radius,
+                                        double t_min = 0,
+                                        double t_max = std::numeric_limits<double>::infinity());
 
 // Reflects the view ray (origin, dir) on the sphere: l = v - 2 (v.n) n. nullopt if the ray misses.
 std::optional<MirrorReflection> ReflectViewRay(const Eigen::Vector3d& origin,
@@ -72,5 +76,11 @@ struct MirrorPointSolution {
 // bisection on the normal's angle between the directions to the eye and to the light.
 MirrorPointSolution SolveMirrorPoint(const MirrorSphere& sphere, const RayEnd& eye,
                                      const RayEnd& light);
+// The same for an eye and a light at finite points, all in any one frame (metres): the point
+// whether or not it is visible; nullopt when there is none (the light inside the sphere, or
+// straight behind it).
+std::optional<Eigen::Vector3d> MirrorPoint(const Eigen::Vector3d& center, double radius,
+                                           const Eigen::Vector3d& eye,
+                                           const Eigen::Vector3d& light);
 
 }  // namespace pif

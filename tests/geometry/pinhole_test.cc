@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
-#include "synth/camera_model.h"
-#include "synth/scene.h"
+#include <Eigen/Geometry>
+
+#include "geometry/camera.h"
+#include "geometry/sphere_image.h"
 
 namespace pif {
 namespace {
@@ -9,28 +11,35 @@ namespace {
 constexpr double kUndistortTol = 1e-12;  // Newton converges to machine precision
 constexpr double kConicTol = 1e-9;       // relative residual of points on the exact conic
 
-TEST(CameraModel, UndistortInvertsDistort) {
-  const CameraModel cam = DefaultScene().camera;
+// The synthetic scene's default camera: 640 x 480, its lens distortion.
+Camera SceneCamera() {
+  Camera cam = PinholeCamera(640, 480, 560.0);
+  cam.distortion = {-0.12, 0.05, 0.0005, -0.0003, 0.0};
+  return cam;
+}
+
+TEST(Pinhole, UndistortInvertsDistort) {
+  const Camera cam = SceneCamera();
   for (double x = -0.6; x <= 0.6; x += 0.1) {
     for (double y = -0.45; y <= 0.45; y += 0.15) {
       const Eigen::Vector2d p(x, y);
-      EXPECT_LT((cam.Undistort(cam.Distort(p)) - p).norm(), kUndistortTol);
+      EXPECT_LT((Undistort(cam.distortion, Distort(cam.distortion, p)) - p).norm(), kUndistortTol);
     }
   }
 }
 
-TEST(CameraModel, PixelRayProjectsBack) {
-  const CameraModel cam = DefaultScene().camera;
+TEST(Pinhole, PixelRayProjectsBack) {
+  const Camera cam = SceneCamera();
   const Eigen::Vector2d px(13.25, 470.5);
-  EXPECT_LT((cam.Project(2.0 * cam.PixelRay(px)) - px).norm(), 1e-9);
+  EXPECT_LT((ProjectToPixel(cam, 2.0 * PixelToRay(cam, px).dir_in_cam) - px).norm(), 1e-9);
 }
 
 // Points of the tangent circle project onto the ellipse; the centre is inside it.
 TEST(SphereImageEllipse, TangentCircleLiesOnConic) {
-  const CameraModel cam;
+  const Camera cam = PinholeCamera(640, 480, 560.0);
   const Eigen::Vector3d c(0.12, -0.05, 0.6);
   const double r = 0.03;
-  const ImageEllipse e = SphereImageEllipse(cam, c, r);
+  const Ellipse e = *SphereImageEllipse(cam.K(), c, r);
   EXPECT_GT(e.semi_major_px, e.semi_minor_px);
   const double d2 = c.squaredNorm();
   const Eigen::Vector3d center = c - (r * r / d2) * c;  // eye at the origin
@@ -39,7 +48,7 @@ TEST(SphereImageEllipse, TangentCircleLiesOnConic) {
   for (int k = 0; k < 16; ++k) {
     const double phi = 2 * M_PI * k / 16;
     const Eigen::Vector3d x = center + rho * (std::cos(phi) * a + std::sin(phi) * b);
-    const Eigen::Vector2d px = cam.ProjectPinhole(x);
+    const Eigen::Vector2d px = ProjectPinhole(cam, x);
     // Parametric ellipse distance: ((p-c) rotated) / axes has unit norm.
     const Eigen::Vector2d q = px - e.center_px;
     const double u = std::cos(e.angle_rad) * q.x() + std::sin(e.angle_rad) * q.y();
@@ -48,7 +57,7 @@ TEST(SphereImageEllipse, TangentCircleLiesOnConic) {
         u * u / (e.semi_major_px * e.semi_major_px) + v * v / (e.semi_minor_px * e.semi_minor_px),
         1.0, kConicTol);
   }
-  EXPECT_LT((cam.ProjectPinhole(c) - e.center_px).norm(), e.semi_major_px - e.semi_minor_px + 1.0);
+  EXPECT_LT((ProjectPinhole(cam, c) - e.center_px).norm(), e.semi_major_px - e.semi_minor_px + 1.0);
 }
 
 }  // namespace

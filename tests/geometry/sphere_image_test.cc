@@ -1,4 +1,4 @@
-#include "calibration/sphere_geometry.h"
+#include "geometry/sphere_image.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "calibration/table_plane.h"
 #include "pif/util/random.h"
 
 namespace pif {
@@ -36,7 +35,7 @@ std::vector<Eigen::Vector2d> ConePoints(const Eigen::Matrix3d& k, const Eigen::V
   return pts;
 }
 
-TEST(SphereGeometry, ConePointsLieOnTheImageConic) {
+TEST(SphereImage, ConePointsLieOnTheImageConic) {
   const Eigen::Vector3d c(0.15, -0.08, 0.6);
   const Eigen::Matrix3d a = SphereImageConic(TestK(), c, 0.025);
   for (const auto& p : ConePoints(TestK(), c, 0.025, 36)) {
@@ -46,7 +45,7 @@ TEST(SphereGeometry, ConePointsLieOnTheImageConic) {
   EXPECT_GT(centre_px.homogeneous().dot(a * centre_px.homogeneous()), 0);  // positive inside
 }
 
-TEST(SphereGeometry, EllipseConicRoundTrip) {
+TEST(SphereImage, EllipseConicRoundTrip) {
   Ellipse e;
   e.center_px = {320.5, 211.25};
   e.semi_major_px = 63;
@@ -63,7 +62,7 @@ TEST(SphereGeometry, EllipseConicRoundTrip) {
   }
 }
 
-TEST(SphereGeometry, EllipseCentreIsNotTheProjectedCentre) {
+TEST(SphereImage, EllipseCentreIsNotTheProjectedCentre) {
   const Eigen::Vector3d c(0.25, 0.15, 0.6);  // far off axis
   const Ellipse e = *SphereImageEllipse(TestK(), c, 0.03);
   const Eigen::Vector2d proj = (TestK() * c).hnormalized();
@@ -71,7 +70,7 @@ TEST(SphereGeometry, EllipseCentreIsNotTheProjectedCentre) {
   EXPECT_GT(e.semi_major_px, e.semi_minor_px);
 }
 
-TEST(SphereGeometry, ConeFromConicRecoversTheCentre) {
+TEST(SphereImage, ConeFromConicRecoversTheCentre) {
   for (const Eigen::Vector3d& c : {Eigen::Vector3d(0, 0, 0.6), Eigen::Vector3d(0.2, -0.1, 0.55),
                                    Eigen::Vector3d(-0.3, 0.2, 0.9)}) {
     const std::optional<SphereCone> cone =
@@ -81,7 +80,7 @@ TEST(SphereGeometry, ConeFromConicRecoversTheCentre) {
   }
 }
 
-TEST(SphereGeometry, RadiusFromPlane) {
+TEST(SphereImage, RadiusFromPlane) {
   Plane plane;
   plane.normal_in_cam = Eigen::Vector3d(0, -0.6, -0.8);
   plane.distance = 0.5;
@@ -98,7 +97,7 @@ TEST(SphereGeometry, RadiusFromPlane) {
   EXPECT_NEAR(*got, r, kExactTol);
 }
 
-TEST(SphereGeometry, DirectFitExactAndNoisy) {
+TEST(SphereImage, DirectFitExactAndNoisy) {
   const Eigen::Vector3d c(0.1, 0.05, 0.6);
   const Ellipse truth = *SphereImageEllipse(TestK(), c, 0.025);
   std::vector<Eigen::Vector2d> pts = ConePoints(TestK(), c, 0.025, 100);
@@ -113,7 +112,7 @@ TEST(SphereGeometry, DirectFitExactAndNoisy) {
   EXPECT_FALSE(FitEllipseDirect({{0, 0}, {1, 1}, {2, 2}, {3, 3}}));
 }
 
-TEST(SphereGeometry, BehindOrInsideIsRejected) {
+TEST(SphereImage, BehindOrInsideIsRejected) {
   EXPECT_THROW(SphereImageConic(TestK(), Eigen::Vector3d(0, 0, 0.01), 0.02), std::invalid_argument);
 }
 

@@ -1,4 +1,4 @@
-#include "calibration/sphere_geometry.h"
+#include "geometry/sphere_image.h"
 
 #include <Eigen/Dense>
 #include <cmath>

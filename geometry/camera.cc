@@ -1,4 +1,4 @@
-#include "calibration/camera.h"
+#include "geometry/camera.h"
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -62,7 +62,8 @@ Eigen::Matrix2d DistortJacobian(const std::array<double, 5>& d, const Eigen::Vec
 
 Eigen::Vector2d Undistort(const std::array<double, 5>& d, const Eigen::Vector2d& xy_distorted) {
   constexpr int kMaxIterations = 20;
-  constexpr double kStepTol = 1e-14;  // normalised units; far below any pixel
+  constexpr double kStepTol = 1e-14;                      // normalised units; far below any pixel
+  if (d == std::array<double, 5>{}) return xy_distorted;  // no lens distortion
   Eigen::Vector2d xy = xy_distorted;
   for (int i = 0; i < kMaxIterations; ++i) {
     const Eigen::Vector2d r = Distort(d, xy) - xy_distorted;
@@ -105,6 +106,21 @@ ViewRay PixelToRay(const Camera& camera, const Eigen::Vector2d& pixel) {
 Eigen::Vector2d UndistortPixel(const Camera& camera, const Eigen::Vector2d& pixel) {
   const Eigen::Vector2d xy = PixelToNormalized(camera, pixel);
   return {camera.fx_px * xy.x() + camera.cx_px, camera.fy_px * xy.y() + camera.cy_px};
+}
+
+Eigen::Vector2d ProjectPinhole(const Camera& camera, const Eigen::Vector3d& x_in_cam) {
+  return {camera.fx_px * x_in_cam.x() / x_in_cam.z() + camera.cx_px,
+          camera.fy_px * x_in_cam.y() / x_in_cam.z() + camera.cy_px};
+}
+
+Camera PinholeCamera(int width_px, int height_px, double focal_px) {
+  Camera c;
+  c.width_px = width_px;
+  c.height_px = height_px;
+  c.fx_px = c.fy_px = focal_px;
+  c.cx_px = (width_px - 1) / 2.0;
+  c.cy_px = (height_px - 1) / 2.0;
+  return c;
 }
 
 Camera CameraFromFocalLength(double focal_mm, double sensor_width_mm, double sensor_height_mm,
