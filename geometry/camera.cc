@@ -129,13 +129,8 @@ Camera CameraFromFocalLength(double focal_mm, double sensor_width_mm, double sen
       height_px <= 0) {
     throw std::invalid_argument("CameraFromFocalLength: focal, sensor and image sizes must be > 0");
   }
-  Camera c;
-  c.width_px = width_px;
-  c.height_px = height_px;
-  c.fx_px = focal_mm * width_px / sensor_width_mm;
+  Camera c = PinholeCamera(width_px, height_px, focal_mm * width_px / sensor_width_mm);
   c.fy_px = focal_mm * height_px / sensor_height_mm;
-  c.cx_px = (width_px - 1) / 2.0;
-  c.cy_px = (height_px - 1) / 2.0;
   return c;
 }
 
@@ -143,13 +138,8 @@ Camera OrthographicCamera(int width_px, int height_px, double px_per_metre) {
   if (width_px <= 0 || height_px <= 0 || !(px_per_metre > 0)) {
     throw std::invalid_argument("OrthographicCamera: sizes and scale must be > 0");
   }
-  Camera c;
+  Camera c = PinholeCamera(width_px, height_px, px_per_metre);
   c.projection = Projection::kOrthographic;
-  c.width_px = width_px;
-  c.height_px = height_px;
-  c.fx_px = c.fy_px = px_per_metre;
-  c.cx_px = (width_px - 1) / 2.0;
-  c.cy_px = (height_px - 1) / 2.0;
   return c;
 }
 

@@ -99,13 +99,7 @@ Status WriteBoardViews(const Camera& camera, int views, uint64_t seed, const std
   Rng rng(seed ^ 0xB0A4Dull);
   nlohmann::json j;
   j["format"] = "pif-synth-board/1";
-  j["camera"] = {{"width", camera.width_px},
-                 {"height", camera.height_px},
-                 {"fx", camera.fx_px},
-                 {"fy", camera.fy_px},
-                 {"cx", camera.cx_px},
-                 {"cy", camera.cy_px},
-                 {"distortion", camera.distortion}};
+  j["camera"] = CameraToJson(camera);
   j["board"] = {{"squares_x", board.grid.cols + 1},
                 {"squares_y", board.grid.rows + 1},
                 {"square_m", board.grid.square_m},

@@ -322,19 +322,22 @@ Status LoadScene(const std::string& path, Scene* scene) {
   return Status::Ok();
 }
 
+json CameraToJson(const Camera& c) {
+  return {{"width", c.width_px},
+          {"height", c.height_px},
+          {"fx", c.fx_px},
+          {"fy", c.fy_px},
+          {"cx", c.cx_px},
+          {"cy", c.cy_px},
+          {"distortion", c.distortion}};
+}
+
 json SceneToJson(const Scene& s) {
   json j;
   j["format"] = "pif-synth-scene/1";
   j["name"] = s.name;
   j["frames"] = s.frames;
-  const Camera& c = s.camera;
-  j["camera"] = {{"width", c.width_px},
-                 {"height", c.height_px},
-                 {"fx", c.fx_px},
-                 {"fy", c.fy_px},
-                 {"cx", c.cx_px},
-                 {"cy", c.cy_px},
-                 {"distortion", c.distortion}};
+  j["camera"] = CameraToJson(s.camera);
   json m = json::array();
   for (int r = 0; r < 4; ++r) {
     const auto& mm = s.cam_from_table.matrix();

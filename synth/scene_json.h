@@ -17,5 +17,8 @@ Status SceneFromJson(const nlohmann::json& j, Scene* scene);
 Status LoadScene(const std::string& path, Scene* scene);
 // The full JSON of a scene (every key), parseable by SceneFromJson().
 nlohmann::json SceneToJson(const Scene& scene);
+// The camera as scene.json, truth.json and board.json write it: width, height, fx, fy, cx, cy,
+// distortion [k1, k2, p1, p2, k3].
+nlohmann::json CameraToJson(const Camera& camera);
 
 }  // namespace pif

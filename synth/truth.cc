@@ -7,6 +7,7 @@
 
 #include "geometry/mirror_sphere.h"
 #include "geometry/sphere_image.h"
+#include "synth/scene_json.h"
 
 namespace pif {
 
@@ -144,14 +145,7 @@ nlohmann::json Matrix4(const Eigen::Isometry3d& m) {
 nlohmann::json TruthToJson(const SceneTruth& t) {
   nlohmann::json j;
   j["format"] = "pif-synth-truth/1";
-  const Camera& c = t.camera;
-  j["camera"] = {{"width", c.width_px},
-                 {"height", c.height_px},
-                 {"fx", c.fx_px},
-                 {"fy", c.fy_px},
-                 {"cx", c.cx_px},
-                 {"cy", c.cy_px},
-                 {"distortion", c.distortion}};
+  j["camera"] = CameraToJson(t.camera);
   j["cam_from_table"] = Matrix4(t.cam_from_table);
   j["table_plane_in_cam"] = {{"normal", Vec(t.table_normal_in_cam)}, {"d", t.table_d_in_cam}};
   for (const SphereTruth& s : t.spheres) {
