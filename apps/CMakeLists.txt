@@ -13,6 +13,10 @@ pif_add_library(pif_commands
     bench_relight.cc
     bench_render.cc
     cmd_calibrate.cc
+    cmd_calibrate_camera.cc
+    cmd_calibrate_response.cc
+    cmd_calibrate_spheres.cc
+    calibrate_parts.cc
     bench_tracker.cc
     tracker_eval.cc
     tracker_bench_rig.cc

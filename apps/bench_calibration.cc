@@ -11,12 +11,12 @@
 #include <ostream>
 
 #include "apps/command.h"
-#include "calibration/board.h"
+#include "calibration/board/board.h"
+#include "calibration/board/table_plane.h"
 #include "calibration/image_io.h"
-#include "calibration/mirror_reflection.h"
-#include "calibration/sphere_calibration.h"
-#include "calibration/sphere_detect.h"
-#include "calibration/table_plane.h"
+#include "calibration/mirror/mirror_reflection.h"
+#include "calibration/spheres/sphere_calibration.h"
+#include "calibration/spheres/sphere_detect.h"
 #include "pif/util/random.h"
 #include "synth/board.h"
 #include "synth/synthetic_source.h"

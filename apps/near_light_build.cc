@@ -7,7 +7,7 @@
 #include <map>
 #include <opencv2/core.hpp>
 
-#include "calibration/radiometry.h"
+#include "calibration/radiometry/radiometry.h"
 #include "pif/io/atomic_file.h"
 #include "tracker/track_report.h"
 

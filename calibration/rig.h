@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "calibration/radiometry.h"
+#include "calibration/radiometry/radiometry.h"
 #include "geometry/camera.h"
 #include "geometry/sphere_image.h"
 #include "geometry/sphere_kind.h"

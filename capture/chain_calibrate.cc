@@ -4,7 +4,7 @@
 #include <optional>
 
 #include "calibration/image_io.h"
-#include "calibration/radiometry.h"
+#include "calibration/radiometry/radiometry.h"
 
 namespace pif {
 namespace {

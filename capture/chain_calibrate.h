@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "calibration/board.h"
+#include "calibration/board/board.h"
 #include "calibration/rig.h"
-#include "calibration/sphere_calibration.h"
-#include "calibration/sphere_detect.h"
+#include "calibration/spheres/sphere_calibration.h"
+#include "calibration/spheres/sphere_detect.h"
 #include "pif/util/status.h"
 
 namespace pif {

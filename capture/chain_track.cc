@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "capture/photo_tracking.h"
+#include "pif/io/frame_file.h"
 
 namespace pif {
 

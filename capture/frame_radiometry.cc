@@ -1,5 +1,6 @@
 #include "capture/frame_radiometry.h"
 
+#include "pif/io/frame_file.h"
 #include "pif/io/image_codec.h"
 
 #include <algorithm>
@@ -228,29 +229,6 @@ Status DemosaicFrame(const Frame& m, Frame* rgb) {
     std::copy(planes[c].begin<uint16_t>(), planes[c].end<uint16_t>(),
               f.pixels.begin() + c * f.plane_size());
   *rgb = std::move(f);
-  return Status::Ok();
-}
-
-Status ReadFrameFile(const std::string& path, Frame* frame) {
-  cv::Mat m;
-  if (Status s = DecodeImageFile(path, &m); !s.ok()) return s;
-  if (m.depth() != CV_8U && m.depth() != CV_16U)
-    return Status::InvalidInput(path + ": want 8- or 16-bit integer pixels");
-  if (m.channels() != 1 && m.channels() != 3)
-    return Status::InvalidInput(path + ": want 1 or 3 channels, it has " +
-                                std::to_string(m.channels()));
-  frame->width = m.cols, frame->height = m.rows, frame->channels = m.channels();
-  frame->bit_depth = m.depth() == CV_8U ? 8 : 16;
-  frame->bayer.clear();
-  frame->pixels.resize(frame->plane_size() * frame->channels);
-  std::vector<cv::Mat> planes;
-  cv::split(m, planes);
-  for (int c = 0; c < frame->channels; ++c) {
-    // OpenCV stores BGR; the frame's planes are R, G, B.
-    const cv::Mat& src = planes[frame->channels == 3 ? 2 - c : 0];
-    cv::Mat dst(m.rows, m.cols, CV_16UC1, frame->pixels.data() + c * frame->plane_size());
-    src.convertTo(dst, CV_16U);  // 8-bit values are kept as they are (bit depth 8)
-  }
   return Status::Ok();
 }
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "calibration/radiometry.h"
+#include "calibration/radiometry/radiometry.h"
 #include "pif/image.h"
 #include "pif/io/frame_source.h"
 #include "pif/util/status.h"
@@ -60,9 +60,9 @@ Status MeanLinearFrame(const std::vector<Frame>& frames, const FrameLinearizer& 
 Eigen::AlignedBox2i MatteBox(const Camera& camera, const Eigen::Vector3d& center_in_cam,
                              double radius);
 
-// MatteLightIntensity (calibration/radiometry.h) of a linear frame: the channels' mean minus
-// `ambient` (may be null), clipped pixels left out, on a sphere of `center_in_cam` and `radius`
-// lit from `light_in_cam`. 0 when too few pixels face the light.
+// MatteLightIntensity (calibration/radiometry/radiometry.h) of a linear frame: the channels' mean
+// minus `ambient` (may be null), clipped pixels left out, on a sphere of `center_in_cam` and
+// `radius` lit from `light_in_cam`. 0 when too few pixels face the light.
 double MatteIntensityOf(const LinearFrame& frame, const PlanarImage* ambient, const Camera& camera,
                         const Eigen::Vector3d& center_in_cam, double radius,
                         const Eigen::Vector3d& light_in_cam);
@@ -75,9 +75,5 @@ Status MeanLinearFrameOfFiles(const std::vector<std::string>& files, const Respo
 // B at the same bit depth (OpenCV's bilinear demosaicing; the sensor's values are kept: no white
 // balance, no curve). InvalidInput for another pattern or a frame that is no mosaic.
 Status DemosaicFrame(const Frame& mosaic, Frame* rgb);
-
-// Reads an image file (PNG/TIFF 8 or 16 bit, 1 or 3 channels) into a Frame (values as stored,
-// bit depth 8 or 16). kNotFound / kInvalidInput with one line naming the file.
-Status ReadFrameFile(const std::string& path, Frame* frame);
 
 }  // namespace pif

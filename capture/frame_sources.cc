@@ -10,6 +10,7 @@
 #include "capture/plugin.h"
 #include "capture/v4l2_source.h"
 #include "capture/video_plugin.h"
+#include "pif/io/frame_file.h"
 
 namespace pif {
 namespace {

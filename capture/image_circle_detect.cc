@@ -5,8 +5,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "calibration/robust_outline.h"
-#include "calibration/sphere_fit.h"
+#include "calibration/spheres/robust_outline.h"
+#include "calibration/spheres/sphere_fit.h"
 #include "pif/io/image_file.h"
 #include "pif/srgb.h"
 

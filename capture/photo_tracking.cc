@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "capture/frame_radiometry.h"
+#include "pif/io/frame_file.h"
 #include "pif/io/image_file.h"
 #include "pif/srgb.h"
 

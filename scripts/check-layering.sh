@@ -48,5 +48,16 @@ for rule in "${rules[@]}"; do
     done < <(grep -noE '^[[:space:]]*#[[:space:]]*include *<[^>]+>' "$f" | sed -E 's/[[:space:]]*#[[:space:]]*include *<([^>]+)>/\1/')
   done
 done
-[ "$bad" = 0 ] && echo "layering: every library includes only its own layer and the ones below"
+# A folder's internal/ headers are not its interface: only the folder itself and its tests include
+# them.
+for dir in $(find . -path ./build -prune -o -type d -name internal -print | sed 's#^\./##'); do
+  owner=${dir%/internal}
+  while IFS=: read -r f line inc; do
+    case "$f" in "$owner"/* | tests/"$owner"/*) continue ;; esac
+    echo "layering: $f:$line includes \"$inc\": $dir is internal to $owner"
+    bad=1
+  done < <(git grep -nE "^[[:space:]]*#[[:space:]]*include *\"$dir/" -- '*.h' '*.cc' |
+    sed -E 's/^([^:]+):([0-9]+):[[:space:]]*#[[:space:]]*include *"([^"]+)".*/\1:\2:\3/')
+done
+[ "$bad" = 0 ] && echo "layering: every library includes only its own layer and the ones below, and no folder's internal/ from outside"
 exit "$bad"

@@ -9,5 +9,6 @@ pif_add_library(pif_tracker
     room_mask.cc
     track_report.cc
     tracker.cc
+    tracker_select.cc
     triangulate.cc
   DEPS pif_geometry pif_core pif_io Ceres::ceres nlohmann_json::nlohmann_json)

@@ -171,8 +171,27 @@ class Tracker {
                        double peak) const;
   template <typename Getter>
   FrameTrack TrackImpl(const Getter& get, int width, int height, int64_t index);
+  // Picks each sphere's highlight among its candidates, solves the light from them and judges the
+  // frame (tracker_select.cc): the steps below, in order.
   void Select(std::vector<HighlightDetection>& det,
               const std::vector<std::optional<Eigen::Vector2d>>& predicted, FrameTrack* out);
+  // Drops the candidates whose normal is too close to the limb.
+  void DropNearLimb(std::vector<HighlightDetection>& det, const ViewModel& vm,
+                    FrameTrack* out) const;
+  // The candidate per sphere (-1: none) of the light hypothesis that explains the most spheres.
+  std::vector<int> ChooseCandidates(const std::vector<HighlightDetection>& det,
+                                    const std::vector<std::optional<Eigen::Vector2d>>& predicted,
+                                    const ViewModel& vm) const;
+  // Writes the chosen candidates into the spheres' tracks; returns the spheres with one.
+  std::vector<int> RecordChoice(const std::vector<HighlightDetection>& det,
+                                const std::vector<int>& choice, const ViewModel& vm,
+                                FrameTrack* out) const;
+  // Solves the light, dropping the worst sphere while its residual says it disagrees; returns the
+  // spheres used.
+  std::vector<int> SolveDroppingWorst(std::vector<int> used, const ViewModel& vm,
+                                      FrameTrack* out) const;
+  // Accepts the frame or says why not.
+  void Judge(const std::vector<int>& used, FrameTrack* out) const;
   void Predict(std::vector<std::optional<Eigen::Vector2d>>* predicted) const;
   // The observation of a highlight at `px` on sphere i; its σ grows as 1 / (1 - f) (at most 10x)
   // with the share f of its outline that the room's reflection hides (a centre from a short arc).

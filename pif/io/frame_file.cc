@@ -1,5 +1,6 @@
 #include "pif/io/frame_file.h"
 
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "pif/io/atomic_file.h"
@@ -84,6 +85,33 @@ Status WriteFrameFile(const std::string& path, const Frame& frame) {
   if (Status s = tiff ? EncodeFrameTiff(frame, &bytes) : EncodeFramePng(frame, &bytes); !s.ok())
     return Status(s.code(), path + ": " + s.message());
   return WriteFileAtomically(path, bytes);
+}
+
+Status FrameFromImage(const cv::Mat& m, const std::string& what, Frame* frame) {
+  if (m.depth() != CV_8U && m.depth() != CV_16U)
+    return Status::InvalidInput(what + ": want 8- or 16-bit integer pixels");
+  if (m.channels() != 1 && m.channels() != 3 && m.channels() != 4)
+    return Status::InvalidInput(what + ": want 1 or 3 channels, it has " +
+                                std::to_string(m.channels()));
+  const int channels = m.channels() == 1 ? 1 : 3;  // alpha dropped
+  frame->width = m.cols, frame->height = m.rows, frame->channels = channels;
+  frame->bit_depth = m.depth() == CV_8U ? 8 : 16;
+  frame->bayer.clear();
+  frame->pixels.resize(frame->plane_size() * channels);
+  for (int c = 0; c < channels; ++c) {
+    // OpenCV stores BGR; the frame's planes are R, G, B.
+    cv::Mat plane;
+    cv::extractChannel(m, plane, channels == 3 ? 2 - c : 0);
+    cv::Mat dst(m.rows, m.cols, CV_16UC1, frame->pixels.data() + c * frame->plane_size());
+    plane.convertTo(dst, CV_16U);  // 8-bit values are kept as they are (bit depth 8)
+  }
+  return Status::Ok();
+}
+
+Status ReadFrameFile(const std::string& path, Frame* frame) {
+  cv::Mat m;
+  if (Status s = DecodeImageFile(path, &m); !s.ok()) return s;
+  return FrameFromImage(m, path, frame);
 }
 
 }  // namespace pif

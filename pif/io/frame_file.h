@@ -4,6 +4,7 @@
 // What the synthetic camera writes (PNG) and the capture session journals (TIFF by default: at
 // 1920x1080 an uncompressed TIFF encodes in ~45 ms, a PNG at zlib level 1 in ~800 ms).
 
+#include <opencv2/core/mat.hpp>
 #include <string>
 
 #include "pif/io/frame_source.h"
@@ -20,5 +21,12 @@ Status EncodeFrameTiff(const Frame& frame, std::string* bytes);
 // Encodes the frame (TIFF for a .tif/.tiff path, else PNG) and writes it atomically (write, fsync,
 // rename) to `path`.
 Status WriteFrameFile(const std::string& path, const Frame& frame);
+// The one reader of integer image files as frames: PNG/TIFF/JPEG/PNM, 8 or 16 bit, 1 or 3 channels
+// (alpha dropped), values as stored (bit depth 8 or 16). kNotFound / kInvalidInput with one line
+// naming the file.
+Status ReadFrameFile(const std::string& path, Frame* frame);
+// A decoded 8/16-bit image of 1 or 3 channels (OpenCV's BGR order) as a frame of R, G, B planes;
+// InvalidInput (prefixed by `what`) for other depths or channel counts.
+Status FrameFromImage(const cv::Mat& image, const std::string& what, Frame* frame);
 
 }  // namespace pif

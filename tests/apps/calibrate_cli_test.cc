@@ -8,7 +8,7 @@
 
 #include "analytic_images.h"
 #include "apps/command.h"
-#include "calibration/board.h"
+#include "calibration/board/board.h"
 #include "calibration/image_io.h"
 #include "calibration/rig.h"
 #include "pif/io/atomic_file.h"

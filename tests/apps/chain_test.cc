@@ -12,7 +12,7 @@
 
 #include "apps/pipeline_eval.h"
 #include "calibration/image_io.h"
-#include "calibration/radiometry.h"
+#include "calibration/radiometry/radiometry.h"
 #include "capture/chain_build.h"
 #include "capture/chain_track.h"
 #include "capture/frame_radiometry.h"

@@ -1,4 +1,4 @@
-#include "calibration/board.h"
+#include "calibration/board/board.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "analytic_images.h"
-#include "calibration/table_plane.h"
+#include "calibration/board/table_plane.h"
 
 namespace pif {
 namespace {

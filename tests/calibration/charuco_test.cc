@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <opencv2/core.hpp>
 
-#include "calibration/board.h"
+#include "calibration/board/board.h"
 #include "pif/util/random.h"
 #include "synth/board.h"
 #include "synth/scene.h"

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "calibration/board/table_plane.h"
 #include "calibration/image_io.h"
-#include "calibration/sphere_calibration.h"
-#include "calibration/sphere_detect.h"
-#include "calibration/table_plane.h"
+#include "calibration/spheres/sphere_calibration.h"
+#include "calibration/spheres/sphere_detect.h"
 #include "synth/synthetic_source.h"
 #include "synth/truth.h"
 

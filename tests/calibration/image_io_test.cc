@@ -10,7 +10,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "calibration/limb_edge.h"
+#include "calibration/internal/limb_edge.h"
 
 namespace pif {
 namespace {

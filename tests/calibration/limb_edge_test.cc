@@ -1,4 +1,4 @@
-#include "calibration/limb_edge.h"
+#include "calibration/internal/limb_edge.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <numbers>
 #include <opencv2/core.hpp>
 
-#include "calibration/sphere_fit.h"
+#include "calibration/spheres/sphere_fit.h"
 #include "pif/util/random.h"
 
 namespace pif {

@@ -1,4 +1,4 @@
-#include "calibration/mirror_reflection.h"
+#include "calibration/mirror/mirror_reflection.h"
 
 #include <gtest/gtest.h>
 
@@ -8,10 +8,10 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "calibration/board/table_plane.h"
 #include "calibration/image_io.h"
-#include "calibration/mirror_prediction.h"
-#include "calibration/sphere_fit.h"
-#include "calibration/table_plane.h"
+#include "calibration/internal/mirror_prediction.h"
+#include "calibration/spheres/sphere_fit.h"
 #include "synth/synthetic_source.h"
 #include "synth/truth.h"
 

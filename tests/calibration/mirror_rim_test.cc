@@ -1,4 +1,4 @@
-#include "calibration/mirror_rim.h"
+#include "calibration/internal/mirror_rim.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <numbers>
 #include <opencv2/core.hpp>
 
-#include "calibration/sphere_calibration.h"
+#include "calibration/spheres/sphere_calibration.h"
 #include "pif/util/random.h"
 
 namespace pif {

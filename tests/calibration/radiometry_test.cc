@@ -1,4 +1,4 @@
-#include "calibration/radiometry.h"
+#include "calibration/radiometry/radiometry.h"
 
 #include <gtest/gtest.h>
 

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analytic_images.h"
-#include "calibration/table_plane.h"
+#include "calibration/board/table_plane.h"
 
 namespace pif {
 namespace {

@@ -1,4 +1,4 @@
-#include "calibration/silhouette_arcs.h"
+#include "calibration/internal/silhouette_arcs.h"
 
 #include <gtest/gtest.h>
 

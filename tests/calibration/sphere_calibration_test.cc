@@ -1,4 +1,4 @@
-#include "calibration/sphere_calibration.h"
+#include "calibration/spheres/sphere_calibration.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "analytic_images.h"
-#include "calibration/table_plane.h"
+#include "calibration/board/table_plane.h"
 
 namespace pif {
 namespace {

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "analytic_images.h"
-#include "calibration/sphere_fit.h"
-#include "calibration/table_plane.h"
+#include "calibration/board/table_plane.h"
+#include "calibration/spheres/sphere_fit.h"
 #include "pif/util/random.h"
 
 namespace pif {

@@ -1,4 +1,4 @@
-#include "calibration/sphere_residuals.h"
+#include "calibration/internal/sphere_residuals.h"
 
 #include <ceres/gradient_checker.h>
 #include <ceres/manifold.h>

@@ -1,4 +1,4 @@
-#include "calibration/table_plane.h"
+#include "calibration/board/table_plane.h"
 
 #include <gtest/gtest.h>
 

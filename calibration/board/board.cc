@@ -1,4 +1,4 @@
-#include "calibration/board.h"
+#include "calibration/board/board.h"
 
 #include <algorithm>
 #include <opencv2/aruco/charuco.hpp>

@@ -7,7 +7,7 @@
 #include <optional>
 #include <vector>
 
-#include "calibration/sphere_fit.h"
+#include "calibration/spheres/sphere_fit.h"
 
 namespace pif {
 

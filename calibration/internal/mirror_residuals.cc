@@ -1,4 +1,4 @@
-#include "calibration/mirror_residuals.h"
+#include "calibration/internal/mirror_residuals.h"
 
 #include <Eigen/Cholesky>
 

@@ -1,4 +1,4 @@
-#include "calibration/sphere_detect.h"
+#include "calibration/spheres/sphere_detect.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "calibration/robust_outline.h"
+#include "calibration/spheres/robust_outline.h"
 
 #include <Eigen/Dense>
 #include <algorithm>

@@ -8,13 +8,13 @@
 #include <string>
 #include <vector>
 
-#include "calibration/limb_edge.h"
-#include "calibration/mirror_reflection.h"
-#include "calibration/mirror_rim.h"
+#include "calibration/internal/limb_edge.h"
+#include "calibration/internal/mirror_rim.h"
+#include "calibration/internal/silhouette_arcs.h"
+#include "calibration/mirror/mirror_reflection.h"
 #include "calibration/rig.h"
-#include "calibration/robust_outline.h"
-#include "calibration/silhouette_arcs.h"
-#include "calibration/sphere_fit.h"
+#include "calibration/spheres/robust_outline.h"
+#include "calibration/spheres/sphere_fit.h"
 
 namespace pif {
 

@@ -1,10 +1,10 @@
-#include "calibration/sphere_calibration.h"
+#include "calibration/spheres/sphere_calibration.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "calibration/silhouette_arcs.h"
-#include "calibration/table_plane.h"
+#include "calibration/board/table_plane.h"
+#include "calibration/internal/silhouette_arcs.h"
 #include "pif/util/format.h"
 
 namespace pif {
@@ -324,11 +324,14 @@ void AddReflectionCovariance(const Camera& camera, const MirrorReflectionFit& fi
 
 }  // namespace
 
-Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames,
-                        const std::vector<SphereGuess>& guesses,
-                        const SphereCalibrationOptions& options,
-                        const std::optional<Plane>& known_plane, SphereCalibration* out,
-                        const std::vector<cv::Mat>* clipped) {
+namespace {
+
+// The inputs' rules: options, at least one guess and frame, clip masks of the frames' size, frames
+// of the camera's size, guesses laid out inside the image.
+Status CheckSphereInputs(const Camera& camera, const std::vector<cv::Mat>& frames,
+                         const std::vector<SphereGuess>& guesses,
+                         const SphereCalibrationOptions& options,
+                         const std::vector<cv::Mat>* clipped) {
   std::string why;
   if (!options.Check(&why)) return Status::InvalidInput(why);
   if (guesses.empty())
@@ -353,63 +356,73 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
                                   "; use frames of the calibrated camera or recalibrate it");
     }
   }
-  Status layout = CheckLayout(camera, guesses, options);
-  if (!layout.ok()) return layout;
+  return CheckLayout(camera, guesses, options);
+}
 
-  // Edges and outlines.
-  const int min_edge_points =
-      static_cast<int>(std::ceil(options.min_edge_fraction * options.edge.rays));
-  std::vector<std::vector<Eigen::Vector2d>> edges;
-  std::vector<Ellipse> outlines;
-  std::vector<int> clipped_beyond(guesses.size(), 0);  // per sphere: limb points seen only so
+// The edge points and outline of every sphere, with a note where many rim points are seen only in
+// frames that clip just beyond the rim.
+struct SphereOutlines {
+  std::vector<std::vector<Eigen::Vector2d>> edges;  // per sphere, pixels
+  std::vector<Ellipse> outlines;                    // per sphere, pixels
+  int min_edge_points = 0;                          // fewer: the sphere is refused
+};
+Status CollectOutlines(const Camera& camera, const std::vector<cv::Mat>& frames,
+                       const std::vector<SphereGuess>& guesses,
+                       const SphereCalibrationOptions& options, const std::vector<cv::Mat>* clipped,
+                       SphereOutlines* o, std::vector<std::string>* notes) {
+  o->min_edge_points = static_cast<int>(std::ceil(options.min_edge_fraction * options.edge.rays));
   for (size_t i = 0; i < guesses.size(); ++i) {
     Ellipse e = guesses[i].outline_px;
-    edges.push_back(CollectSphereEdges(frames, options, &e, guesses[i].kind,
-                                       options.cone_outline ? &camera : nullptr, clipped,
-                                       &clipped_beyond[i]));
-    if (static_cast<int>(edges.back().size()) < min_edge_points) {
+    int clipped_beyond = 0;  // limb points seen only in frames that clip beyond the rim
+    o->edges.push_back(CollectSphereEdges(frames, options, &e, guesses[i].kind,
+                                          options.cone_outline ? &camera : nullptr, clipped,
+                                          &clipped_beyond));
+    const std::vector<Eigen::Vector2d>& edges = o->edges.back();
+    if (static_cast<int>(edges.size()) < o->min_edge_points) {
       const Ellipse& g = guesses[i].outline_px;
       return Status::InvalidInput(
           Name(i) + " (at pixel " + std::to_string(int(std::lround(g.center_px.x()))) + ", " +
           std::to_string(int(std::lround(g.center_px.y()))) + ", radius " +
           std::to_string(int(std::lround(g.semi_major_px))) +
-          " px): silhouette edge found on only " + std::to_string(edges.back().size()) + " of " +
+          " px): silhouette edge found on only " + std::to_string(edges.size()) + " of " +
           std::to_string(options.edge.rays) +
           " search lines; if it is no sphere, give a mask or --guess without it, else improve its "
           "contrast against the table");
     }
-    outlines.push_back(e);
-  }
-  *out = SphereCalibration();
-  out->reflection.assign(guesses.size(), std::nullopt);
-  for (size_t i = 0; i < guesses.size(); ++i) {
-    const int seen_clipped = std::min<int>(clipped_beyond[i], edges[i].size());
-    if (seen_clipped > options.clipped_note_fraction * edges[i].size()) {
-      out->notes.push_back(Name(i) + ": " + std::to_string(seen_clipped) + " of " +
-                           std::to_string(edges[i].size()) +
-                           " rim points are seen only in frames whose table clips in a colour "
-                           "channel just beyond the rim (such points read slightly inside it); "
-                           "shorten the exposure, or add frames with the light farther away");
+    o->outlines.push_back(e);
+    const int seen_clipped = std::min<int>(clipped_beyond, edges.size());
+    if (seen_clipped > options.clipped_note_fraction * edges.size()) {
+      notes->push_back(Name(i) + ": " + std::to_string(seen_clipped) + " of " +
+                       std::to_string(edges.size()) +
+                       " rim points are seen only in frames whose table clips in a colour "
+                       "channel just beyond the rim (such points read slightly inside it); "
+                       "shorten the exposure, or add frames with the light farther away");
     }
   }
-  if (camera.projection == Projection::kOrthographic) {
-    for (size_t i = 0; i < guesses.size(); ++i) {
-      out->spheres.push_back(OrthographicSphere(camera, outlines[i], guesses[i]));
-    }
-    out->summary.converged = true;
-    return Status::Ok();
-  }
+  return Status::Ok();
+}
 
-  // Initial 3-D spheres and the plane.
-  std::vector<SphereState> states(guesses.size());
+// The spheres and the plane before refinement: each sphere from its outline (of known radius, or
+// resting on the plane), the plane given or fitted to >= 3 resting spheres of known radius.
+struct InitialRig {
+  std::vector<SphereState> states;     // per sphere
+  std::optional<Plane> plane;          // the table, when known or fitted
+  SphereRefineOptions refine;          // with the plane mode these allow
+  bool plane_without_mirrors = false;  // the plane does not lean on a mirror's eroded outline
+};
+Status InitialSpheres(const Camera& camera, const std::vector<SphereGuess>& guesses,
+                      const SphereCalibrationOptions& options,
+                      const std::optional<Plane>& known_plane, const SphereOutlines& o,
+                      InitialRig* rig) {
+  rig->states.assign(guesses.size(), SphereState());
   std::vector<Eigen::Vector3d> known_centres;
   std::vector<double> known_radii;
   for (size_t i = 0; i < guesses.size(); ++i) {
     if (!guesses[i].radius) continue;
-    const auto s = InitialSphere(camera, edges[i], guesses[i].radius, nullptr);
+    const auto s = InitialSphere(camera, o.edges[i], guesses[i].radius, nullptr);
     if (!s) return Status::InvalidInput(Name(i) + ": the outline is not the image of a sphere");
-    states[i] = *s;
-    states[i].on_plane = guesses[i].on_plane;
+    rig->states[i] = *s;
+    rig->states[i].on_plane = guesses[i].on_plane;
     if (guesses[i].on_plane && guesses[i].kind != SphereKind::kMirror) {
       known_centres.push_back(s->center_in_cam);
       known_radii.push_back(s->radius);
@@ -417,119 +430,170 @@ Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames
   }
   // A mirror's outline is eroded (see ErodedSilhouetteResidual): with the plane known, or fixed
   // by >= 3 other resting spheres of known radius, its depth comes from the plane instead.
-  const bool plane_without_mirrors = known_plane || known_centres.size() >= 3;
+  rig->plane_without_mirrors = known_plane || known_centres.size() >= 3;
   for (size_t i = 0; i < guesses.size(); ++i) {
     if (!guesses[i].radius || !guesses[i].on_plane) continue;
     if (guesses[i].kind != SphereKind::kMirror) continue;
-    states[i].erosion_free = plane_without_mirrors && options.solve_mirror_erosion;
-    if (!plane_without_mirrors) {  // the plane needs the mirror too
-      known_centres.push_back(states[i].center_in_cam);
-      known_radii.push_back(states[i].radius);
+    rig->states[i].erosion_free = rig->plane_without_mirrors && options.solve_mirror_erosion;
+    if (!rig->plane_without_mirrors) {  // the plane needs the mirror too
+      known_centres.push_back(rig->states[i].center_in_cam);
+      known_radii.push_back(rig->states[i].radius);
     }
   }
-  std::optional<Plane> plane = known_plane;
-  SphereRefineOptions refine = options.refine;
-  refine.plane_mode = known_plane ? PlaneMode::kFixed : PlaneMode::kNone;
+  rig->plane = known_plane;
+  rig->refine = options.refine;
+  rig->refine.plane_mode = known_plane ? PlaneMode::kFixed : PlaneMode::kNone;
   if (!known_plane && known_centres.size() >= 3) {
-    plane = FitPlaneToSpheres(known_centres, known_radii);
-    if (plane) refine.plane_mode = PlaneMode::kEstimate;
+    rig->plane = FitPlaneToSpheres(known_centres, known_radii);
+    if (rig->plane) rig->refine.plane_mode = PlaneMode::kEstimate;
   }
   for (size_t i = 0; i < guesses.size(); ++i) {
     if (guesses[i].radius) continue;
-    if (!plane || !guesses[i].on_plane) {
+    if (!rig->plane || !guesses[i].on_plane) {
       return Status::InvalidInput(Name(i) +
                                   " has no radius and no table plane to infer it from; give its "
                                   "radius, 3 spheres of known radius, or a board on the table");
     }
-    const auto s = InitialSphere(camera, edges[i], std::nullopt, &*plane);
+    const auto s = InitialSphere(camera, o.edges[i], std::nullopt, &*rig->plane);
     if (!s) return Status::InvalidInput(Name(i) + ": the outline does not meet the table plane");
-    states[i] = *s;
+    rig->states[i] = *s;
   }
-  Plane plane_state = plane.value_or(Plane());
+  return Status::Ok();
+}
+
+// Refines spheres and plane, leaving out arcs that disagree with the rest of their outline; then,
+// with the plane, a mirror's outline from its reflection of the table and all again. Once: where
+// the plane leans on the mirror a second round gave worse planes on the bench (seeds 1-7:
+// 0.011-0.107 deg, one round 0.011-0.092).
+Status RefineRig(const Camera& camera, const std::vector<cv::Mat>& frames,
+                 const std::vector<SphereGuess>& guesses, const SphereCalibrationOptions& options,
+                 const std::vector<cv::Mat>* clipped, SphereOutlines* o, InitialRig* rig,
+                 Plane* plane_state, SphereCalibration* out) {
   std::vector<Eigen::Vector2d> centers_px;
   std::vector<bool> trim;
   for (size_t i = 0; i < guesses.size(); ++i) {
-    centers_px.push_back(outlines[i].center_px);
+    centers_px.push_back(o->outlines[i].center_px);
     trim.push_back(guesses[i].kind != SphereKind::kMirror);  // a mirror's edges are replaced
   }
-  const std::vector<int> min_points(guesses.size(), min_edge_points);
+  const std::vector<int> min_points(guesses.size(), o->min_edge_points);
   std::vector<int> dropped;
-  out->summary =
-      RefineWithoutDisagreeingArcs(camera, centers_px, trim, min_points, refine, options.arc_trim,
-                                   &edges, &states, &plane_state, &dropped);
+  out->summary = RefineWithoutDisagreeingArcs(camera, centers_px, trim, min_points, rig->refine,
+                                              options.arc_trim, &o->edges, &rig->states,
+                                              plane_state, &dropped);
   if (!out->summary.usable()) {
     return Status::Internal("sphere refinement did not converge: " + out->summary.message);
   }
   for (size_t i = 0; i < guesses.size(); ++i) {
     if (dropped[i] == 0) continue;
     out->notes.push_back(Name(i) + ": " + std::to_string(dropped[i]) + " of " +
-                         std::to_string(dropped[i] + edges[i].size()) +
+                         std::to_string(dropped[i] + o->edges[i].size()) +
                          " edge points left out, an arc that disagreed with the rest of its "
                          "outline (a shadow or reflection as dark as its rim)");
   }
-  // With the plane, a mirror's outline from its reflection of the table, then all again. Once:
-  // where the plane leans on the mirror a second round gave worse planes on the bench (seeds 1-7:
-  // 0.011-0.107 deg, one round 0.011-0.092).
-  if (options.mirror_reflection && refine.plane_mode != PlaneMode::kNone) {
-    const std::optional<TableHinge> hinge = plane_without_mirrors || !options.mirror_hinge
-                                                ? std::nullopt
-                                                : Hinge(guesses, states, plane_state);
-    if (OutlineMirrorsByReflection(camera, frames, clipped, guesses, options, hinge, &plane_state,
-                                   states, &edges, out)) {
-      out->summary = RefineSpheres(camera, edges, refine, &states, &plane_state);
-      if (!out->summary.usable()) {
-        return Status::Internal("sphere refinement did not converge: " + out->summary.message);
-      }
-    }
+  if (!options.mirror_reflection || rig->refine.plane_mode == PlaneMode::kNone) return Status::Ok();
+  const std::optional<TableHinge> hinge = rig->plane_without_mirrors || !options.mirror_hinge
+                                              ? std::nullopt
+                                              : Hinge(guesses, rig->states, *plane_state);
+  if (!OutlineMirrorsByReflection(camera, frames, clipped, guesses, options, hinge, plane_state,
+                                  rig->states, &o->edges, out))
+    return Status::Ok();
+  out->summary = RefineSpheres(camera, o->edges, rig->refine, &rig->states, plane_state);
+  if (!out->summary.usable()) {
+    return Status::Internal("sphere refinement did not converge: " + out->summary.message);
   }
-  for (size_t i = 0; i < states.size(); ++i) {
-    RigSphere s;
-    s.kind = guesses[i].kind;
-    s.center_in_cam = states[i].center_in_cam;
-    s.radius = states[i].radius;
-    s.radius_known = states[i].radius_known;
-    s.center_cov = states[i].center_cov;
-    if (out->reflection[i]) {
-      const bool depth_fixed = refine.plane_mode != PlaneMode::kNone && states[i].on_plane;
-      AddReflectionCovariance(camera, *out->reflection[i], s.radius, !depth_fixed, &s.center_cov);
-    }
-    s.radius_std = states[i].radius_std;
-    s.ellipse = SphereImageEllipse(camera.K(), s.center_in_cam, s.radius).value_or(outlines[i]);
-    double sum2 = 0;
-    for (double r : SilhouetteResiduals(camera, states[i], edges[i])) sum2 += r * r;
-    s.fit_rms_px = std::sqrt(sum2 / edges[i].size());
-    if (s.fit_rms_px > options.poor_fit_rms_px) {
-      const bool mirror = s.kind == SphereKind::kMirror;
-      out->notes.push_back(
-          Name(i) + ": its outline fits poorly (rms " + FormatFixed(s.fit_rms_px, 2) +
-          " px), so its position is unsure: " +
-          (mirror ? "a mirror's silhouette is faint; put a board on the table (--keep-table) so "
-                    "its outline comes from its reflection of the table, or give a mask"
-                  : "the light never showed its rim against the table all around; add frames "
-                    "lit from the front and the sides, or give a mask"));
-    }
-    out->spheres.push_back(s);
+  return Status::Ok();
+}
+
+// The rig's record of sphere i: its state, covariance (with the reflection's), exact image ellipse
+// and outline fit, with a note when that fit is poor.
+RigSphere RigSphereOf(const Camera& camera, size_t i, const SphereGuess& guess,
+                      const SphereState& state, const std::vector<Eigen::Vector2d>& edges,
+                      const Ellipse& outline, bool depth_fixed,
+                      const SphereCalibrationOptions& options, SphereCalibration* out) {
+  RigSphere s;
+  s.kind = guess.kind;
+  s.center_in_cam = state.center_in_cam;
+  s.radius = state.radius;
+  s.radius_known = state.radius_known;
+  s.center_cov = state.center_cov;
+  if (out->reflection[i])
+    AddReflectionCovariance(camera, *out->reflection[i], s.radius, !depth_fixed, &s.center_cov);
+  s.radius_std = state.radius_std;
+  s.ellipse = SphereImageEllipse(camera.K(), s.center_in_cam, s.radius).value_or(outline);
+  double sum2 = 0;
+  for (double r : SilhouetteResiduals(camera, state, edges)) sum2 += r * r;
+  s.fit_rms_px = std::sqrt(sum2 / edges.size());
+  if (s.fit_rms_px > options.poor_fit_rms_px) {
+    const bool mirror = s.kind == SphereKind::kMirror;
+    out->notes.push_back(
+        Name(i) + ": its outline fits poorly (rms " + FormatFixed(s.fit_rms_px, 2) +
+        " px), so its position is unsure: " +
+        (mirror ? "a mirror's silhouette is faint; put a board on the table (--keep-table) so "
+                  "its outline comes from its reflection of the table, or give a mask"
+                : "the light never showed its rim against the table all around; add frames "
+                  "lit from the front and the sides, or give a mask"));
   }
-  if (refine.plane_mode != PlaneMode::kNone) {
-    RigTable t;
-    t.plane = plane_state;
-    Eigen::Vector3d hint = Eigen::Vector3d::Zero();
-    for (const SphereState& s : states) hint += s.center_in_cam;
-    t.cam_from_table = CamFromTable(plane_state, hint / states.size());
-    t.normal_std_deg = out->summary.plane_normal_std_rad * 180 / M_PI;
-    t.distance_std = out->summary.plane_distance_std;
-    t.source = known_plane ? "board" : "spheres";
-    if (!known_plane && t.normal_std_deg > options.unsure_plane_deg) {
-      out->notes.push_back(
-          "the table plane from the spheres is known to +-" + FormatFixed(t.normal_std_deg, 2) +
-          " deg (it rests on the spheres' depths from their outlines, each good to a fraction of a "
-          "millimetre); for " +
-          FormatFixed(options.unsure_plane_deg, 2) +
-          " deg or better, lay a board on the table (pif calibrate camera --table-board, then "
-          "--keep-table)");
-    }
-    out->table = t;
+  return s;
+}
+
+// The table of the refined plane, with a note when the spheres alone leave it unsure.
+RigTable TableOf(const Plane& plane, const std::vector<SphereState>& states, bool from_board,
+                 const SphereCalibrationOptions& options, SphereCalibration* out) {
+  RigTable t;
+  t.plane = plane;
+  Eigen::Vector3d hint = Eigen::Vector3d::Zero();
+  for (const SphereState& s : states) hint += s.center_in_cam;
+  t.cam_from_table = CamFromTable(plane, hint / states.size());
+  t.normal_std_deg = out->summary.plane_normal_std_rad * 180 / M_PI;
+  t.distance_std = out->summary.plane_distance_std;
+  t.source = from_board ? "board" : "spheres";
+  if (!from_board && t.normal_std_deg > options.unsure_plane_deg) {
+    out->notes.push_back(
+        "the table plane from the spheres is known to +-" + FormatFixed(t.normal_std_deg, 2) +
+        " deg (it rests on the spheres' depths from their outlines, each good to a fraction of a "
+        "millimetre); for " +
+        FormatFixed(options.unsure_plane_deg, 2) +
+        " deg or better, lay a board on the table (pif calibrate camera --table-board, then "
+        "--keep-table)");
   }
+  return t;
+}
+
+}  // namespace
+
+Status CalibrateSpheres(const Camera& camera, const std::vector<cv::Mat>& frames,
+                        const std::vector<SphereGuess>& guesses,
+                        const SphereCalibrationOptions& options,
+                        const std::optional<Plane>& known_plane, SphereCalibration* out,
+                        const std::vector<cv::Mat>* clipped) {
+  if (Status st = CheckSphereInputs(camera, frames, guesses, options, clipped); !st.ok()) return st;
+  *out = SphereCalibration();
+  out->reflection.assign(guesses.size(), std::nullopt);
+  SphereOutlines o;
+  if (Status st = CollectOutlines(camera, frames, guesses, options, clipped, &o, &out->notes);
+      !st.ok())
+    return st;
+  if (camera.projection == Projection::kOrthographic) {
+    for (size_t i = 0; i < guesses.size(); ++i)
+      out->spheres.push_back(OrthographicSphere(camera, o.outlines[i], guesses[i]));
+    out->summary.converged = true;
+    return Status::Ok();
+  }
+  InitialRig rig;
+  if (Status st = InitialSpheres(camera, guesses, options, known_plane, o, &rig); !st.ok())
+    return st;
+  Plane plane_state = rig.plane.value_or(Plane());
+  if (Status st = RefineRig(camera, frames, guesses, options, clipped, &o, &rig, &plane_state, out);
+      !st.ok())
+    return st;
+  const bool with_plane = rig.refine.plane_mode != PlaneMode::kNone;
+  for (size_t i = 0; i < rig.states.size(); ++i) {
+    out->spheres.push_back(RigSphereOf(camera, i, guesses[i], rig.states[i], o.edges[i],
+                                       o.outlines[i], with_plane && rig.states[i].on_plane, options,
+                                       out));
+  }
+  if (with_plane)
+    out->table = TableOf(plane_state, rig.states, known_plane.has_value(), options, out);
   return Status::Ok();
 }
 

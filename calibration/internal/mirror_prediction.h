@@ -1,6 +1,6 @@
 #pragma once
 // The image a hypothesised mirror sphere predicts near its rim, from the table the same frames
-// show (see mirror_reflection.h). Internal to calibration/mirror_reflection.cc.
+// show (see mirror_reflection.h). Internal to calibration/mirror/mirror_reflection.cc.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -10,8 +10,8 @@
 #include <optional>
 #include <vector>
 
-#include "calibration/mirror_reflection.h"
-#include "calibration/sphere_fit.h"
+#include "calibration/mirror/mirror_reflection.h"
+#include "calibration/spheres/sphere_fit.h"
 #include "geometry/camera.h"
 #include "geometry/mirror_sphere.h"
 #include "geometry/sphere_image.h"

@@ -1,4 +1,4 @@
-#include "calibration/limb_edge.h"
+#include "calibration/internal/limb_edge.h"
 
 #include <Eigen/Dense>
 #include <algorithm>

@@ -1,4 +1,4 @@
-#include "calibration/sphere_fit.h"
+#include "calibration/spheres/sphere_fit.h"
 
 #include <ceres/ceres.h>
 #include <ceres/covariance.h>
@@ -11,7 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "calibration/sphere_residuals.h"
+#include "calibration/internal/sphere_residuals.h"
 
 namespace pif {
 

@@ -1,4 +1,4 @@
-#include "calibration/mirror_reflection.h"
+#include "calibration/mirror/mirror_reflection.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <utility>
 
-#include "calibration/mirror_prediction.h"
-#include "calibration/mirror_residuals.h"
+#include "calibration/internal/mirror_prediction.h"
+#include "calibration/internal/mirror_residuals.h"
 #include "pif/util/format.h"
 #include "pif/util/median.h"
 

@@ -1,7 +1,7 @@
 #pragma once
 // The linear part of the mirror's reflection fit (see mirror_reflection.h): given a hypothesis's
 // prediction, the reflectance and the per-pixel and per-frame terms by weighted least squares.
-// Internal to calibration/mirror_reflection.cc.
+// Internal to calibration/mirror/mirror_reflection.cc.
 
 #include <Eigen/Core>
 

@@ -1,10 +1,10 @@
-#include "calibration/silhouette_arcs.h"
+#include "calibration/internal/silhouette_arcs.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
-#include "calibration/sphere_residuals.h"
+#include "calibration/internal/sphere_residuals.h"
 #include "pif/util/median.h"
 
 namespace pif {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "calibration/sphere_fit.h"
+#include "calibration/spheres/sphere_fit.h"
 #include "geometry/camera.h"
 
 namespace pif {

@@ -1,4 +1,4 @@
-#include "calibration/mirror_rim.h"
+#include "calibration/internal/mirror_rim.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <opencv2/core.hpp>
 #include <stdexcept>
 
-#include "calibration/sphere_fit.h"
+#include "calibration/spheres/sphere_fit.h"
 
 namespace pif {
 

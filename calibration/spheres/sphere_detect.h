@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "calibration/rig.h"
-#include "calibration/sphere_calibration.h"
+#include "calibration/spheres/sphere_calibration.h"
 
 namespace pif {
 

@@ -1,4 +1,4 @@
-#include "calibration/radiometry.h"
+#include "calibration/radiometry/radiometry.h"
 
 #include <ceres/ceres.h>
 #include <ceres/dynamic_autodiff_cost_function.h>
