@@ -72,6 +72,7 @@ pkg_check_modules(LIBCAMERA IMPORTED_TARGET libcamera)
 
 # Layers 2..6, arrows pointing down.
 add_subdirectory(pif/io ${CMAKE_BINARY_DIR}/lib/pif_io)
+add_subdirectory(dataset)
 add_subdirectory(synth)
 add_subdirectory(calibration)
 add_subdirectory(tracker)

@@ -48,7 +48,7 @@ pif_add_library(pif_commands
     bench_capture.cc
     pipeline_showcase.cc
     run_report.cc
-  DEPS pif_core pif_io pif_synth pif_calibration pif_tracker pif_capture pif_viewer
+  DEPS pif_core pif_io pif_dataset pif_synth pif_calibration pif_tracker pif_capture pif_viewer
     CLI11::CLI11 nlohmann_json::nlohmann_json Ceres::ceres ${PIF_OPENCV_LIBS} OpenEXR::OpenEXR zstd::libzstd_shared)
 # Only the version command sees the hash: a new commit then recompiles one file, not the library
 # (a target-wide definition also invalidates the precompiled header).

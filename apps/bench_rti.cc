@@ -10,8 +10,8 @@
 
 #include "apps/command.h"
 #include "apps/model_options.h"
-#include "pif/io/rti_build.h"
-#include "pif/io/rti_relight.h"
+#include "dataset/rti_build.h"
+#include "dataset/rti_relight.h"
 #include "pif/sh.h"
 #include "pif/sh_order.h"
 #include "pif/srgb.h"

@@ -12,7 +12,7 @@
 #include "apps/near_light_build.h"
 #include "capture/chain_build.h"
 #include "capture/session_folder.h"
-#include "pif/io/rti_build.h"
+#include "dataset/rti_build.h"
 #include "pif/sh.h"
 #include "pif/sh_order.h"
 #include "pif/util/process_stats.h"

@@ -6,8 +6,8 @@
 #include <set>
 
 #include "apps/command.h"
+#include "dataset/lp_export.h"
 #include "pif/io/exr_maps.h"
-#include "pif/io/lp_export.h"
 #include "pif/io/pif_file.h"
 #include "pif/io/relight_folder.h"
 #include "pif/io/rti_refit.h"

@@ -1,6 +1,6 @@
 // `pif relight DATASET.pif --light SPEC ... --out IMAGE.png|.exr [--exposure EV]`: a dataset under
-// any number of coloured lights of any kind (dir, point, spot, projector, env; pif/io/rti_relight.h
-// LightSpec, docs/relight.md), added in linear light.
+// any number of coloured lights of any kind (dir, point, spot, projector, env;
+// dataset/rti_relight.h LightSpec, docs/relight.md), added in linear light.
 #include <cmath>
 #include <filesystem>
 #include <ostream>
@@ -8,10 +8,10 @@
 
 #include "apps/command.h"
 #include "capture/dataset_relight.h"
+#include "dataset/rti_relight.h"
 #include "pif/io/image_file.h"
 #include "pif/io/lp_file.h"
 #include "pif/io/pif_file.h"
-#include "pif/io/rti_relight.h"
 #include "pif/srgb.h"
 
 namespace pif {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "apps/options.h"
-#include "pif/io/rti_build.h"
+#include "dataset/rti_build.h"
 #include "pif/util/status.h"
 
 namespace pif {

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "calibration/rig.h"
-#include "pif/io/rti_capture.h"
+#include "dataset/rti_capture.h"
 #include "pif/util/status.h"
 #include "tracker/near_light.h"
 

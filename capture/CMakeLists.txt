@@ -23,7 +23,7 @@ pif_add_library(pif_capture
     plugin.cc
     v4l2_io.cc
     v4l2_source.cc
-  DEPS pif_tracker pif_calibration pif_io pif_core ${PIF_OPENCV_LIBS} ${CMAKE_DL_LIBS})
+  DEPS pif_tracker pif_calibration pif_dataset pif_io pif_core ${PIF_OPENCV_LIBS} ${CMAKE_DL_LIBS})
 # The optional libcamera source: options and pixel unpacking always, the device part with libcamera.
 target_sources(pif_capture PRIVATE libcamera_common.cc)
 if(LIBCAMERA_FOUND)

@@ -1,5 +1,5 @@
 #pragma once
-// A dataset relit under any mix of lights (pif/io/rti_relight.h LightSpec): distant lights and an
+// A dataset relit under any mix of lights (dataset/rti_relight.h LightSpec): distant lights and an
 // environment fold into one light vector per channel (one pass over the maps); point, spot and
 // projector lights are evaluated per pixel at the pixel's 3-D point (capture/dataset_geometry.h)
 // with their 1/r^2, scaled so that a light of colour 1 at the dataset's reference distance
@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "capture/dataset_geometry.h"
+#include "dataset/rti_relight.h"
 #include "pif/image.h"
 #include "pif/io/pif_file.h"
-#include "pif/io/rti_relight.h"
 #include "pif/util/status.h"
 
 namespace pif {

@@ -9,12 +9,13 @@ cd "$(dirname "$0")/.."
 rules=(
   "pif|pif|"
   "pif/io|pif pif/io|OpenEXR/ Imath/ zstd nlohmann/ opencv2/ png.h jpeglib.h tiffio.h"
+  "dataset|pif pif/io dataset|nlohmann/"
   "synth|pif pif/io synth|OpenEXR/ nlohmann/ opencv2/"
   "calibration|pif pif/io calibration|ceres/ nlohmann/ opencv2/"
   # tracker -> calibration (camera model, mirror geometry) stays until the geometry layer exists.
   "tracker|pif pif/io calibration tracker|ceres/ nlohmann/"
-  "capture|pif pif/io calibration tracker capture|ceres/ nlohmann/ opencv2/ libcamera/ linux/videodev2"
-  "viewer|pif pif/io viewer|Imath/ httplib nlohmann/"
+  "capture|pif pif/io dataset calibration tracker capture|ceres/ nlohmann/ opencv2/ libcamera/ linux/videodev2"
+  "viewer|pif pif/io dataset viewer|Imath/ httplib nlohmann/"
 )
 # The external libraries the check knows; a header outside this list (the C++ and C standard
 # libraries, POSIX, Eigen) is allowed everywhere.

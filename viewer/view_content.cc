@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "pif/io/rti_relight.h"
 #include "pif/relight_local.h"
 #include "pif/sh.h"
 

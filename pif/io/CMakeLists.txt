@@ -14,9 +14,6 @@ pif_add_library(pif_io
     pif_file.cc
     pif_read.cc
     pif_tile_coding.cc
-    rti_build.cc
-    rti_capture.cc
-    rti_relight.cc
-    header_lines.cc rti_file.cc ptm_file.cc rti_refit.cc rti_import.cc staged_folder.cc relight_folder.cc lp_export.cc
+    header_lines.cc rti_file.cc ptm_file.cc rti_refit.cc rti_import.cc staged_folder.cc relight_folder.cc
   DEPS pif_core nlohmann_json::nlohmann_json zstd::libzstd_shared OpenEXR::OpenEXR
     opencv_core PNG::PNG JPEG::JPEG TIFF::TIFF)

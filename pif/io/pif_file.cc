@@ -140,6 +140,9 @@ const char* PifUnitsName(PifUnits v) {
   }
   return "unknown";
 }
+bool IsSrgbColourSpace(PifColourSpace space) {
+  return space == PifColourSpace::kSrgbGrey || space == PifColourSpace::kSrgbRec709;
+}
 
 bool PifWriteOptions::Check(std::string* why) const {
   if (zstd_level < 1 || zstd_level > 19) return *why = "zstd_level must be in [1, 19]", false;

@@ -65,6 +65,9 @@ const char* PifLightFrameName(PifLightFrame v);
 const char* PifColourSpaceName(PifColourSpace v);
 const char* PifUnitsName(PifUnits v);
 
+// Whether a header colour space holds sRGB-encoded maps (fitted to code values, not linear light).
+bool IsSrgbColourSpace(PifColourSpace space);
+
 // The HEAD chunk: what the dataset is.
 struct PifHeader {
   int width = 0;     // px

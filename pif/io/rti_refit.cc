@@ -9,7 +9,6 @@
 #include <Eigen/Dense>
 
 #include "pif/io/image_file.h"
-#include "pif/io/rti_relight.h"
 #include "pif/sh.h"
 #include "pif/srgb.h"
 #include "pif/util/parallel_for.h"

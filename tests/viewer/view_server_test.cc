@@ -19,8 +19,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "dataset/rti_relight.h"
 #include "pif/io/image_file.h"
-#include "pif/io/rti_relight.h"
 #include "pif/srgb.h"
 #include "tests/pif/codec_test_util.h"
 

@@ -2,7 +2,7 @@
 // viewer/view_server.cc; viewer.js drives it).
 // The maps arrive in the real orthonormal SH basis (GET /maps.bin, format in docs/viewer.md); the
 // light vectors are computed here exactly as the C++ relighter does (pif/sh.cc EvalSh, pif/relight.cc
-// FoldLights, pif/io/rti_relight.cc RelightLinear), and the fragment shader sums y_ck * coef_ck(x).
+// FoldLights, dataset/rti_relight.cc RelightLinear), and the fragment shader sums y_ck * coef_ck(x).
 // URL query (for tests and links): light=dir:x,y,z[:r,g,b] (repeatable, the .lp frame), exposure=EV,
 // readback=1 (after the first frame, the canvas's pixels as base64 RGBA in <pre id="readback">),
 // bench=N (N frames timed, the mean in <pre id="bench">).
@@ -60,7 +60,7 @@ function linearToSrgb(v) {
   return v <= 0.0031308 ? v * 12.92 : 1.055 * Math.pow(v, 1 / 2.4) - 0.055;
 }
 
-// ---- lights: ParseLightSpec of pif/io/rti_relight.cc, LightDirFromLp of pif/io/lp_file.cc ----
+// ---- lights: ParseLightSpec of dataset/rti_relight.cc, LightDirFromLp of pif/io/lp_file.cc ----
 
 // Parses three comma-separated finite numbers, or returns null.
 function parseTriple(text) {

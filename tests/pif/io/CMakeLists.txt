@@ -7,5 +7,5 @@ pif_add_test(pif/io image_file SRCS image_file_test.cc DEPS pif_io opencv_imgcod
 add_executable(make_pif_corpus make_pif_corpus.cc)
 target_link_libraries(make_pif_corpus PRIVATE pif_io)
 pif_add_test(pif/io pif_fuzz_regression SRCS pif_fuzz_regression_test.cc DEPS pif_io)
-pif_add_test(pif/io rti_export SRCS rti_file_test.cc ptm_file_test.cc rti_refit_test.cc relight_folder_test.cc lp_export_test.cc DEPS pif_io opencv_imgcodecs)
+pif_add_test(pif/io rti_export SRCS rti_file_test.cc ptm_file_test.cc rti_refit_test.cc relight_folder_test.cc DEPS pif_io opencv_imgcodecs)
 pif_add_test(pif/io image_codec SRCS image_codec_test.cc DEPS pif_io opencv_imgcodecs)

@@ -44,9 +44,6 @@ constexpr double kDefaultSpotFalloffDeg = 5.0;
 // (or kNotFound for a missing file) with one line naming the rule.
 Status ParseAnyLightSpec(const std::string& spec, LightSpec* light);
 
-// Whether a header colour space holds sRGB-encoded maps.
-bool IsSrgbColourSpace(PifColourSpace space);
-
 // Relit image in linear light (planes = maps.channels), clamped at 0.
 PlanarImage RelightLinear(const ShMaps& maps, PifColourSpace space,
                           const std::vector<DirectionalLight>& lights, int threads);

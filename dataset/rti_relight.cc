@@ -1,4 +1,4 @@
-#include "pif/io/rti_relight.h"
+#include "dataset/rti_relight.h"
 
 #include <algorithm>
 #include <cmath>
@@ -147,10 +147,6 @@ Status ParseLightSpec(const std::string& spec, DirectionalLight* light) {
   light->dir_in_light = LightDirFromLp(dir);
   light->rgb = rgb;
   return Status::Ok();
-}
-
-bool IsSrgbColourSpace(PifColourSpace space) {
-  return space == PifColourSpace::kSrgbGrey || space == PifColourSpace::kSrgbRec709;
 }
 
 PlanarImage RelightLinear(const ShMaps& maps, PifColourSpace space,

@@ -1,12 +1,12 @@
-#include "pif/io/lp_export.h"
+#include "dataset/lp_export.h"
 
 #include <cmath>
 #include <cstdio>
 
+#include "dataset/rti_relight.h"
 #include "pif/io/atomic_file.h"
 #include "pif/io/image_file.h"
 #include "pif/io/rti_refit.h"
-#include "pif/io/rti_relight.h"
 #include "pif/io/staged_folder.h"
 #include "pif/srgb.h"
 

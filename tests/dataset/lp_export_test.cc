@@ -1,4 +1,4 @@
-#include "pif/io/lp_export.h"
+#include "dataset/lp_export.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "dataset/rti_relight.h"
 #include "pif/io/image_file.h"
-#include "pif/io/rti_relight.h"
 #include "pif/sh.h"
 #include "pif/srgb.h"
 #include "pif/util/random.h"

@@ -5,9 +5,9 @@
 
 #include <string>
 
+#include "dataset/rti_capture.h"
 #include "pif/codec.h"
 #include "pif/io/pif_file.h"
-#include "pif/io/rti_capture.h"
 #include "pif/sh_fit.h"
 #include "pif/sh_order.h"
 

@@ -1,4 +1,4 @@
-#include "pif/io/rti_capture.h"
+#include "dataset/rti_capture.h"
 
 #include <cmath>
 #include <filesystem>

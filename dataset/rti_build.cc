@@ -1,4 +1,4 @@
-#include "pif/io/rti_build.h"
+#include "dataset/rti_build.h"
 
 #include <chrono>
 #include <nlohmann/json.hpp>
