@@ -38,7 +38,7 @@ pif_add_library(pif_commands
     bench_all.cc
     report_plot.cc
     stability_cases.cc
-    model_options.cc
+    build_options.cc
     cmd_run.cc
     cmd_version.cc
     options.cc

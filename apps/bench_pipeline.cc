@@ -15,8 +15,8 @@
 #include <random>
 #include <sstream>
 
+#include "apps/build_options.h"
 #include "apps/command.h"
-#include "apps/model_options.h"
 #include "apps/pipeline.h"
 #include "apps/pipeline_eval.h"
 #include "apps/synth_camera.h"

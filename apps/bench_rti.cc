@@ -8,8 +8,8 @@
 #include <ostream>
 #include <sstream>
 
+#include "apps/build_options.h"
 #include "apps/command.h"
-#include "apps/model_options.h"
 #include "dataset/rti_build.h"
 #include "dataset/rti_relight.h"
 #include "pif/sh.h"

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
+#include "apps/build_options.h"
 #include "apps/command.h"
-#include "apps/model_options.h"
 #include "apps/near_light_build.h"
 #include "capture/chain_build.h"
 #include "capture/session_folder.h"

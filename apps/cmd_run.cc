@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <ostream>
 
+#include "apps/build_options.h"
 #include "apps/command.h"
-#include "apps/model_options.h"
 #include "apps/pipeline.h"
 
 namespace pif {

@@ -1,4 +1,4 @@
-#include "apps/model_options.h"
+#include "apps/build_options.h"
 
 namespace pif {
 
