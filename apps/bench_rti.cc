@@ -34,9 +34,6 @@ struct BenchRtiOptions {
     if (lmax.empty() || lambda.empty() || fit_space.empty()) {
       return *why = "give at least one --lmax, --lambda and --fit-space", false;
     }
-    for (const std::string& s : fit_space) {
-      if (s != "srgb" && s != "linear") return *why = "--fit-space must be srgb or linear", false;
-    }
     return build.Check(why);
   }
 };
@@ -66,11 +63,11 @@ double Since(std::chrono::steady_clock::time_point t0) {
 
 // One measured row.
 nlohmann::ordered_json MeasureSetting(const BenchRtiOptions& o, const RtiBuildOptions& build,
-                                      const std::string& space, bool quiet) {
+                                      ColorEncoding space, bool quiet) {
   RtiLoadOptions load;
   load.images_dir = o.data_dir;
   load.lp_path = (std::filesystem::path(o.data_dir) / o.lp_name).string();
-  load.fit_space = space == "srgb" ? ColorEncoding::kSrgb : ColorEncoding::kLinear;
+  load.fit_space = space;
   load.quiet = true;
   // The full build, timed end to end (load, fit, encode, serialise).
   const auto t0 = std::chrono::steady_clock::now();
@@ -112,8 +109,9 @@ nlohmann::ordered_json MeasureSetting(const BenchRtiOptions& o, const RtiBuildOp
   }
   row["lambda"] = build.auto_lambda ? full.fit.lambda : build.lambda;
   row["lambda_rule"] = build.auto_lambda ? "gcv" : "given";
-  row["fit_space"] = space;
+  row["fit_space"] = ColorEncodingName(space);
   row["quality"] = build.quality;
+  if (build.target_psnr_db > 0) row["target_psnr_db"] = build.target_psnr_db;
   row["mask_black"] = build.mask_black;
   row["basis"] = build.hemisphere_basis ? "hemisphere_sh" : "sh";
   row["loo_psnr_db"] = sum / n;
@@ -135,17 +133,16 @@ class BenchRtiCommand : public Command {
     app->add_option("--lmax", o_.lmax, "bands to measure")->delimiter(',');
     app->add_option("--lambda", o_.lambda, "Tikhonov weights to measure")->delimiter(',');
     app->add_option("--fit-space", o_.fit_space, "srgb and/or linear")->delimiter(',');
-    app->add_option("--quality", o_.build.quality, "codec quality")->capture_default_str();
-    app->add_flag("--mask-black", o_.build.mask_black, "leave out black-clipped samples");
-    app->add_flag("--no-mask-saturated{false}", o_.build.mask_saturated, "keep saturated samples");
-    app->add_flag("--plain-sh{false}", o_.build.hemisphere_basis,
-                  "store the paper's SH instead of the hemisphere-orthonormal basis");
-    AddModelChoiceOptions(app, &o_.build, &order_);
+    AddBuildOptions(app, &o_.build, &order_);
     app->add_flag("--json", o_.json, "print JSON");
   }
 
   Status Run(CommandContext& ctx) override {
     if (Status s = ParseOrderOption(order_, &o_.build.adaptive_order); !s.ok()) return s;
+    std::vector<ColorEncoding> spaces;
+    for (const std::string& name : o_.fit_space) {
+      if (Status s = ParseFitSpace(name, &spaces.emplace_back()); !s.ok()) return s;
+    }
     std::string why;
     if (!o_.Check(&why)) return Status::InvalidInput(why);
     const std::string lp = (std::filesystem::path(o_.data_dir) / o_.lp_name).string();
@@ -155,7 +152,7 @@ class BenchRtiCommand : public Command {
       return Status::Ok();
     }
     nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-    for (const std::string& space : o_.fit_space) {
+    for (ColorEncoding space : spaces) {
       for (int lmax : o_.lmax) {
         for (double lambda : o_.lambda) {
           RtiBuildOptions b = o_.build;
@@ -164,7 +161,7 @@ class BenchRtiCommand : public Command {
           nlohmann::ordered_json row = MeasureSetting(o_, b, space, ctx.quiet);
           if (!o_.json) {
             std::ostringstream line;
-            line << space << " lmax " << lmax << " lambda " << lambda << ": loo "
+            line << ColorEncodingName(space) << " lmax " << lmax << " lambda " << lambda << ": loo "
                  << row["loo_psnr_db"].get<double>() << " dB (min "
                  << row["loo_min_db"].get<double>() << "), " << row["bytes"] << " bytes, build "
                  << row["build_s"].get<double>() << " s\n";

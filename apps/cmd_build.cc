@@ -34,7 +34,7 @@ struct BuildCommandOptions {
   std::string images_dir;             // folder of photographs
   std::string lp_path;                // .lp light file
   std::string out_path;               // output .pif
-  std::string fit_space = "srgb";     // "srgb" or "linear"
+  std::string fit_space = "srgb";     // --fit-space: "srgb" or "linear" (ParseFitSpace)
   std::string resampling = "direct";  // a session's route: "direct" or "grid"
   RtiBuildOptions build;              // fit and codec settings
   NearLightBuildOptions near;         // --near-light: per-pixel 1/r^2 and cone normalisation
@@ -60,9 +60,6 @@ struct BuildCommandOptions {
                  "existing RTI capture)",
              false;
     }
-    if (fit_space != "srgb" && fit_space != "linear") {
-      return *why = "--fit-space must be srgb or linear", false;
-    }
     if (near.track_json.empty() != near.rig_path.empty())
       return *why = "--near-light TRACK.json needs --rig RIG.json (and the reverse)", false;
     return build.Check(why);
@@ -83,20 +80,11 @@ class BuildCommand : public Command {
         ->capture_default_str();
     app->add_option("--fit-space", o_.fit_space, "srgb (default, measured) or linear")
         ->capture_default_str();
-    app->add_option("--quality", o_.build.quality, "codec quality 1..100")->capture_default_str();
+    AddBuildOptions(app, &o_.build, &order_);
     app->add_option("--resampling", o_.resampling,
                     "a session's route from the samples to SH: direct (per-pixel least squares) or "
                     "grid (the paper's spherical grid)")
         ->capture_default_str();
-    app->add_option("--target-psnr", o_.build.target_psnr_db,
-                    "rate control to this relit PSNR at the capture's lights (dB)");
-    app->add_flag("--mask-black,!--no-mask-black", o_.build.mask_black,
-                  "leave out black-clipped samples per pixel");
-    app->add_flag("--mask-saturated,!--no-mask-saturated", o_.build.mask_saturated,
-                  "leave out saturated samples per pixel");
-    app->add_option("--threads", o_.build.threads, "worker threads")->capture_default_str();
-    app->add_flag("--plain-sh{false}", o_.build.hemisphere_basis,
-                  "store the paper's SH instead of the hemisphere-orthonormal basis");
     app->add_option("--near-light", o_.near.track_json,
                     "track.json of pif track: divide samples by the near light's per-pixel "
                     "1/r^2 (and cone) on the table (needs --rig, --fit-space linear)");
@@ -105,7 +93,6 @@ class BuildCommand : public Command {
                     "spot cone: full intensity within this angle of its aim (degrees)");
     app->add_option("--cone-outer-deg", o_.near.cone_outer_deg,
                     "spot cone: zero intensity beyond this angle (degrees)");
-    AddModelChoiceOptions(app, &o_.build, &order_);
     app->add_option("--max-frames", o_.max_frames,
                     "a session: build from its first N accepted frames only (0: all)")
         ->capture_default_str();
@@ -121,10 +108,11 @@ class BuildCommand : public Command {
     RtiLoadOptions load;
     load.images_dir = o_.images_dir;
     load.lp_path = o_.lp_path;
-    load.fit_space = o_.fit_space == "srgb" ? ColorEncoding::kSrgb : ColorEncoding::kLinear;
     load.quiet = ctx.quiet;
+    Status s = ParseFitSpace(o_.fit_space, &load.fit_space);
+    if (!s.ok()) return s;
     RtiCapture capture;
-    Status s = LoadRtiCapture(load, &capture);
+    s = LoadRtiCapture(load, &capture);
     if (!s.ok()) return s;
     nlohmann::ordered_json near;
     if (!o_.near.track_json.empty()) {

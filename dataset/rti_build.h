@@ -14,6 +14,7 @@
 namespace pif {
 
 // Defaults chosen by leave-one-out on rti-dome-synthetic (`pif bench rti`, see the issue note).
+// The fit space is the capture's (RtiLoadOptions::fit_space): the samples are converted as loaded.
 struct RtiBuildOptions {
   int lmax = 4;          // highest SH band
   double lambda = 3e-4;  // Tikhonov weight on l(l+1) (sample weights sum to the covered sr)
@@ -23,8 +24,6 @@ struct RtiBuildOptions {
   bool mask_saturated = true;
   // Leave out, per pixel, samples at code 0 in any channel (black-clipped).
   bool mask_black = false;
-  // Colour space of the fit: sRGB code values (default, by measurement) or linear light.
-  ColorEncoding fit_space = ColorEncoding::kSrgb;
   double quality = 40.0;        // codec quality 1..100 (pif/codec.h); 40 codes the dome in 477 kB
   double target_psnr_db = 0.0;  // > 0: rate control to this relit PSNR instead (dB)
   int threads = 2;              // worker threads of fit and codec

@@ -210,5 +210,32 @@ TEST(RtiBench, SkipsWithoutData) {
   EXPECT_NE(r.out.find("skipped"), std::string::npos) << r.out;
 }
 
+// `pif bench rti` binds the build options of `pif build` (AddBuildOptions): every one parses.
+TEST(RtiBench, TakesTheBuildOptionsOfPifBuild) {
+  std::vector<std::string> args = {"bench", "rti", "--data", "/nonexistent/rti", "--json"};
+  for (const char* a : {"--quality=50", "--target-psnr=30", "--mask-black", "--no-mask-black",
+                        "--mask-saturated", "--no-mask-saturated", "--threads=1", "--plain-sh",
+                        "--order=auto", "--gcv-tolerance=0.1", "--rate-weight=2", "--auto-lambda"})
+    args.push_back(a);
+  const Result r = RunCli(args);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("skipped"), std::string::npos) << r.out;
+}
+
+TEST_F(RtiCliTest, BadFitSpaceIsOneLineInBothCommands) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"build", "--images", Path("photos"), "--lp", Path("capture.lp"),
+                                 "--out", Path("d.pif"), "--fit-space", "rgb"},
+        std::vector<std::string>{"bench", "rti", "--data", dir_.string(), "--lp", "capture.lp",
+                                 "--fit-space", "srgb,rgb"}}) {
+    const Result r = RunCli(args);
+    EXPECT_EQ(r.code, 2) << args[0];
+    EXPECT_EQ(Lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("--fit-space must be srgb or linear, not 'rgb'"), std::string::npos)
+        << r.err;
+  }
+  EXPECT_FALSE(fs::exists(Path("d.pif")));
+}
+
 }  // namespace
 }  // namespace pif
