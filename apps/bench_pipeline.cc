@@ -15,15 +15,15 @@
 #include <random>
 #include <sstream>
 
+#include "apps/build_options.h"
 #include "apps/command.h"
-#include "apps/model_options.h"
 #include "apps/pipeline.h"
 #include "apps/pipeline_eval.h"
 #include "capture/chain_track.h"
 #include "capture/frame_radiometry.h"
+#include "dataset/rti_build.h"
+#include "dataset/rti_capture.h"
 #include "pif/io/pif_file.h"
-#include "pif/io/rti_build.h"
-#include "pif/io/rti_capture.h"
 #include "pif/sh.h"
 #include "pif/sh_order.h"
 #include "synth/scene_json.h"

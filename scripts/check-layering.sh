@@ -10,11 +10,12 @@ rules=(
   "pif|pif|"
   "pif/io|pif pif/io|OpenEXR/ Imath/ zstd nlohmann/ opencv2/ png.h jpeglib.h tiffio.h"
   "geometry|geometry|"
+  "dataset|pif pif/io dataset|nlohmann/"
   "synth|pif pif/io geometry synth|OpenEXR/ nlohmann/ opencv2/"
   "calibration|pif pif/io geometry calibration|ceres/ nlohmann/ opencv2/"
   "tracker|pif pif/io geometry tracker|ceres/ nlohmann/"
-  "capture|pif pif/io geometry calibration tracker capture|ceres/ nlohmann/ opencv2/ libcamera/ linux/videodev2"
-  "viewer|pif pif/io viewer|Imath/ httplib nlohmann/"
+  "capture|pif pif/io geometry dataset calibration tracker capture|ceres/ nlohmann/ opencv2/ libcamera/ linux/videodev2"
+  "viewer|pif pif/io dataset viewer|Imath/ httplib nlohmann/"
 )
 # The external libraries the check knows; a header outside this list (the C++ and C standard
 # libraries, POSIX, Eigen) is allowed everywhere.
