@@ -33,7 +33,6 @@ pif_add_library(pif_commands
     cmd_coverage.cc
     codec_bench_scene.cc
     cmd_build.cc
-    near_light_build.cc
     cmd_relight.cc
     cmd_export.cc cmd_import.cc
     cmd_view.cc

@@ -9,8 +9,8 @@
 
 #include "apps/build_options.h"
 #include "apps/command.h"
-#include "apps/near_light_build.h"
 #include "capture/chain_build.h"
+#include "capture/near_light_normalise.h"
 #include "capture/session_folder.h"
 #include "dataset/rti_build.h"
 #include "pif/sh.h"

@@ -17,6 +17,7 @@ pif_add_library(pif_capture
     light_log.cc
     coverage.cc
     coverage_plot.cc
+    near_light_normalise.cc
     near_light_sh.cc
     near_light_sh_orders.cc
     photo_tracking.cc

@@ -1,9 +1,10 @@
 #pragma once
-// `pif build --near-light track.json --rig rig.json`: each photograph's samples divided by the
-// near light's per-pixel intensity factor on the table plane (1/r^2, the spot's cone, and the light
-// power measured on the rig's matte reference sphere when it has one), so that every sample reads
-// as if lit with one intensity from one distance. The per-pixel direction is computed too and its
-// spread reported; the SH fit still uses one direction per photograph (from the .lp file).
+// The legacy near-light route of `pif build --near-light track.json --rig rig.json`: each
+// photograph's samples divided by the near light's per-pixel intensity factor on the table plane
+// (1/r^2, the spot's cone, and the light power measured on the rig's matte reference sphere when it
+// has one), so that every sample reads as if lit with one intensity from one distance. The
+// per-pixel direction is computed too and its spread reported; the SH fit still uses one direction
+// per photograph (from the .lp file).
 
 #include <nlohmann/json.hpp>
 #include <optional>

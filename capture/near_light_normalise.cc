@@ -1,4 +1,4 @@
-#include "apps/near_light_build.h"
+#include "capture/near_light_normalise.h"
 
 #include <algorithm>
 #include <cmath>
