@@ -37,6 +37,7 @@ pif_add_library(pif_commands
     cmd_export.cc cmd_import.cc
     cmd_view.cc
     bench_rti.cc
+    rti_baselines.cc
     bench_adaptive.cc
     bench_all.cc
     report_plot.cc

@@ -163,8 +163,12 @@ void DomeTable(const Json& fixed, const Json& adaptive, std::ostream& md) {
                         Json(double(r["lmax"].get<int>() + 1) * (r["lmax"].get<int>() + 1))),
                 1)
            << " | " << F(r["build_s"], 2) << " |\n";
+  if (fixed.contains("baselines"))  // the RTI tools' bases, fitted the usual way, left one out
+    for (auto it = fixed["baselines"].begin(); it != fixed["baselines"].end(); ++it)
+      md << "| " << it.key() << " (usual fit) | | " << F((*it)["loo_psnr_db"], 2) << " | "
+         << F((*it)["loo_min_db"], 2) << " | " << (*it)["bytes"] << " (raw 8-bit) | | |\n";
   md << "\nRelight's best on this capture (HSH-9, from the earlier issue's table): 21.19 dB mean, "
-        "worst light 18.84 dB.\n\n";
+        "worst light 18.84 dB; the hsh_9 row above is the same fit measured here.\n\n";
 }
 
 void TrackerTable(const Json& t, std::ostream& md) {
@@ -261,7 +265,8 @@ class BenchAllCommand : public Command {
     const std::string dome = o_.quick ? "" : o_.dome;
     s.push_back({"dome_fixed", {"bench", "rti", "--json", "--data", dome, "--lmax", "2,3,4,5"}});
     s.push_back({"dome_adaptive",
-                 {"bench", "rti", "--json", "--data", dome, "--lmax", "5", "--order", "auto"}});
+                 {"bench", "rti", "--json", "--data", dome, "--lmax", "5", "--order", "auto",
+                  "--baselines", "false"}});
     std::vector<std::string> relight = {"bench", "relight", "--json"};
     if (o_.quick)
       relight.insert(relight.end(), {"--width", "256", "--height", "64", "--fit-width", "0"});
@@ -315,6 +320,11 @@ class BenchAllCommand : public Command {
             {"loo_psnr_db", row["loo_psnr_db"]},
             {"loo_min_db", row["loo_min_db"]},
             {"bytes", row["bytes"]}};
+    if (dome.contains("baselines"))
+      for (auto it = dome["baselines"].begin(); it != dome["baselines"].end(); ++it)
+        baselines["dome_" + it.key()] = {{"loo_psnr_db", (*it)["loo_psnr_db"]},
+                                         {"loo_min_db", (*it)["loo_min_db"]},
+                                         {"bytes", (*it)["bytes"]}};
     baselines["relight_hsh9_dome"] = {{"loo_psnr_db", 21.19},
                                       {"loo_min_db", 18.84},
                                       {"source", "the earlier issue's table (relight-cli)"}};

@@ -10,6 +10,7 @@
 
 #include "apps/build_options.h"
 #include "apps/command.h"
+#include "apps/rti_baselines.h"
 #include "dataset/rti_build.h"
 #include "dataset/rti_relight.h"
 #include "pif/sh.h"
@@ -28,6 +29,7 @@ struct BenchRtiOptions {
   std::vector<double> lambda = {3e-4};                         // Tikhonov weights to measure
   std::vector<std::string> fit_space = {"srgb"};               // "srgb" and/or "linear"
   RtiBuildOptions build;                                       // the rest of the build settings
+  bool baselines = true;                                       // PTM-6, HSH-9, HSH-16 rows too
   bool json = false;                                           // print JSON
 
   bool Check(std::string* why) const {
@@ -134,6 +136,9 @@ class BenchRtiCommand : public Command {
     app->add_option("--lambda", o_.lambda, "Tikhonov weights to measure")->delimiter(',');
     app->add_option("--fit-space", o_.fit_space, "srgb and/or linear")->delimiter(',');
     AddBuildOptions(app, &o_.build, &order_);
+    app->add_option("--baselines", o_.baselines,
+                    "also PTM-6, HSH-9, HSH-16 fitted the usual way, left one out (true|false)")
+        ->capture_default_str();
     app->add_flag("--json", o_.json, "print JSON");
   }
 
@@ -171,12 +176,29 @@ class BenchRtiCommand : public Command {
         }
       }
     }
+    nlohmann::ordered_json baselines;
+    if (o_.baselines) {
+      RtiLoadOptions load;
+      load.images_dir = o_.data_dir;
+      load.lp_path = lp;
+      load.fit_space = ColorEncoding::kSrgb;  // the photographs as stored
+      load.quiet = true;
+      RtiCapture capture;
+      if (Status s = LoadRtiCapture(load, &capture); !s.ok()) return s;
+      baselines = MeasureRtiBaselines(capture, o_.build.threads, ctx.quiet);
+      if (!o_.json)
+        for (auto it = baselines.begin(); it != baselines.end(); ++it)
+          ctx.out << it.key() << " (usual fit): loo " << (*it)["loo_psnr_db"].get<double>()
+                  << " dB (min " << (*it)["loo_min_db"].get<double>() << "), " << (*it)["bytes"]
+                  << " bytes raw\n";
+    }
     if (o_.json) {
       nlohmann::ordered_json j;
       j["subject"] = "rti";
       j["data"] = o_.data_dir;
       j["anchor_hsh9_loo_psnr_db"] = 21.19;
       j["rows"] = rows;
+      if (o_.baselines) j["baselines"] = baselines;
       ctx.out << j.dump(2) << "\n";
     }
     return Status::Ok();
