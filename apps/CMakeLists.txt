@@ -1,4 +1,4 @@
-# Layer 6: the pif command, a thin main over a command library that tests call in-process.
+# Layer 7: the pif command, a thin main over a command library that tests call in-process.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
   OUTPUT_VARIABLE PIF_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT PIF_GIT_HASH)
@@ -14,9 +14,6 @@ pif_add_library(pif_commands
     bench_render.cc
     cmd_calibrate.cc
     bench_tracker.cc
-    tracker_eval.cc
-    tracker_bench_rig.cc
-    tracker_real_eval.cc
     cmd_track.cc
     cmd_capture.cc
     capture_view.cc
@@ -48,7 +45,7 @@ pif_add_library(pif_commands
     bench_capture.cc
     pipeline_showcase.cc
     run_report.cc
-  DEPS pif_core pif_io pif_synth pif_calibration pif_tracker pif_capture pif_viewer
+  DEPS pif_eval pif_core pif_io pif_synth pif_calibration pif_tracker pif_capture pif_viewer
     CLI11::CLI11 nlohmann_json::nlohmann_json Ceres::ceres ${PIF_OPENCV_LIBS} OpenEXR::OpenEXR zstd::libzstd_shared)
 # Only the version command sees the hash: a new commit then recompiles one file, not the library
 # (a target-wide definition also invalidates the precompiled header).

@@ -276,20 +276,6 @@ bool PipelineOptions::Check(std::string* why) const {
   return build.Check(why);
 }
 
-std::vector<std::pair<double, std::string>> SphereRadiiAndKinds(const Scene& scene) {
-  const Camera camera = scene.EffectiveCamera();
-  std::vector<std::tuple<double, double, std::string>> spheres;  // image x, radius m, kind
-  for (const auto& s : scene.spheres) {
-    const Eigen::Vector3d c = scene.cam_from_table * s.center_in_table;
-    const char* kind = SphereKindName(RigKindOf(s.kind));
-    spheres.emplace_back(ProjectToPixel(camera, c).x(), s.radius, kind);
-  }
-  std::sort(spheres.begin(), spheres.end());
-  std::vector<std::pair<double, std::string>> out;
-  for (const auto& [x, r, kind] : spheres) out.emplace_back(r, kind);
-  return out;
-}
-
 std::vector<PipelineStage> PipelineStages(const PipelineOptions& o) {
   std::vector<std::string> render = {"render",
                                      "--out",

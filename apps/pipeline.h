@@ -80,9 +80,6 @@ std::vector<PipelineStage> PipelineStages(const PipelineOptions& options);
 Status RunPipeline(const PipelineOptions& options, CommandContext& ctx,
                    PipelineSession* session = nullptr);
 
-// The spheres' radii (metres) and rig kind names, left to right in the image, as the person who set
-// up the rig knows them (`pif calibrate spheres --radius-mm ... --kinds ...`).
-std::vector<std::pair<double, std::string>> SphereRadiiAndKinds(const Scene& scene);
 // The scene of the session (the default, or the file given).
 Scene SessionScene(const PipelineOptions& options);
 // The path of `name` inside the session folder.

@@ -15,6 +15,7 @@ rules=(
   "tracker|pif pif/io geometry tracker|ceres/ nlohmann/"
   "capture|pif pif/io geometry calibration tracker capture|ceres/ nlohmann/ opencv2/ libcamera/ linux/videodev2"
   "viewer|pif pif/io viewer|Imath/ httplib nlohmann/"
+  "eval|pif pif/io geometry synth calibration tracker capture eval|ceres/ nlohmann/ opencv2/"
 )
 # The external libraries the check knows; a header outside this list (the C++ and C standard
 # libraries, POSIX, Eigen) is allowed everywhere.

@@ -109,4 +109,43 @@ Eigen::Isometry3d PlaceBoard(const Chessboard& board, double distance_m, double 
   return cam_from_board;
 }
 
+Eigen::Isometry3d RandomBoardPose(const BoardPoseRange& range,
+                                  const Eigen::Vector3d& centre_in_board, Rng* rng) {
+  const Eigen::Vector3d axis(rng->Uniform(-1, 1), rng->Uniform(-1, 1),
+                             rng->Uniform(-range.axis_z, range.axis_z));
+  Eigen::Isometry3d cam_from_board = Eigen::Isometry3d::Identity();
+  cam_from_board.linear() =
+      Eigen::AngleAxisd(rng->Uniform(range.min_tilt_rad, range.max_tilt_rad), axis.normalized())
+          .toRotationMatrix();
+  const double z = rng->Uniform(range.min_distance_m, range.max_distance_m);
+  const Eigen::Vector3d centre_in_cam(
+      rng->Uniform(-range.max_x_per_distance, range.max_x_per_distance) * z,
+      rng->Uniform(-range.max_y_per_distance, range.max_y_per_distance) * z, z);
+  cam_from_board.translation() = centre_in_cam - cam_from_board.linear() * centre_in_board;
+  return cam_from_board;
+}
+
+Eigen::Isometry3d RandomBoardPoseInView(const Camera& camera, const Chessboard& board,
+                                        const BoardPoseRange& range, Rng* rng) {
+  const BoardGrid& g = board.grid;
+  for (;;) {
+    const Eigen::Isometry3d cam_from_board = RandomBoardPose(range, g.Centre(), rng);
+    bool inside = true;
+    for (double u : {-2.0, g.cols + 1.0}) {
+      for (double v : {-2.0, g.rows + 1.0}) {
+        const Eigen::Vector3d p =
+            cam_from_board * Eigen::Vector3d(u * g.square_m, v * g.square_m, 0);
+        if (p.z() <= 0.1) {
+          inside = false;
+          continue;
+        }
+        const Eigen::Vector2d px = ProjectToPixel(camera, p);
+        inside &= px.x() > 5 && px.y() > 5 && px.x() < camera.width_px - 6 &&
+                  px.y() < camera.height_px - 6;
+      }
+    }
+    if (inside) return cam_from_board;
+  }
+}
+
 }  // namespace pif

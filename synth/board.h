@@ -11,6 +11,7 @@
 #include "geometry/board_grid.h"
 #include "geometry/camera.h"
 #include "pif/image.h"
+#include "pif/util/random.h"
 
 namespace pif {
 
@@ -65,5 +66,29 @@ PlanarImage RenderTexturedBoard(const Camera& camera, const TexturedBoard& board
 // a helper to sweep many calibration views.
 Eigen::Isometry3d PlaceBoard(const Chessboard& board, double distance_m, double tilt_x_rad,
                              double tilt_y_rad, double dx_m, double dy_m);
+
+// The ranges of a random board pose: a rotation by an angle in [min_tilt_rad, max_tilt_rad) about
+// an axis drawn in [-1, 1) x [-1, 1) x [-axis_z, axis_z) (camera frame), and the board's centre at
+// depth [min_distance_m, max_distance_m) and lateral offset up to max_x/y_per_distance x depth.
+struct BoardPoseRange {
+  double min_tilt_rad = 0.15;        // rotation angle, radians
+  double max_tilt_rad = 0.7;         // radians
+  double axis_z = 0.3;               // the rotation axis's z bound before normalising (x, y: 1)
+  double min_distance_m = 0.4;       // depth of the board's centre, metres
+  double max_distance_m = 0.7;       // metres
+  double max_x_per_distance = 0.25;  // |x| of the centre over its depth
+  double max_y_per_distance = 0.18;  // |y| of the centre over its depth
+};
+
+// A random cam_from_board drawn from `range` (5 draws of `rng`: axis, angle, depth, x, y) that puts
+// the board point `centre_in_board` (metres) at the drawn centre; no check that it is in view.
+Eigen::Isometry3d RandomBoardPose(const BoardPoseRange& range,
+                                  const Eigen::Vector3d& centre_in_board, Rng* rng);
+
+// Random poses of the chessboard (centre of its inner corners) drawn until the board with a margin
+// of two squares around its inner corners lies in front of `camera` (depth > 0.1 m) and projects
+// inside the image with 5 px to spare: a random calibration view.
+Eigen::Isometry3d RandomBoardPoseInView(const Camera& camera, const Chessboard& board,
+                                        const BoardPoseRange& range, Rng* rng);
 
 }  // namespace pif

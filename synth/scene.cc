@@ -1,7 +1,9 @@
 #include "synth/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
+#include <tuple>
 
 namespace pif {
 
@@ -182,6 +184,20 @@ Scene DefaultScene() {
   s.reliefs.push_back(relief);
   s.light.target_in_table = {0.0, 0.02, 0.03};
   return s;
+}
+
+std::vector<std::pair<double, std::string>> SphereRadiiAndKinds(const Scene& scene) {
+  const Camera camera = scene.EffectiveCamera();
+  std::vector<std::tuple<double, double, std::string>> spheres;  // image x, radius m, kind
+  for (const auto& s : scene.spheres) {
+    const Eigen::Vector3d c = scene.cam_from_table * s.center_in_table;
+    const char* kind = SphereKindName(RigKindOf(s.kind));
+    spheres.emplace_back(ProjectToPixel(camera, c).x(), s.radius, kind);
+  }
+  std::sort(spheres.begin(), spheres.end());
+  std::vector<std::pair<double, std::string>> out;
+  for (const auto& [x, r, kind] : spheres) out.emplace_back(r, kind);
+  return out;
 }
 
 }  // namespace pif

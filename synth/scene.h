@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "geometry/camera.h"
@@ -166,5 +167,9 @@ Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye_in_table,
 // The built-in default scene (also fixtures/tabletop.json): a 640x480 camera 0.9 m over a table,
 // mirror, glossy black and matte white spheres, two boxes, a diffuse ball and a relief.
 Scene DefaultScene();
+
+// The spheres' radii (metres) and rig kind names, left to right in the image, as the person who set
+// up the rig knows them (`pif calibrate spheres --radius-mm ... --kinds ...`).
+std::vector<std::pair<double, std::string>> SphereRadiiAndKinds(const Scene& scene);
 
 }  // namespace pif

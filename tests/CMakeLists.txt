@@ -10,7 +10,7 @@ target_compile_definitions(pif_test_pch PRIVATE
 pif_uninstrumented(pif_test_pch)  # as the tests that reuse it
 target_precompile_headers(pif_test_pch PRIVATE
   <gtest/gtest.h> <Eigen/Core> <cmath> <map> <memory> <string> <vector>)
-foreach(module pif pif/io geometry synth calibration tracker capture viewer apps)
+foreach(module pif pif/io geometry synth calibration tracker capture viewer eval apps)
   if(module STREQUAL "apps" AND NOT PIF_APPS)
     continue()  # the commands' tests need the commands
   endif()

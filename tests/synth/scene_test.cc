@@ -114,6 +114,39 @@ TEST(Board, CornersMatchOpenCvDetection) {
   EXPECT_LT(std::sqrt(sum2 / found.size()), kCornerRmsTol);
 }
 
+TEST(Board, RandomPosesInViewKeepTheBoardInTheImage) {
+  const Camera cam = DefaultScene().camera;
+  const Chessboard board;
+  const BoardPoseRange range;
+  Rng rng(7);
+  for (int v = 0; v < 20; ++v) {
+    const Eigen::Isometry3d cam_from_board = RandomBoardPoseInView(cam, board, range, &rng);
+    const Eigen::Vector3d centre_in_cam = cam_from_board * board.grid.Centre();
+    EXPECT_GE(centre_in_cam.z(), range.min_distance_m - 1e-12) << v;
+    EXPECT_LT(centre_in_cam.z(), range.max_distance_m) << v;
+    const double tilt_rad = Eigen::AngleAxisd(cam_from_board.linear()).angle();
+    EXPECT_GE(tilt_rad, range.min_tilt_rad - 1e-9) << v;
+    EXPECT_LT(tilt_rad, range.max_tilt_rad + 1e-9) << v;
+    for (const Eigen::Vector2d& px : RenderBoard(cam, board, cam_from_board).corners_px) {
+      EXPECT_GT(px.x(), 5) << v;
+      EXPECT_LT(px.y(), cam.height_px - 6) << v;
+    }
+  }
+}
+
+TEST(Scene, SphereRadiiAndKindsAreLeftToRightInTheImage) {
+  const Scene scene = DefaultScene();
+  const std::vector<std::pair<double, std::string>> spheres = SphereRadiiAndKinds(scene);
+  ASSERT_EQ(spheres.size(), scene.spheres.size());
+  std::vector<double> x_px;
+  for (const SphereObject& s : scene.spheres)
+    x_px.push_back(
+        ProjectToPixel(scene.EffectiveCamera(), scene.cam_from_table * s.center_in_table).x());
+  const size_t leftmost = std::min_element(x_px.begin(), x_px.end()) - x_px.begin();
+  EXPECT_EQ(spheres.front().first, scene.spheres[leftmost].radius);
+  EXPECT_EQ(spheres.front().second, SphereKindName(RigKindOf(scene.spheres[leftmost].kind)));
+}
+
 TEST(RenderCommand, WritesFramesAndTruth) {
   const std::string dir = ::testing::TempDir() + "/pif_render_test";
   std::filesystem::remove_all(dir);

@@ -1,4 +1,4 @@
-#include "apps/tracker_real_eval.h"
+#include "eval/tracker_real_eval.h"
 
 #include <Eigen/Geometry>
 #include <chrono>

@@ -1,14 +1,13 @@
-// The tracker side of `pif bench tracker` (see apps/bench_tracker.h): every variant of the
+// The tracker side of the tracker evaluation (see eval/tracker_variants.h): every variant of the
 // error-against-time comparison tracks the same frames with its own Tracker, timed on one thread.
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <map>
 
-#include "apps/bench_tracker.h"
+#include "eval/tracker_variants.h"
 #include "geometry/mirror_sphere.h"
 #include "tracker/tracker.h"
 
@@ -53,22 +52,27 @@ Eigen::Vector3d OrthoDir(const Tracker& t, const FrameTrack& f) {
   return sum.normalized();
 }
 
-// PIF_TRACKER_BENCH_DEBUG=1 lists wrong frames (PIF_TRACKER_BENCH_ALL=1: every frame) of the
-// variant PIF_TRACKER_BENCH_VARIANT (default "full") on stderr.
-bool DebugWanted(const std::string& variant, double err_deg) {
-  if (!std::getenv("PIF_TRACKER_BENCH_DEBUG")) return false;
-  const char* want = std::getenv("PIF_TRACKER_BENCH_VARIANT");
-  return variant == (want ? want : "full") &&
-         (err_deg > kWrongDeg || std::getenv("PIF_TRACKER_BENCH_ALL"));
+// Whether `debug` lists a frame of `variant` with error `err_deg`.
+bool DebugWanted(const TrackerDebugOptions& debug, const std::string& variant, double err_deg) {
+  return !debug.variant.empty() && variant == debug.variant &&
+         (err_deg > kWrongDeg || debug.all_frames);
+}
+
+// Appends printf-formatted text to `out`.
+template <typename... Args>
+void Appendf(std::string* out, const char* format, Args... args) {
+  char line[400];
+  std::snprintf(line, sizeof line, format, args...);
+  *out += line;
 }
 
 // One frame's debug lines: each sphere's highlight against the truth's mirror point, and the
 // solve from the true highlight pixels (separates detection error from model error).
-void PrintDebug(const Tracker& t, const std::string& variant, const FrameTrack& f, int64_t index,
-                const Eigen::Vector3d& light_in_cam, double err_deg) {
-  std::fprintf(stderr, "%s frame %lld err %.2f model %s note '%s'\n", variant.c_str(),
-               static_cast<long long>(index), err_deg, LightModelName(f.light.model),
-               f.light.note.c_str());
+void AppendDebug(const Tracker& t, const std::string& variant, const FrameTrack& f, int64_t index,
+                 const Eigen::Vector3d& light_in_cam, double err_deg, std::string* out) {
+  Appendf(out, "%s frame %lld err %.2f model %s note '%s'\n", variant.c_str(),
+          static_cast<long long>(index), err_deg, LightModelName(f.light.model),
+          f.light.note.c_str());
   const TrackerSetup& su = t.setup();
   std::vector<HighlightObservation> truth_obs;
   for (size_t i = 0; i < f.spheres.size(); ++i) {
@@ -76,11 +80,11 @@ void PrintDebug(const Tracker& t, const std::string& variant, const FrameTrack& 
     const MirrorPointSolution mp = SolveMirrorPoint(
         su.spheres[i].sphere, RayEnd::Point(Eigen::Vector3d::Zero()), RayEnd::Point(light_in_cam));
     const Eigen::Vector2d px = ProjectToPixel(su.camera, mp.point_in_cam);
-    std::fprintf(stderr,
-                 "  sphere %zu %s used %d windowed %d snr %.1f elongation %.2f px (%.2f %.2f) "
-                 "truth (%.2f %.2f) residual %.2f\n",
-                 i, SphereStatusName(s.status), s.used, s.windowed, s.snr, s.elongation,
-                 s.highlight_px.x(), s.highlight_px.y(), px.x(), px.y(), s.residual_px);
+    Appendf(out,
+            "  sphere %zu %s used %d windowed %d snr %.1f elongation %.2f px (%.2f %.2f) "
+            "truth (%.2f %.2f) residual %.2f\n",
+            i, SphereStatusName(s.status), s.used, s.windowed, s.snr, s.elongation,
+            s.highlight_px.x(), s.highlight_px.y(), px.x(), px.y(), s.residual_px);
     if (!s.used || mp.status != MirrorPointStatus::kOk) continue;
     HighlightObservation o;
     o.sphere = su.spheres[i].sphere;
@@ -92,8 +96,8 @@ void PrintDebug(const Tracker& t, const std::string& variant, const FrameTrack& 
   const ViewModel vm{false, su.camera.fx_px, su.camera.fy_px};
   const LightEstimate lt = SolveLight(truth_obs, vm, t.options().solve);
   const Eigen::Vector3d td = (light_in_cam - lt.reference_in_cam).normalized();
-  std::fprintf(stderr, "  solve from true pixels: err %.3f deg\n",
-               std::atan2(lt.dir_in_cam.cross(td).norm(), lt.dir_in_cam.dot(td)) / kDeg);
+  Appendf(out, "  solve from true pixels: err %.3f deg\n",
+          std::atan2(lt.dir_in_cam.cross(td).norm(), lt.dir_in_cam.dot(td)) / kDeg);
 }
 
 nlohmann::ordered_json Row(const Variant& v) {
@@ -118,11 +122,15 @@ nlohmann::ordered_json Row(const Variant& v) {
 
 struct TrackerBenchEval::Impl {
   std::vector<Variant> variants;
+  TrackerDebugOptions debug;
+  std::string debug_lines;
 };
 
 TrackerBenchEval::TrackerBenchEval(const TrackerBenchRig& truth_rig,
-                                   const TrackerBenchRig* estimated)
+                                   const TrackerBenchRig* estimated,
+                                   const TrackerDebugOptions& debug)
     : impl_(std::make_unique<Impl>()) {
+  impl_->debug = debug;
   const TrackerBenchRig* use = &truth_rig;  // the rig of the variants being added
   auto add = [&](std::string name, int spheres, HighlightMethod m, bool refine, bool ortho,
                  bool on_sphere = true, TrackMode mode = TrackMode::kSequence) {
@@ -184,7 +192,8 @@ void TrackerBenchEval::Add(const Frame& frame, const Eigen::Vector3d& light_in_c
     if (f.light.dir_std_deg > 0) ++v.with_sigma, v.within_2sigma += err <= 2 * f.light.dir_std_deg;
     v.directional += f.light.model == LightModel::kDirectional;
     v.wrong_directional += err > kWrongDeg && f.light.model == LightModel::kDirectional;
-    if (DebugWanted(v.name, err)) PrintDebug(*v.tracker, v.name, f, frame.index, light_in_cam, err);
+    if (DebugWanted(impl_->debug, v.name, err))
+      AppendDebug(*v.tracker, v.name, f, frame.index, light_in_cam, err, &impl_->debug_lines);
     int used = 0;
     for (const SphereTrack& s : f.spheres) used += s.used;
     if (f.light.model == LightModel::kPoint && used >= 3) {
@@ -193,6 +202,8 @@ void TrackerBenchEval::Add(const Frame& frame, const Eigen::Vector3d& light_in_c
     }
   }
 }
+
+const std::string& TrackerBenchEval::DebugLines() const { return impl_->debug_lines; }
 
 nlohmann::ordered_json TrackerBenchEval::Report() const {
   nlohmann::ordered_json j;

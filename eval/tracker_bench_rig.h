@@ -4,7 +4,7 @@
 // to the tracker fed by the truth.
 #include <string>
 
-#include "apps/bench_tracker.h"
+#include "eval/tracker_variants.h"
 #include "pif/util/status.h"
 #include "synth/synthetic_source.h"
 

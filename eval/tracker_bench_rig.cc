@@ -1,4 +1,4 @@
-#include "apps/tracker_bench_rig.h"
+#include "eval/tracker_bench_rig.h"
 
 #include <unistd.h>
 #include <algorithm>
@@ -7,13 +7,13 @@
 #include <filesystem>
 #include <limits>
 
-#include "apps/pipeline.h"
 #include "calibration/image_io.h"
 #include "capture/chain_calibrate.h"
 #include "pif/io/atomic_file.h"
 #include "pif/io/frame_file.h"
 #include "synth/board.h"
 #include "synth/output.h"
+#include "synth/scene.h"
 
 namespace pif {
 namespace fs = std::filesystem;
