@@ -10,9 +10,9 @@
 
 #include "apps/build_options.h"
 #include "apps/command.h"
-#include "apps/rti_baselines.h"
 #include "dataset/rti_build.h"
 #include "dataset/rti_relight.h"
+#include "eval/rti_baselines.h"
 #include "pif/sh.h"
 #include "pif/sh_order.h"
 #include "pif/srgb.h"

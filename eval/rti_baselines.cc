@@ -1,4 +1,4 @@
-#include "apps/rti_baselines.h"
+#include "eval/rti_baselines.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
